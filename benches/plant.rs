@@ -1,0 +1,47 @@
+//! Native cost of the plant: one derivative evaluation and one RK4 step of 0.01 s.
+//!
+//! `cargo bench --bench plant`. The baseline in the same run is a bare 13-state RK4 step of a
+//! linear system of the same size, so the ratio shows what the AUV physics costs on top of
+//! the integrator's own arithmetic.
+
+use auv_fmu::integrate::rk4_step;
+use auv_fmu::{trim, Controls, Plant, State, VehicleParams, KNOT_MPS};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::{SMatrix, Vector3};
+
+fn bench(c: &mut Criterion) {
+    let plant = Plant::new(VehicleParams::default()).unwrap();
+    let t = trim(&plant, 4.0 * KNOT_MPS).unwrap();
+    let x = t.state([0.0, 0.0, 60.0], 0.3);
+    let controls = Controls {
+        delta_r1: 0.05,
+        delta_r2: 0.05,
+        ..t.controls()
+    };
+    let current = Vector3::new(0.1, 0.05, 0.0);
+    c.bench_function("plant derivative", |b| {
+        b.iter(|| plant.derivative(black_box(&x), black_box(&controls), black_box(&current)))
+    });
+    c.bench_function("plant rk4 step 0.01 s", |b| {
+        b.iter(|| {
+            rk4_step(
+                |s: &State| plant.derivative(s, &controls, &current),
+                black_box(&x),
+                0.01,
+            )
+        })
+    });
+    let a = SMatrix::<f64, 13, 13>::from_fn(|i, j| {
+        if i == j {
+            -1.0
+        } else {
+            0.01 * (i as f64 - j as f64)
+        }
+    });
+    c.bench_function("baseline rk4 step, linear 13-state", |b| {
+        b.iter(|| rk4_step(|s: &State| a * s, black_box(&x), 0.01))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,328 @@
+//! What the `auv-fmu` command prints, as library functions (so tests can read them).
+
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use crate::current::{CurrentParams, OceanCurrent};
+use crate::dynamics::{Controls, Plant, State};
+use crate::error::ModelError;
+use crate::linearize::{
+    linearize, paper_formulas, paper_printed, Subsystems, INPUT_LABELS, STATE_LABELS,
+};
+use crate::params::{VehicleParams, KNOT_MPS};
+use crate::sim::{InitialCondition, Simulator, StepConfig};
+use crate::trim::{trim, Trim};
+
+/// A speed given in knots or m/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpeedArg {
+    Knots(f64),
+    Mps(f64),
+}
+
+impl SpeedArg {
+    pub fn mps(self) -> f64 {
+        match self {
+            SpeedArg::Knots(k) => k * KNOT_MPS,
+            SpeedArg::Mps(v) => v,
+        }
+    }
+}
+
+/// The paper's table `ttrim` at 4 kn: (row, unit, value). delta_s and delta_r are printed as
+/// -1.4 and -0.05 deg in the table; the text later uses -1.2648 and -0.0561 deg.
+pub const PAPER_TRIM_4KN: [(&str, &str, f64); 11] = [
+    ("u", "m/s", 2.0577),
+    ("v", "m/s", 0.001),
+    ("w", "m/s", -0.011),
+    ("phi", "deg", -2.5941),
+    ("theta", "deg", -0.72),
+    ("n", "rpm", 1413.0),
+    ("alpha", "deg", -0.72),
+    ("beta", "deg", -0.0276),
+    ("delta_s", "deg", -1.2648),
+    ("delta_r", "deg", -0.0561),
+    ("u_p", "m/s", 1.2936),
+];
+
+fn solve(params: &VehicleParams, speed: SpeedArg) -> Result<(Plant, Trim), ModelError> {
+    let plant = Plant::new(params.clone())?;
+    let t = trim(&plant, speed.mps())?;
+    Ok((plant, t))
+}
+
+/// The trim as a table beside the paper's 4 kn values.
+pub fn trim_report(params: &VehicleParams, speed: SpeedArg) -> Result<String, ModelError> {
+    let (_, t) = solve(params, speed)?;
+    let v = t.velocity();
+    let ours = [
+        v[0],
+        v[1],
+        v[2],
+        t.phi.to_degrees(),
+        t.theta.to_degrees(),
+        t.n_rpm,
+        t.alpha.to_degrees(),
+        t.beta.to_degrees(),
+        t.delta_s.to_degrees(),
+        t.delta_r.to_degrees(),
+        f64::NAN,
+    ];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Level-flight trim at {:.4} m/s ({:.3} kn): residual {:.2e}, {} Newton iterations",
+        t.speed,
+        t.speed / KNOT_MPS,
+        t.residual,
+        t.iterations
+    );
+    let _ = writeln!(
+        s,
+        "{:<10} {:<6} {:>14} {:>14}",
+        "variable", "unit", "this model", "paper (4 kn)"
+    );
+    for ((name, unit, paper), value) in PAPER_TRIM_4KN.iter().zip(ours) {
+        let ours = if value.is_nan() {
+            "not modelled".to_string()
+        } else {
+            format!("{value:.4}")
+        };
+        let _ = writeln!(s, "{name:<10} {unit:<6} {ours:>14} {paper:>14}");
+    }
+    let _ = write!(
+        s,
+        "delta_s and delta_r are each fin's deflection (delta_s1 = delta_s2, delta_r1 = delta_r2);\n\
+         the paper's table prints -1.4 and -0.05 deg, its text -1.2648 and -0.0561 deg (shown).\n\
+         u_p (propeller inflow) belongs to the optional two-state thruster model, not built."
+    );
+    Ok(s)
+}
+
+/// The trim as one JSON object with the documented keys.
+pub fn trim_json(params: &VehicleParams, speed: SpeedArg) -> Result<String, ModelError> {
+    let (_, t) = solve(params, speed)?;
+    let v = t.velocity();
+    let obj = json!({
+        "speed_mps": t.speed,
+        "u": v[0], "v": v[1], "w": v[2],
+        "p": 0.0, "q": 0.0, "r": 0.0,
+        "phi_deg": t.phi.to_degrees(),
+        "theta_deg": t.theta.to_degrees(),
+        "psi_deg": 0.0,
+        "alpha_deg": t.alpha.to_degrees(),
+        "beta_deg": t.beta.to_degrees(),
+        "n_rpm": t.n_rpm,
+        "delta_s_deg": t.delta_s.to_degrees(),
+        "delta_r_deg": t.delta_r.to_degrees(),
+        "residual": t.residual,
+        "iterations": t.iterations,
+    });
+    Ok(obj.to_string())
+}
+
+/// A, B and the subsystem transfer functions beside the paper's.
+pub fn linearize_report(
+    params: &VehicleParams,
+    speed: SpeedArg,
+    as_json: bool,
+) -> Result<String, ModelError> {
+    let (plant, t) = solve(params, speed)?;
+    let lin = linearize(&plant, &t);
+    let ours = lin.subsystems();
+    let formulas = paper_formulas(&plant, &t);
+    let printed = paper_printed();
+    let eig: Vec<[f64; 2]> = lin.eigenvalues().iter().map(|c| [c.re, c.im]).collect();
+    if as_json {
+        let rows = |m: &dyn Fn(usize, usize) -> f64, cols: usize| -> Vec<Vec<f64>> {
+            (0..12)
+                .map(|i| (0..cols).map(|j| m(i, j)).collect())
+                .collect()
+        };
+        let obj = json!({
+            "speed_mps": t.speed,
+            "states": STATE_LABELS,
+            "inputs": INPUT_LABELS,
+            "A": rows(&|i, j| lin.a[(i, j)], 12),
+            "B": rows(&|i, j| lin.b[(i, j)], 5),
+            "eigenvalues": eig,
+            "subsystems": { "model": ours, "paper_formulas": formulas, "paper_printed": printed },
+        });
+        return Ok(obj.to_string());
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Linearisation at the level-flight trim, {:.4} m/s",
+        t.speed
+    );
+    let _ = writeln!(s, "\nA = d x'/d x  (x = [{}])", STATE_LABELS.join(" "));
+    for i in 0..12 {
+        let row: Vec<String> = (0..12)
+            .map(|j| format!("{:>10.4}", lin.a[(i, j)]))
+            .collect();
+        let _ = writeln!(s, "{:>6} {}", STATE_LABELS[i], row.join(""));
+    }
+    let _ = writeln!(
+        s,
+        "\nB = d x'/d u  (u = [{}]; fins per rad, propeller per rpm)",
+        INPUT_LABELS.join(" ")
+    );
+    for i in 0..12 {
+        let row: Vec<String> = (0..5)
+            .map(|j| format!("{:>12.4e}", lin.b[(i, j)]))
+            .collect();
+        let _ = writeln!(s, "{:>6} {}", STATE_LABELS[i], row.join(""));
+    }
+    let _ = writeln!(s, "\neigenvalues of A (1/s):");
+    for [re, im] in &eig {
+        let _ = writeln!(s, "  {re:>10.5} {im:+.5}i");
+    }
+    let _ = writeln!(
+        s,
+        "\nSubsystem transfer functions (fin inputs: each fin of the pair, rad; n in rpm)"
+    );
+    let names = ["G_z = z/delta_s", "G_psi = psi/delta_r", "G_u = u/n"];
+    let pick = |sub: &Subsystems, i: usize| match i {
+        0 => sub.g_z.clone(),
+        1 => sub.g_psi.clone(),
+        _ => sub.g_u.clone(),
+    };
+    for (i, name) in names.iter().enumerate() {
+        let _ = writeln!(s, "{name}");
+        let _ = writeln!(
+            s,
+            "  model (full Jacobian block): {}",
+            pick(&ours, i).monic().display()
+        );
+        let _ = writeln!(
+            s,
+            "  paper's formula, these params: {}",
+            pick(&formulas, i).monic().display()
+        );
+        let _ = writeln!(
+            s,
+            "  paper as printed:             {}",
+            pick(&printed, i).monic().display()
+        );
+    }
+    let _ = write!(
+        s,
+        "\nWhy they differ:\n\
+         - The paper's formulas drop couplings the full block keeps (heave w in the pitch rows,\n\
+           sway v in the yaw rows, the Munk moments M_uw and N_uv): the full blocks include them.\n\
+         - Its damping terms do not follow from its own table: M_q/(Iyy - M_qdot) = M_uq U/(Iyy - M_qdot)\n\
+           = -0.49 at 4 kn, printed as -0.824; N_r likewise -0.49 against 0.579.\n\
+         - Fin gains: the paper's delta_s is the sum of both fins (delta_s1 + delta_s2); here it is each\n\
+           fin's deflection with both moving, hence a factor 2 against a per-sum gain.\n\
+         - G_u: the printed 1.6 is -X_uu without the factor 2U of the linearised drag, and its numerator\n\
+           uses an unstated thrust slope; here X_u = 2 X_uu U and m_n = 2 n0 with the default a1."
+    );
+    Ok(s)
+}
+
+/// An open-loop run from trim (or rest) with step inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpenLoopRun {
+    pub from_trim: bool,
+    pub speed: SpeedArg,
+    /// s
+    pub duration: f64,
+    pub stern_deg: f64,
+    pub rudder_deg: f64,
+    pub diff_stern_deg: f64,
+    pub rpm_step: f64,
+    /// s
+    pub step_at: f64,
+    pub current: CurrentParams,
+    /// s
+    pub output_dt: f64,
+    /// s
+    pub h: f64,
+}
+
+/// CSV header of [`simulate`]: each column's name and unit.
+pub const CSV_HEADER: &str = "t [s],x [m],y [m],z [m],phi [rad],theta [rad],psi [rad],u [m/s],v [m/s],w [m/s],\
+u_r [m/s],v_r [m/s],w_r [m/s],p [rad/s],q [rad/s],r [rad/s],n_prop [rpm],delta_s1 [rad],delta_s2 [rad],\
+delta_r1 [rad],delta_r2 [rad],current_speed [m/s]";
+
+/// Runs an open-loop experiment and returns the CSV text.
+pub fn simulate(params: &VehicleParams, run: &OpenLoopRun) -> Result<String, ModelError> {
+    if !(run.duration.is_finite() && run.duration >= 0.0) {
+        return Err(ModelError::input("duration", "must be finite and >= 0 s"));
+    }
+    if !(run.output_dt.is_finite() && run.output_dt > 0.0) {
+        return Err(ModelError::input("dt", "must be finite and > 0 s"));
+    }
+    let plant = Plant::new(params.clone())?;
+    let (initial, base): (State, Controls) = if run.from_trim {
+        let t = trim(&plant, run.speed.mps())?;
+        (t.state([0.0; 3], 0.0), t.controls())
+    } else {
+        (InitialCondition::default().to_state(), Controls::default())
+    };
+    let stepped = Controls {
+        n_rpm: base.n_rpm + run.rpm_step,
+        delta_s1: base.delta_s1 + (run.stern_deg + run.diff_stern_deg).to_radians(),
+        delta_s2: base.delta_s2 + (run.stern_deg - run.diff_stern_deg).to_radians(),
+        delta_r1: base.delta_r1 + run.rudder_deg.to_radians(),
+        delta_r2: base.delta_r2 + run.rudder_deg.to_radians(),
+    };
+    let config = StepConfig {
+        h: run.h,
+        ..StepConfig::default()
+    };
+    let mut sim = Simulator::new(
+        plant,
+        OceanCurrent::new(run.current.clone())?,
+        config,
+        initial,
+        0.0,
+    )?;
+    let mut csv = String::from(CSV_HEADER);
+    csv.push('\n');
+    let samples = (run.duration / run.output_dt).round() as usize;
+    for k in 0..=samples {
+        let t = k as f64 * run.output_dt;
+        if k > 0 {
+            sim.advance(t - sim.time())?;
+        }
+        let c = if t >= run.step_at { stepped } else { base };
+        sim.set_controls(c);
+        write_row(&mut csv, &sim, t);
+    }
+    Ok(csv)
+}
+
+fn write_row(csv: &mut String, sim: &Simulator, t: f64) {
+    let o = sim.outputs();
+    let c = sim.controls();
+    let vals: [f64; 22] = [
+        t,
+        o.position[0],
+        o.position[1],
+        o.position[2],
+        o.euler[0],
+        o.euler[1],
+        o.euler[2],
+        o.velocity_ground[0],
+        o.velocity_ground[1],
+        o.velocity_ground[2],
+        o.nu_r[0],
+        o.nu_r[1],
+        o.nu_r[2],
+        o.nu_r[3],
+        o.nu_r[4],
+        o.nu_r[5],
+        c.n_rpm,
+        c.delta_s1,
+        c.delta_s2,
+        c.delta_r1,
+        c.delta_r2,
+        o.current_speed,
+    ];
+    let line: Vec<String> = vals.iter().map(|v| format!("{v:.9e}")).collect();
+    csv.push_str(&line.join(","));
+    csv.push('\n');
+}

@@ -1,0 +1,180 @@
+//! Ocean current (paper eqs. `eoceancurrent`, `eocv`; MODEL.md 7).
+//!
+//! The current is fixed in the Earth frame: V_c^n = U_c [cos(alpha_c) cos(beta_c), sin(beta_c),
+//! sin(alpha_c) cos(beta_c)] (Fossen 2011 sec. 8.3). The paper calls the angles "relative to
+//! the AUV", which would make the current turn with the vehicle; MODEL.md 7 fixes them in NED.
+//! Its speed is a first-order Gauss-Markov process U_c' + zeta U_c = mu, advanced with the
+//! exact discretisation; the noise comes from a seeded ChaCha stream, so a seed gives the same
+//! sequence on every machine.
+#![allow(non_snake_case)]
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha20Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ModelError;
+
+/// Parameters of the current model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentParams {
+    /// Initial current speed U_c(0), m/s.
+    pub U_c0: f64,
+    /// Vertical direction alpha_c, rad (positive: current flowing downward).
+    pub alpha_c: f64,
+    /// Horizontal direction beta_c, rad, from north towards east.
+    pub beta_c: f64,
+    /// Time constant inverse zeta, 1/s (zeta >= 0; zeta = 0 is a random walk).
+    pub zeta: f64,
+    /// Mean forcing mu_mean, m/s^2: the steady speed is mu_mean / zeta.
+    pub mu_mean: f64,
+    /// Intensity of the white-noise forcing, m/s^(3/2) (0: deterministic).
+    pub sigma: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+}
+
+impl Default for CurrentParams {
+    /// No current: the default plant is the paper's still-water vehicle.
+    fn default() -> Self {
+        CurrentParams {
+            U_c0: 0.0,
+            alpha_c: 0.0,
+            beta_c: 0.0,
+            zeta: 0.0,
+            mu_mean: 0.0,
+            sigma: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl CurrentParams {
+    /// The paper's ocean-current scenario (MODEL.md 7): 0.5 m/s decaying to 0.25 m/s,
+    /// alpha_c = 0.035 rad, beta_c = 1.221 rad.
+    pub fn paper_scenario() -> Self {
+        CurrentParams {
+            U_c0: 0.5,
+            alpha_c: 0.035,
+            beta_c: 1.221,
+            zeta: 1.0,
+            mu_mean: 0.25,
+            sigma: 0.0,
+            seed: 0,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let fields = [
+            ("current.U_c0", self.U_c0),
+            ("current.alpha_c", self.alpha_c),
+            ("current.beta_c", self.beta_c),
+            ("current.zeta", self.zeta),
+            ("current.mu_mean", self.mu_mean),
+            ("current.sigma", self.sigma),
+        ];
+        for (name, value) in fields {
+            if !value.is_finite() {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("must be finite, got {value}"),
+                ));
+            }
+        }
+        if self.zeta < 0.0 {
+            return Err(ModelError::invalid(
+                "current.zeta",
+                "must be >= 0 (a stable process)",
+            ));
+        }
+        if self.sigma < 0.0 {
+            return Err(ModelError::invalid("current.sigma", "must be >= 0"));
+        }
+        Ok(())
+    }
+
+    /// Unit direction of the current in NED.
+    pub fn direction(&self) -> Vector3<f64> {
+        let (sa, ca) = self.alpha_c.sin_cos();
+        let (sb, cb) = self.beta_c.sin_cos();
+        Vector3::new(ca * cb, sb, sa * cb)
+    }
+
+    /// U_c(t) of the deterministic process (sigma = 0), the exact solution of U' = mu - zeta U.
+    pub fn mean_speed_at(&self, t: f64) -> f64 {
+        if self.zeta == 0.0 {
+            self.U_c0 + self.mu_mean * t
+        } else {
+            let steady = self.mu_mean / self.zeta;
+            steady + (self.U_c0 - steady) * (-self.zeta * t).exp()
+        }
+    }
+}
+
+/// The current's state: its speed and the noise stream. Cloneable, so an FMU state snapshot
+/// carries the stream position with it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OceanCurrent {
+    params: CurrentParams,
+    /// Current speed U_c, m/s.
+    speed: f64,
+    rng: ChaCha20Rng,
+}
+
+impl OceanCurrent {
+    pub fn new(params: CurrentParams) -> Result<Self, ModelError> {
+        params.validate()?;
+        Ok(OceanCurrent {
+            speed: params.U_c0,
+            rng: ChaCha20Rng::seed_from_u64(params.seed),
+            params,
+        })
+    }
+
+    pub fn params(&self) -> &CurrentParams {
+        &self.params
+    }
+
+    /// Current speed U_c, m/s.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The model's current in NED, m/s.
+    pub fn velocity_ned(&self) -> Vector3<f64> {
+        self.params.direction() * self.speed
+    }
+
+    /// Advances U_c over `h` seconds with the exact discretisation of MODEL.md 7:
+    /// U <- e^{-zeta h} U + (1 - e^{-zeta h}) mu/zeta + sigma sqrt((1 - e^{-2 zeta h})/(2 zeta)) N(0,1).
+    pub fn advance(&mut self, h: f64) {
+        let CurrentParams {
+            zeta,
+            mu_mean,
+            sigma,
+            ..
+        } = self.params;
+        let (decay, forced, spread) = if zeta == 0.0 {
+            (1.0, mu_mean * h, h.sqrt())
+        } else {
+            let decay = (-zeta * h).exp();
+            // 1 - e^{-x} and 1 - e^{-2x} with exp_m1 keep their digits for small zeta h.
+            let one_minus = -(-zeta * h).exp_m1();
+            let one_minus_2 = -(-2.0 * zeta * h).exp_m1();
+            (
+                decay,
+                one_minus * mu_mean / zeta,
+                (one_minus_2 / (2.0 * zeta)).sqrt(),
+            )
+        };
+        let noise = if sigma > 0.0 {
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            sigma * spread * z
+        } else {
+            0.0
+        };
+        self.speed = decay * self.speed + forced + noise;
+    }
+}

@@ -1,0 +1,333 @@
+//! The 6-DOF dynamics: M nu_r' = tau_rb + tau_hydro + tau_hs + tau_act (paper eq. `evectoc`).
+//!
+//! The state's velocities are relative to the water (MODEL.md 1). The order of the
+//! computation follows the physics: relative velocity -> actuator saturation -> propeller ->
+//! fins -> hydrodynamics (paper eqs. `force_equations`, `moment_equations`) -> hydrostatics
+//! (MODEL.md 5) -> rigid-body terms (MODEL.md 4) -> solve with the constant mass matrix.
+//!
+//! Two state layouts share that core:
+//! - [`State`] (13): [x y z | q_w q_x q_y q_z | u_r v_r w_r p q r], attitude as a unit
+//!   quaternion, used for simulation (no singularity at +-90 deg pitch);
+//! - [`EulerState`] (12): [x y z | phi theta psi | u_r v_r w_r p q r], used for trim and
+//!   linearisation, where the paper's subsystems are written in Euler angles.
+
+use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ModelError;
+use crate::kinematics::{
+    euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
+};
+use crate::params::VehicleParams;
+
+/// Simulation state: position (m, NED), attitude quaternion (w, x, y, z), nu_r (m/s, rad/s).
+pub type State = SVector<f64, 13>;
+/// Trim/linearisation state: position (m), Euler angles (rad), nu_r (m/s, rad/s).
+pub type EulerState = SVector<f64, 12>;
+
+/// Index of u_r in both state layouts' velocity block start.
+pub const NU_START_QUAT: usize = 7;
+pub const NU_START_EULER: usize = 6;
+
+/// Actuator commands: fins in rad (signs as the coefficients of table tfc define them),
+/// propeller in rpm.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Controls {
+    /// Propeller speed, rpm.
+    pub n_rpm: f64,
+    /// Port stern plane, rad.
+    pub delta_s1: f64,
+    /// Starboard stern plane, rad.
+    pub delta_s2: f64,
+    /// Upper rudder, rad.
+    pub delta_r1: f64,
+    /// Lower rudder, rad.
+    pub delta_r2: f64,
+}
+
+/// Which commands a clamp changed (for a one-time warning in the FMU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ClampReport {
+    pub rpm: bool,
+    pub fins: bool,
+}
+
+impl Controls {
+    /// The commands limited to |delta| <= fin_limit and |n| <= rpm_limit (MODEL.md 6).
+    pub fn clamped(&self, p: &VehicleParams) -> (Controls, ClampReport) {
+        let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
+        let c = Controls {
+            n_rpm: self.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
+            delta_s1: fin(self.delta_s1),
+            delta_s2: fin(self.delta_s2),
+            delta_r1: fin(self.delta_r1),
+            delta_r2: fin(self.delta_r2),
+        };
+        let report = ClampReport {
+            rpm: c.n_rpm != self.n_rpm,
+            fins: c.delta_s1 != self.delta_s1
+                || c.delta_s2 != self.delta_s2
+                || c.delta_r1 != self.delta_r1
+                || c.delta_r2 != self.delta_r2,
+        };
+        (c, report)
+    }
+
+    /// The commands as a vector [n_rpm, ds1, ds2, dr1, dr2] (linearisation's input order).
+    pub fn to_vector(&self) -> SVector<f64, 5> {
+        SVector::<f64, 5>::new(
+            self.n_rpm,
+            self.delta_s1,
+            self.delta_s2,
+            self.delta_r1,
+            self.delta_r2,
+        )
+    }
+
+    pub fn from_vector(v: &SVector<f64, 5>) -> Controls {
+        Controls {
+            n_rpm: v[0],
+            delta_s1: v[1],
+            delta_s2: v[2],
+            delta_r1: v[3],
+            delta_r2: v[4],
+        }
+    }
+}
+
+/// Builds the constant 6x6 mass matrix M = M_RB + M_A (paper eq. `ematrix`, with y_g kept).
+#[rustfmt::skip]
+pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
+    let m = p.m;
+    Matrix6::from_row_slice(&[
+        m - p.X_udot, 0.0, 0.0, 0.0, m * p.z_g, -m * p.y_g,
+        0.0, m - p.Y_vdot, 0.0, -m * p.z_g, 0.0, m * p.x_g - p.Y_rdot,
+        0.0, 0.0, m - p.Z_wdot, m * p.y_g, -m * p.x_g - p.Z_qdot, 0.0,
+        0.0, -m * p.z_g, m * p.y_g, p.Ixx - p.K_pdot, 0.0, 0.0,
+        m * p.z_g, 0.0, -m * p.x_g - p.M_wdot, 0.0, p.Iyy - p.M_qdot, 0.0,
+        -m * p.y_g, m * p.x_g - p.N_vdot, 0.0, 0.0, 0.0, p.Izz - p.N_rdot,
+    ])
+}
+
+/// The vehicle: its parameters and the mass matrix, factored once per parameter set.
+/// Serialised as its parameters; deserialising factors the matrix again.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "VehicleParams", into = "VehicleParams")]
+pub struct Plant {
+    params: VehicleParams,
+    /// M^-1, from an LU factorisation at construction: a derivative is then one 6x6 product.
+    mass_inverse: Matrix6<f64>,
+}
+
+impl Plant {
+    /// Validates the parameters and factors the mass matrix.
+    pub fn new(params: VehicleParams) -> Result<Plant, ModelError> {
+        params.validate()?;
+        let mass = mass_matrix(&params);
+        // Kinetic energy 1/2 nu^T M nu must be positive for every motion: the symmetric part
+        // of M has to be positive definite, or the vehicle could accelerate for free.
+        if ((mass + mass.transpose()) * 0.5).cholesky().is_none() {
+            return Err(ModelError::invalid(
+                "mass matrix",
+                "not positive definite: check m, x_g, y_g, z_g, the inertias and the added masses",
+            ));
+        }
+        let lu = mass.lu();
+        let inverse = lu
+            .try_inverse()
+            .filter(|inv| inv.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| {
+                ModelError::invalid(
+                    "mass matrix",
+                    "singular: check m, x_g, z_g and the added masses",
+                )
+            })?;
+        // A nearly singular matrix passes try_inverse but makes every step meaningless.
+        let condition = mass.norm() * inverse.norm();
+        if condition > 1e12 {
+            return Err(ModelError::invalid(
+                "mass matrix",
+                format!("nearly singular (condition number {condition:.3e})"),
+            ));
+        }
+        Ok(Plant {
+            params,
+            mass_inverse: inverse,
+        })
+    }
+
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+
+    /// nu_r' for relative velocities `nu_r` (m/s, rad/s), the gravity direction in body axes
+    /// `down` (third row of R: [-sin theta, cos theta sin phi, cos theta cos phi]) and the
+    /// commands (clamped here, so no caller can exceed the limits).
+    pub fn acceleration(
+        &self,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        controls: &Controls,
+    ) -> Vector6<f64> {
+        let (c, _) = controls.clamped(&self.params);
+        self.acceleration_unclamped(nu_r, down, &c)
+    }
+
+    /// [`Plant::acceleration`] without the actuator limits: trim and linearisation need the
+    /// smooth model, and report infeasible commands themselves.
+    pub fn acceleration_unclamped(
+        &self,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        c: &Controls,
+    ) -> Vector6<f64> {
+        let p = &self.params;
+        let (u, v, w, pr, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+        let m = p.m;
+        let (x_g, y_g, z_g) = (p.x_g, p.y_g, p.z_g);
+
+        // Propeller (paper eqs. exprop, ekprop; MODEL.md 6: n|n| so reverse thrust is reverse).
+        let n = c.n_rpm / 60.0;
+        let x_prop = p.a1 * n * n.abs() + p.a2 * n + p.a3;
+        let k_prop = p.b1 * n * n.abs() + p.b2 * n + p.b3;
+
+        // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
+        let uu = u * u.abs();
+        let delta_s = c.delta_s1 + c.delta_s2;
+        let delta_r = c.delta_r1 + c.delta_r2;
+        let delta_roll = (c.delta_s1 - c.delta_s2) + (c.delta_r1 - c.delta_r2);
+
+        // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
+        // sign errors in K and N).
+        let w_n = p.weight();
+        let b_n = p.B;
+        let (s_th_neg, cth_sphi, cth_cphi) = (down[0], down[1], down[2]);
+        let zw = z_g * w_n - p.z_b * b_n;
+        let xw = x_g * w_n - p.x_b * b_n;
+        let yw = y_g * w_n - p.y_b * b_n;
+        let x_hs = (w_n - b_n) * s_th_neg;
+        let y_hs = (w_n - b_n) * cth_sphi;
+        let z_hs = (w_n - b_n) * cth_cphi;
+        let k_hs = yw * cth_cphi - zw * cth_sphi;
+        let m_hs = zw * s_th_neg - xw * cth_cphi;
+        let n_hs = xw * cth_sphi - yw * s_th_neg;
+
+        // Hydrodynamic sums (paper eqs. force_equations, moment_equations; MODEL.md 3: odd
+        // cross-flow terms x|x|, even X_qq q^2 and X_rr r^2), added-mass terms moved left.
+        let x = x_hs
+            + p.X_uu * uu
+            + p.X_wq * w * q
+            + p.X_qq * q * q
+            + p.X_vr * v * r
+            + p.X_rr * r * r
+            + x_prop;
+        let y = y_hs
+            + p.Y_vv * v * v.abs()
+            + p.Y_rr * r * r.abs()
+            + p.Y_ur * u * r
+            + p.Y_wp * w * pr
+            + p.Y_pq * pr * q
+            + p.Y_uv * u * v
+            + p.Y_uudr * uu * delta_r;
+        let z = z_hs
+            + p.Z_ww * w * w.abs()
+            + p.Z_qq * q * q.abs()
+            + p.Z_uq * u * q
+            + p.Z_vp * v * pr
+            + p.Z_rp * r * pr
+            + p.Z_uw * u * w
+            + p.Z_uuds * uu * delta_s;
+        let k = k_hs + p.K_pp * pr * pr.abs() + k_prop + p.K_uudroll * uu * delta_roll;
+        let mm = m_hs
+            + p.M_ww * w * w.abs()
+            + p.M_qq * q * q.abs()
+            + p.M_uq * u * q
+            + p.M_vp * v * pr
+            + p.M_rp * r * pr
+            + p.M_uw * u * w
+            + p.M_uuds * uu * delta_s;
+        let nn = n_hs
+            + p.N_vv * v * v.abs()
+            + p.N_rr * r * r.abs()
+            + p.N_ur * u * r
+            + p.N_wp * w * pr
+            + p.N_pq * pr * q
+            + p.N_uv * u * v
+            + p.N_uudr * uu * delta_r;
+
+        // Rigid-body velocity terms of MODEL.md 4 (standard Newton-Euler form; the paper's
+        // eq. e6dof1 X line has typos), with the acceleration terms in the mass matrix.
+        let rb = Vector6::new(
+            m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * pr * q + z_g * pr * r),
+            m * (-w * pr + u * r - y_g * (r * r + pr * pr) + z_g * q * r + x_g * q * pr),
+            m * (-u * q + v * pr - z_g * (pr * pr + q * q) + x_g * r * pr + y_g * r * q),
+            (p.Izz - p.Iyy) * q * r + m * (y_g * (-u * q + v * pr) - z_g * (-w * pr + u * r)),
+            (p.Ixx - p.Izz) * r * pr + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * pr)),
+            (p.Iyy - p.Ixx) * pr * q + m * (x_g * (-w * pr + u * r) - y_g * (-v * r + w * q)),
+        );
+        self.mass_inverse * (Vector6::new(x, y, z, k, mm, nn) - rb)
+    }
+
+    /// Derivative of the quaternion state for commands and an NED current (m/s), constant
+    /// over the step (MODEL.md 7).
+    pub fn derivative(
+        &self,
+        state: &State,
+        controls: &Controls,
+        current_ned: &Vector3<f64>,
+    ) -> State {
+        let quat = Vector4::new(state[3], state[4], state[5], state[6]);
+        let rot = rotation_from_quaternion(&quat);
+        let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        let pos_rate = rot * nu_r.fixed_rows::<3>(0) + current_ned;
+        let omega = nu_r.fixed_rows::<3>(3).into_owned();
+        let quat_rate = quaternion_rate(&quat, &omega);
+        let down = down_in_body(&rot);
+        let acc = self.acceleration(&nu_r, &down, controls);
+        let mut d = State::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
+        d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);
+        d.fixed_rows_mut::<6>(NU_START_QUAT).copy_from(&acc);
+        d
+    }
+
+    /// Derivative of the Euler state (for trim and linearisation), commands used as given
+    /// (unclamped). `None` at the Euler singularity theta = +-90 deg.
+    pub fn derivative_euler(
+        &self,
+        state: &EulerState,
+        controls: &Controls,
+        current_ned: &Vector3<f64>,
+    ) -> Option<EulerState> {
+        let (phi, theta, psi) = (state[3], state[4], state[5]);
+        let rot = rotation_zyx(phi, theta, psi);
+        let t = euler_rate_matrix(phi, theta)?;
+        let nu_r = state.fixed_rows::<6>(NU_START_EULER).into_owned();
+        let pos_rate = rot * nu_r.fixed_rows::<3>(0) + current_ned;
+        let euler_rate = t * nu_r.fixed_rows::<3>(3);
+        let acc = self.acceleration_unclamped(&nu_r, &down_in_body(&rot), controls);
+        let mut d = EulerState::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
+        d.fixed_rows_mut::<3>(3).copy_from(&euler_rate);
+        d.fixed_rows_mut::<6>(NU_START_EULER).copy_from(&acc);
+        Some(d)
+    }
+}
+
+/// The NED down axis expressed in body axes: the third row of R (body -> NED).
+pub fn down_in_body(rot: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)])
+}
+
+impl TryFrom<VehicleParams> for Plant {
+    type Error = ModelError;
+    fn try_from(p: VehicleParams) -> Result<Self, Self::Error> {
+        Plant::new(p)
+    }
+}
+
+impl From<Plant> for VehicleParams {
+    fn from(p: Plant) -> Self {
+        p.params().clone()
+    }
+}

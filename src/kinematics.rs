@@ -1,0 +1,88 @@
+//! Kinematics: rotation between body and NED frames, Euler-angle rates, quaternion rates.
+//!
+//! Paper eq. `ekin`: [x y z]' = R(Theta) nu_1, [phi theta psi]' = T(Theta) nu_2, with R the
+//! zyx rotation (the paper's T_B^G) and T the Euler-rate matrix (the paper's A_B^G).
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
+
+/// Fossen's Rzyx(phi, theta, psi): body to NED (paper's T_B^G). Angles in rad.
+pub fn rotation_zyx(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
+    let (sphi, cphi) = phi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let (spsi, cpsi) = psi.sin_cos();
+    Matrix3::new(
+        cpsi * cth,
+        -spsi * cphi + cpsi * sth * sphi,
+        spsi * sphi + cpsi * cphi * sth,
+        spsi * cth,
+        cpsi * cphi + sphi * sth * spsi,
+        -cpsi * sphi + sth * spsi * cphi,
+        -sth,
+        cth * sphi,
+        cth * cphi,
+    )
+}
+
+/// Smallest |cos(theta)| at which the Euler-rate matrix is still formed; closer to +-90 deg
+/// pitch the Euler representation is singular and the caller must use quaternions.
+pub const EULER_SINGULARITY_COS: f64 = 1e-9;
+
+/// Euler-angle rate matrix T(phi, theta) (paper's A_B^G): [phi theta psi]' = T [p q r].
+/// `None` at the pitch singularity (|cos theta| < [`EULER_SINGULARITY_COS`]).
+pub fn euler_rate_matrix(phi: f64, theta: f64) -> Option<Matrix3<f64>> {
+    let (sphi, cphi) = phi.sin_cos();
+    let cth = theta.cos();
+    if cth.abs() < EULER_SINGULARITY_COS {
+        return None;
+    }
+    let tth = theta.tan();
+    Some(Matrix3::new(
+        1.0,
+        sphi * tth,
+        cphi * tth,
+        0.0,
+        cphi,
+        -sphi,
+        0.0,
+        sphi / cth,
+        cphi / cth,
+    ))
+}
+
+/// Unit quaternion (w, x, y, z) of the zyx Euler angles, rad.
+pub fn quaternion_from_euler(phi: f64, theta: f64, psi: f64) -> Vector4<f64> {
+    let q = UnitQuaternion::from_euler_angles(phi, theta, psi);
+    Vector4::new(q.w, q.i, q.j, q.k)
+}
+
+/// Euler angles (phi, theta, psi) in rad of a quaternion (w, x, y, z), normalised first.
+/// At +-90 deg pitch this stays finite (nalgebra picks a roll/yaw split).
+pub fn euler_from_quaternion(q: &Vector4<f64>) -> (f64, f64, f64) {
+    unit(q).euler_angles()
+}
+
+/// Rotation body -> NED of a quaternion (w, x, y, z), normalised first.
+pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
+    unit(q).to_rotation_matrix().into_inner()
+}
+
+fn unit(q: &Vector4<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
+/// Gain of the constraint term that pulls |q| back to 1, 1/s. Integrators then need no
+/// renormalisation step, so CS and ME integrate the same ODE.
+pub const QUATERNION_NORM_GAIN: f64 = 1.0;
+
+/// q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q, omega = body rates [p q r] in rad/s.
+pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let (p, qr, r) = (omega[0], omega[1], omega[2]);
+    let correction = QUATERNION_NORM_GAIN * (1.0 - q.norm_squared());
+    Vector4::new(
+        0.5 * (-x * p - y * qr - z * r) + correction * w,
+        0.5 * (w * p + y * r - z * qr) + correction * x,
+        0.5 * (w * qr + z * p - x * r) + correction * y,
+        0.5 * (w * r + x * qr - y * p) + correction * z,
+    )
+}

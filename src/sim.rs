@@ -1,0 +1,337 @@
+//! Time stepping: the plant, the current and an integrator advanced over any interval.
+//!
+//! Internal steps lie on a fixed grid t0 + k h, whatever intervals the caller asks for: an
+//! interval that ends between grid points ends with a partial step, and the next interval
+//! starts with the rest of that grid step. The current's speed changes only on the grid
+//! (MODEL.md 7: held over each step), so the noise sequence, and with it the trajectory, does
+//! not depend on how a master chops time into communication steps.
+
+use nalgebra::{Vector3, Vector4, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::current::OceanCurrent;
+use crate::dynamics::{Controls, Plant, State, NU_START_QUAT};
+use crate::error::ModelError;
+use crate::integrate::{rk4_step, Dopri5, IntegrationError};
+use crate::kinematics::{euler_from_quaternion, quaternion_from_euler, rotation_from_quaternion};
+
+/// Integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Method {
+    /// Classical RK4 with the fixed internal step h.
+    Rk4,
+    /// Dormand-Prince 5(4) with step control, steps no longer than h.
+    Dopri5,
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepConfig {
+    pub method: Method,
+    /// Internal step, s (RK4: the step; Dopri5: the longest step and the current's update).
+    pub h: f64,
+    /// Relative tolerance of Dopri5.
+    pub rtol: f64,
+    /// Absolute tolerance of Dopri5 (m, rad, m/s, rad/s alike).
+    pub atol: f64,
+}
+
+impl Default for StepConfig {
+    fn default() -> Self {
+        StepConfig {
+            method: Method::Rk4,
+            h: 0.01,
+            rtol: 1e-6,
+            atol: 1e-9,
+        }
+    }
+}
+
+impl StepConfig {
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if !(self.h.is_finite() && self.h > 0.0) {
+            return Err(ModelError::invalid(
+                "h",
+                format!("must be finite and > 0 s, got {}", self.h),
+            ));
+        }
+        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(ModelError::invalid(
+                "rtol",
+                format!("must be in (0, 1), got {}", self.rtol),
+            ));
+        }
+        if !(self.atol.is_finite() && self.atol > 0.0) {
+            return Err(ModelError::invalid(
+                "atol",
+                format!("must be finite and > 0, got {}", self.atol),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Beyond these the model means nothing (a REMUS does 2.5 m/s): a state past them is a
+/// numerical blow-up, reported instead of integrated on.
+const MAX_SPEED_MPS: f64 = 100.0;
+const MAX_RATE_RADPS: f64 = 100.0;
+
+/// Names of the 13 simulation states, for messages.
+pub const STATE_NAMES: [&str; 13] = [
+    "x", "y", "z", "quat.w", "quat.x", "quat.y", "quat.z", "u_r", "v_r", "w_r", "p", "q", "r",
+];
+
+/// The initial condition in the terms a user thinks in: position (m), Euler angles (rad),
+/// velocity relative to water (m/s) and body rates (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct InitialCondition {
+    pub position: [f64; 3],
+    pub euler: [f64; 3],
+    pub nu_r: [f64; 6],
+}
+
+impl InitialCondition {
+    pub fn to_state(&self) -> State {
+        let q = quaternion_from_euler(self.euler[0], self.euler[1], self.euler[2]);
+        let mut s = State::zeros();
+        s.fixed_rows_mut::<3>(0).copy_from_slice(&self.position);
+        s.fixed_rows_mut::<4>(3).copy_from(&q);
+        s.fixed_rows_mut::<6>(NU_START_QUAT)
+            .copy_from_slice(&self.nu_r);
+        s
+    }
+}
+
+/// Plant + current + integrator + held inputs: advances the vehicle through time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Simulator {
+    plant: Plant,
+    current: OceanCurrent,
+    config: StepConfig,
+    dopri: Dopri5,
+    state: State,
+    t0: f64,
+    t: f64,
+    /// Grid steps completed: the current was last updated at t0 + grid_index h.
+    grid_index: u64,
+    controls: Controls,
+    /// Current added from outside (an ocean-model FMU), NED, m/s.
+    current_input_ned: Vector3<f64>,
+}
+
+impl Simulator {
+    pub fn new(
+        plant: Plant,
+        current: OceanCurrent,
+        config: StepConfig,
+        initial: State,
+        t0: f64,
+    ) -> Result<Simulator, ModelError> {
+        config.validate()?;
+        check_state(&initial)?;
+        Ok(Simulator {
+            plant,
+            current,
+            dopri: Dopri5::new(config.rtol, config.atol),
+            config,
+            state: initial,
+            t0,
+            t: t0,
+            grid_index: 0,
+            controls: Controls::default(),
+            current_input_ned: Vector3::zeros(),
+        })
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+    pub fn controls(&self) -> &Controls {
+        &self.controls
+    }
+    pub fn current(&self) -> &OceanCurrent {
+        &self.current
+    }
+    pub fn config(&self) -> &StepConfig {
+        &self.config
+    }
+
+    /// Holds these commands from now on (clamped inside the dynamics).
+    pub fn set_controls(&mut self, controls: Controls) {
+        self.controls = controls;
+    }
+
+    /// Sets the externally supplied NED current, m/s (added to the model's own current).
+    pub fn set_current_input(&mut self, ned: Vector3<f64>) {
+        self.current_input_ned = ned;
+    }
+
+    /// Replaces the state (Model Exchange sets it from outside).
+    pub fn set_state(&mut self, state: State) {
+        self.state = state;
+    }
+
+    /// Total current acting now, NED, m/s.
+    pub fn current_ned(&self) -> Vector3<f64> {
+        self.current.velocity_ned() + self.current_input_ned
+    }
+
+    /// State derivative at the present state and inputs.
+    pub fn derivative(&self) -> State {
+        self.plant
+            .derivative(&self.state, &self.controls, &self.current_ned())
+    }
+
+    /// Advances by `dt` seconds (>= 0). On an error the state stays at the last good step.
+    pub fn advance(&mut self, dt: f64) -> Result<(), ModelError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ModelError::input(
+                "dt",
+                format!("must be finite and >= 0 s, got {dt}"),
+            ));
+        }
+        let h = self.config.h;
+        let t_end = self.t + dt;
+        // Grid points closer than this to the end count as the end: masters add step sizes
+        // and land a few ulps off the grid.
+        let snap = 1e-9 * h;
+        while self.t < t_end {
+            let next_grid = self.t0 + (self.grid_index + 1) as f64 * h;
+            if next_grid <= t_end + snap {
+                self.integrate(next_grid - self.t)?;
+                self.t = next_grid;
+                self.grid_index += 1;
+                self.current.advance(h);
+            } else {
+                self.integrate(t_end - self.t)?;
+                self.t = t_end;
+            }
+            if (t_end - self.t).abs() <= snap {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn integrate(&mut self, dt: f64) -> Result<(), ModelError> {
+        if dt <= 0.0 {
+            return Ok(());
+        }
+        let plant = &self.plant;
+        let controls = self.controls;
+        let current = self.current_ned();
+        let f = |x: &State| plant.derivative(x, &controls, &current);
+        let next = match self.config.method {
+            Method::Rk4 => rk4_step(f, &self.state, dt),
+            Method::Dopri5 => self
+                .dopri
+                .integrate(f, &self.state, dt)
+                .map_err(|e| match e {
+                    IntegrationError::StepTooSmall { t, h } => ModelError::BlowUp(format!(
+                        "dopri5 step {h:.3e} s too small at t = {:.6} s: the solution diverges",
+                        self.t + t
+                    )),
+                    IntegrationError::NonFinite { t } => ModelError::BlowUp(format!(
+                        "non-finite derivative at t = {:.6} s",
+                        self.t + t
+                    )),
+                })?,
+        };
+        check_state(&next).map_err(|e| match e {
+            ModelError::BlowUp(m) => ModelError::BlowUp(format!("{m} at t = {:.6} s", self.t + dt)),
+            other => other,
+        })?;
+        self.state = next;
+        Ok(())
+    }
+
+    /// The outputs a user reads (see [`Outputs`]).
+    pub fn outputs(&self) -> Outputs {
+        Outputs::of(&self.state, &self.current_ned(), self.current.speed())
+    }
+}
+
+/// Rejects states that are not finite or beyond any physical meaning, naming the state.
+pub fn check_state(state: &State) -> Result<(), ModelError> {
+    for (i, v) in state.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(ModelError::BlowUp(format!(
+                "state {} is {v}",
+                STATE_NAMES[i]
+            )));
+        }
+    }
+    for i in 0..3 {
+        let v = state[NU_START_QUAT + i];
+        if v.abs() > MAX_SPEED_MPS {
+            return Err(ModelError::BlowUp(format!(
+                "state {} = {v:.3e} m/s exceeds {MAX_SPEED_MPS} m/s",
+                STATE_NAMES[NU_START_QUAT + i]
+            )));
+        }
+        let w = state[NU_START_QUAT + 3 + i];
+        if w.abs() > MAX_RATE_RADPS {
+            return Err(ModelError::BlowUp(format!(
+                "state {} = {w:.3e} rad/s exceeds {MAX_RATE_RADPS} rad/s",
+                STATE_NAMES[NU_START_QUAT + 3 + i]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// What a user of the plant reads at an instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Outputs {
+    /// Position north, east, down, m.
+    pub position: Vector3<f64>,
+    /// Roll, pitch, yaw, rad.
+    pub euler: Vector3<f64>,
+    /// Velocity over ground in body axes, m/s (nu = nu_r + R^T V_c, MODEL.md 1).
+    pub velocity_ground: Vector3<f64>,
+    /// Velocity through water in body axes, m/s, and body rates, rad/s.
+    pub nu_r: Vector6<f64>,
+    /// Speed through water, m/s.
+    pub speed: f64,
+    /// Angle of attack atan2(w_r, u_r), rad.
+    pub alpha: f64,
+    /// Side-slip angle asin(v_r / U), rad (0 at rest).
+    pub beta: f64,
+    /// Magnitude of the total current, m/s.
+    pub current_speed: f64,
+    /// The model's own current speed U_c, m/s.
+    pub model_current_speed: f64,
+}
+
+impl Outputs {
+    pub fn of(state: &State, current_ned: &Vector3<f64>, model_current_speed: f64) -> Outputs {
+        let quat = Vector4::new(state[3], state[4], state[5], state[6]);
+        let (phi, theta, psi) = euler_from_quaternion(&quat);
+        let rot = rotation_from_quaternion(&quat);
+        let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        let v_r = nu_r.fixed_rows::<3>(0).into_owned();
+        let speed = v_r.norm();
+        let beta = if speed > 0.0 {
+            (v_r[1] / speed).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        };
+        Outputs {
+            position: Vector3::new(state[0], state[1], state[2]),
+            euler: Vector3::new(phi, theta, psi),
+            velocity_ground: v_r + rot.transpose() * current_ned,
+            nu_r,
+            speed,
+            alpha: v_r[2].atan2(v_r[0]),
+            beta,
+            current_speed: current_ned.norm(),
+            model_current_speed,
+        }
+    }
+}

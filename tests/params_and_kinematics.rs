@@ -1,7 +1,7 @@
 //! Parameter files and the rotation matrices.
 
 use auv_fmu::kinematics::{quaternion_from_euler, rotation_from_quaternion, rotation_zyx};
-use auv_fmu::params::FIELD_ORDER;
+use auv_fmu::params::FIELDS;
 use auv_fmu::{Plant, VehicleParams};
 use nalgebra::{Matrix3, Rotation3};
 use proptest::prelude::*;
@@ -30,7 +30,7 @@ fn field_list_matches_the_struct() {
     let text = VehicleParams::default().to_toml();
     let table: toml::Table = toml::from_str(&text).unwrap();
     let mut keys: Vec<&str> = table.keys().map(String::as_str).collect();
-    let mut listed = FIELD_ORDER.to_vec();
+    let mut listed: Vec<&str> = FIELDS.iter().map(|f| f.name).collect();
     keys.sort();
     listed.sort();
     assert_eq!(keys, listed);

@@ -1,9 +1,31 @@
 //! Variable tables of the auv-fmu FMUs and what is generated from them.
 //!
 //! - [`table`]: the types of a variable table (the single source of truth of an FMU).
-//! - `xml`: `modelDescription.xml` (FMI 2.0) from a table.
-//! - `docs`: the FMU's `documentation/index.html` from a table.
-//! - `guid`: the GUID, a hash of the table's canonical text.
+//! - [`model_description_xml`]: `modelDescription.xml` (FMI 2.0) from a table.
+//! - [`documentation_html`]: the FMU's `documentation/index.html` from a table.
+//! - [`guid()`]: the GUID, a hash of the table's canonical text.
+//! - [`check_table`]: consistency checks, run before anything is generated.
+//! - [`VrIndex`] and the `ModelTable::real/integer/boolean/string` lookups for the FMI layer.
 
+pub mod attrs;
+pub mod check;
+pub mod docs;
+pub mod guid;
+pub mod lookup;
+pub mod sample;
+pub mod structure;
 pub mod table;
+pub mod xml;
+
+pub use attrs::{format_f64, BaseType};
+pub use check::{check_table, is_structured_name};
+pub use docs::{documentation_html, html_escape};
+pub use guid::{canonical_text, guid};
+pub use lookup::VrIndex;
+pub use sample::sample_table;
+pub use structure::ResolvedUnknown;
 pub use table::*;
+pub use xml::model_description_xml;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,126 @@
+//! Writing `.fmu` archives: deterministic zips of the generated files and the cdylib.
+
+use std::io::{Cursor, Write};
+use std::path::{Path, PathBuf};
+
+use model_description::{check_table, documentation_html, model_description_xml, ModelTable};
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// The FMI platform directory of this build.
+pub const PLATFORM: &str = "linux64";
+
+/// Zips `entries` (archive path, contents) in the given order, with a fixed timestamp
+/// (1980-01-01 00:00, the zip epoch), fixed permissions (0644) and fixed compression, so the
+/// same entries always give the same bytes.
+pub fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>, String> {
+    let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .compression_level(Some(6))
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644)
+        .large_file(false);
+    for (name, data) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("zip: {name}: {e}"))?;
+        zip.write_all(data)
+            .map_err(|e| format!("zip: {name}: {e}"))?;
+    }
+    let cursor = zip.finish().map_err(|e| format!("zip: {e}"))?;
+    Ok(cursor.into_inner())
+}
+
+/// The entries of the FMU of `table` with the shared library `so` (the built cdylib), in
+/// archive order.
+pub fn fmu_entries(table: &ModelTable, so: Vec<u8>) -> Vec<(String, Vec<u8>)> {
+    vec![
+        (
+            "modelDescription.xml".to_string(),
+            model_description_xml(table).into_bytes(),
+        ),
+        (
+            format!("binaries/{PLATFORM}/{}.so", table.model_identifier),
+            so,
+        ),
+        (
+            "documentation/index.html".to_string(),
+            documentation_html(table).into_bytes(),
+        ),
+    ]
+}
+
+/// Checks `table`, then writes `<dist>/<modelIdentifier>.fmu` from it and the cdylib at
+/// `so_path`. Returns the path written.
+pub fn write_fmu(table: &ModelTable, so_path: &Path, dist: &Path) -> Result<PathBuf, String> {
+    check_table(table).map_err(|e| {
+        format!(
+            "the variable table of {} is invalid:\n{e}",
+            table.model_identifier
+        )
+    })?;
+    let so = std::fs::read(so_path).map_err(|e| format!("reading {}: {e}", so_path.display()))?;
+    let bytes = zip_entries(&fmu_entries(table, so))?;
+    std::fs::create_dir_all(dist).map_err(|e| format!("creating {}: {e}", dist.display()))?;
+    let out = dist.join(format!("{}.fmu", table.model_identifier));
+    std::fs::write(&out, bytes).map_err(|e| format!("writing {}: {e}", out.display()))?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Read;
+
+    fn entries() -> Vec<(String, Vec<u8>)> {
+        fmu_entries(
+            &model_description::sample_table(),
+            b"\x7fELF not really".to_vec(),
+        )
+    }
+
+    #[test]
+    fn same_inputs_give_identical_bytes() {
+        let a = zip_entries(&entries()).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1100));
+        let b = zip_entries(&entries()).unwrap();
+        assert_eq!(a, b);
+        let mut other = entries();
+        other[2].1.push(b' ');
+        assert_ne!(a, zip_entries(&other).unwrap());
+    }
+
+    #[test]
+    fn archive_holds_the_fmu_layout() {
+        let bytes = zip_entries(&entries()).unwrap();
+        let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+        let names: Vec<String> = zip.file_names().map(str::to_string).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml",
+                "binaries/linux64/sample.so",
+                "documentation/index.html"
+            ]
+        );
+        for i in 0..zip.len() {
+            let mut f = zip.by_index(i).unwrap();
+            assert_eq!(f.unix_mode(), Some(0o100644));
+            let t = f.last_modified().unwrap();
+            assert_eq!((t.year(), t.month(), t.day()), (1980, 1, 1));
+            let mut data = Vec::new();
+            f.read_to_end(&mut data).unwrap();
+            assert_eq!(data, entries()[i].1);
+        }
+    }
+
+    #[test]
+    fn invalid_table_is_not_packaged() {
+        let mut table = model_description::sample_table();
+        table.variables[2].start = model_description::Start::None;
+        let dir = std::env::temp_dir().join(format!("xtask-test-{}", std::process::id()));
+        let err = write_fmu(&table, Path::new("/nonexistent.so"), &dir).unwrap_err();
+        assert!(err.contains("variable u: needs a start value"), "{err}");
+        assert!(!dir.join("sample.fmu").exists());
+    }
+}

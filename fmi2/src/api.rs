@@ -1,0 +1,1473 @@
+//! The generic implementations behind every exported `fmi2*` function.
+//!
+//! Each function here has the C signature of its `fmi2*` counterpart plus a type parameter
+//! `M: Model`; [`export_fmi2!`](crate::export_fmi2) only forwards to them. They are public so
+//! that tests (or unusual exporters) can call them directly for any model type.
+//!
+//! # Safety
+//!
+//! All functions are `unsafe`: the caller (the master) guarantees what FMI 2.0 requires of
+//! it: `c` is NULL or a pointer returned by [`instantiate`] for the same `M` and not yet
+//! freed; array pointers are NULL or valid for the given number of elements; strings are NULL
+//! or NUL-terminated; no two calls run concurrently on the same instance. Everything else
+//! (NULLs, wrong lengths, unknown value references, call sequence, panics) is checked here.
+
+#![allow(non_upper_case_globals)]
+// the C constant names (fmi2CoSimulation, ...) in patterns
+// One contract for all functions, stated in the module's `# Safety` section above.
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::bytes::{fnv1a, Reader, Writer};
+use crate::instance::{Instance, LayerState, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
+use crate::logger::{to_cstring, LogCategory, LogSink, Logger};
+use crate::model::{FmuType, InstanceInfo, Model, ModelError, ModelResult, Status, Var};
+use crate::state::{mask, State};
+use crate::typedata::{causality_name, variability_name, Base, TypeCache};
+use crate::types::*;
+use crate::uri;
+
+use fmi2Status::*;
+
+// ---------------------------------------------------------------------------------------------
+// plumbing
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(non-string panic payload)".to_string()
+    }
+}
+
+/// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance of
+/// this model type (checked by a magic number; best effort).
+unsafe fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
+    if c.is_null() {
+        return None;
+    }
+    let p = c as *mut Instance<M>;
+    if (*p).magic != INSTANCE_MAGIC {
+        return None;
+    }
+    Some(p)
+}
+
+fn error_category(s: fmi2Status) -> LogCategory {
+    if s >= fmi2Error {
+        LogCategory::StatusError
+    } else {
+        LogCategory::StatusWarning
+    }
+}
+
+/// Runs `body` on the instance behind `c` with every check of the layer: NULL component,
+/// call sequence (`allowed` mask), interface (`only`), panic catching, status conversion and
+/// logging, and the state change of `Corrupted`/`Fatal` errors.
+unsafe fn guarded<M: Model>(
+    c: fmi2Component,
+    func: &'static str,
+    allowed: u16,
+    only: Option<FmuType>,
+    body: impl FnOnce(&mut Instance<M>) -> ModelResult,
+) -> fmi2Status {
+    let Some(p) = instance_ptr::<M>(c) else {
+        // Nothing to log through: the logger lives in the instance.
+        return fmi2Error;
+    };
+    {
+        let inst = &mut *p;
+        let state = inst.ls.state;
+        if allowed & state.bit() == 0 {
+            let msg = format!("{func}: illegal call sequence in state {}", state.name());
+            inst.sink.log(fmi2Error, LogCategory::StatusError, &msg);
+            return fmi2Error;
+        }
+        if let Some(t) = only {
+            if inst.fmu_type() != t {
+                let msg = format!(
+                    "{func}: not available for a {} instance",
+                    match inst.fmu_type() {
+                        FmuType::CoSimulation => "Co-Simulation",
+                        FmuType::ModelExchange => "Model Exchange",
+                    }
+                );
+                inst.sink.log(fmi2Error, LogCategory::StatusError, &msg);
+                return fmi2Error;
+            }
+        }
+    }
+    let warnings_before = (*p).sink.warnings();
+    let result = catch_unwind(AssertUnwindSafe(|| body(&mut *p)));
+    let inst = &mut *p;
+    match result {
+        Ok(Ok(Status::Ok)) => fmi2OK,
+        Ok(Ok(Status::Warning)) => {
+            if inst.sink.warnings() == warnings_before {
+                inst.sink.log(
+                    fmi2Warning,
+                    LogCategory::StatusWarning,
+                    &format!("{func}: the model returned fmi2Warning"),
+                );
+            }
+            fmi2Warning
+        }
+        Ok(Err(e)) => {
+            let status = e.status();
+            match e {
+                ModelError::Corrupted(_) => inst.ls.state = State::Error,
+                ModelError::Fatal(_) => inst.ls.state = State::Fatal,
+                ModelError::Discard(_) | ModelError::Error(_) => {}
+            }
+            inst.sink.log(
+                status,
+                error_category(status),
+                &format!("{func}: {}", e.message()),
+            );
+            status
+        }
+        Err(payload) => {
+            inst.ls.state = State::Fatal;
+            let msg = format!("{func}: panic in the model: {}", panic_message(&*payload));
+            // The logger itself is the master's C code and cannot unwind.
+            inst.sink.log(fmi2Fatal, LogCategory::StatusError, &msg);
+            fmi2Fatal
+        }
+    }
+}
+
+fn check_len(n: usize, size: usize, what: &str) -> Result<(), ModelError> {
+    if n.checked_mul(size.max(1))
+        .map_or(true, |b| b > isize::MAX as usize)
+    {
+        return Err(ModelError::error(format!(
+            "argument {what}: length {n} is too large"
+        )));
+    }
+    Ok(())
+}
+
+/// `p[0..n]`; NULL is fine when `n == 0`.
+unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], ModelError> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(ModelError::error(format!(
+            "argument {what} is NULL but its length is {n}"
+        )));
+    }
+    if (p as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(ModelError::error(format!("argument {what} is misaligned")));
+    }
+    check_len(n, std::mem::size_of::<T>(), what)?;
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+/// `p[0..n]` for writing; NULL is fine when `n == 0`.
+unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], ModelError> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(ModelError::error(format!(
+            "argument {what} is NULL but its length is {n}"
+        )));
+    }
+    if (p as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(ModelError::error(format!("argument {what} is misaligned")));
+    }
+    check_len(n, std::mem::size_of::<T>(), what)?;
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+/// A single out-parameter.
+unsafe fn out_ref<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, ModelError> {
+    if p.is_null() {
+        return Err(ModelError::error(format!("argument {what} is NULL")));
+    }
+    if (p as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(ModelError::error(format!("argument {what} is misaligned")));
+    }
+    Ok(&mut *p)
+}
+
+unsafe fn c_str_lossy(p: fmi2String) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        Some(CStr::from_ptr(p).to_string_lossy().into_owned())
+    }
+}
+
+fn check_finite(x: f64, what: &str) -> Result<(), ModelError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::error(format!("{what} = {x} is not finite")))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// inquiry, logging, creation
+
+/// `fmi2GetTypesPlatform`.
+pub fn get_types_platform() -> *const c_char {
+    fmi2TypesPlatform.as_ptr()
+}
+
+/// `fmi2GetVersion`.
+pub fn get_version() -> *const c_char {
+    fmi2Version.as_ptr()
+}
+
+/// `fmi2SetDebugLogging`. An unknown category name is an error (the known ones in the same
+/// call are still applied).
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2SetDebugLogging",
+        mask::SET_DEBUG_LOGGING,
+        None,
+        |inst| {
+            let names = in_slice(categories, n_categories, "categories")?;
+            let mut cats = Vec::with_capacity(names.len());
+            let mut unknown = Vec::new();
+            for (i, &p) in names.iter().enumerate() {
+                match c_str_lossy(p) {
+                    None => unknown.push(format!("categories[{i}] = NULL")),
+                    Some(s) => match LogCategory::from_name(&s) {
+                        Some(cat) => cats.push(cat),
+                        None => unknown.push(format!("\"{s}\"")),
+                    },
+                }
+            }
+            if names.is_empty() || !cats.is_empty() {
+                inst.sink.set_debug_logging(logging_on != fmi2False, &cats);
+            }
+            if unknown.is_empty() {
+                Ok(Status::Ok)
+            } else {
+                Err(ModelError::error(format!(
+                "unknown log categories {} (known: logStatusWarning, logStatusError, logEvents, logAll)",
+                unknown.join(", ")
+            )))
+            }
+        },
+    )
+}
+
+/// `fmi2Instantiate`. Returns NULL (after logging the reason, if there is a logger) on: NULL
+/// `functions` or logger, NULL instance name or GUID, GUID mismatch, an fmuType the table
+/// does not support, a broken table, or [`Model::new`] failing or panicking.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: Model>(
+    cache: &'static TypeCache,
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    if functions.is_null()
+        || (functions as usize) % std::mem::align_of::<fmi2CallbackFunctions>() != 0
+    {
+        return std::ptr::null_mut();
+    }
+    let cb = *functions;
+    if cb.logger.is_none() {
+        return std::ptr::null_mut();
+    }
+    let name = c_str_lossy(instance_name);
+    let sink = LogSink::new(
+        cb.logger,
+        cb.componentEnvironment,
+        name.as_deref().unwrap_or(""),
+        logging_on != fmi2False,
+    );
+    let fail = |msg: String| {
+        sink.log(
+            fmi2Error,
+            LogCategory::StatusError,
+            &format!("fmi2Instantiate: {msg}"),
+        );
+        std::ptr::null_mut()
+    };
+    let Some(name) = name else {
+        return fail("instanceName is NULL".into());
+    };
+    let Some(guid) = c_str_lossy(fmu_guid) else {
+        return fail("fmuGUID is NULL".into());
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Box<Instance<M>>, String> {
+        let data = cache.get(M::table)?;
+        if guid != data.guid {
+            return Err(format!(
+                "GUID mismatch: the master passed {guid}, this binary of {} has {} \
+                 (modelDescription.xml and binary are from different builds)",
+                data.table.model_identifier, data.guid
+            ));
+        }
+        let caps = &data.table.capabilities;
+        let ty = match fmu_type {
+            fmi2ModelExchange if caps.model_exchange => FmuType::ModelExchange,
+            fmi2CoSimulation if caps.co_simulation => FmuType::CoSimulation,
+            fmi2ModelExchange | fmi2CoSimulation => {
+                return Err(format!(
+                    "{} does not support {}",
+                    data.table.model_identifier,
+                    if fmu_type == fmi2ModelExchange {
+                        "Model Exchange"
+                    } else {
+                        "Co-Simulation"
+                    }
+                ))
+            }
+            other => return Err(format!("invalid fmuType {other}")),
+        };
+        let resource_location = c_str_lossy(fmu_resource_location);
+        let info = InstanceInfo {
+            instance_name: name.clone(),
+            fmu_type: ty,
+            resource_dir: resource_location.as_deref().and_then(uri::resource_dir),
+            resource_location,
+            visible: visible != fmi2False,
+            logging_on: logging_on != fmi2False,
+        };
+        let model = M::new(&info).map_err(|e| e.message().to_string())?;
+        Ok(Box::new(Instance {
+            magic: INSTANCE_MAGIC,
+            sink: LogSink::new(
+                cb.logger,
+                cb.componentEnvironment,
+                &name,
+                logging_on != fmi2False,
+            ),
+            info,
+            data,
+            ls: LayerState::initial(),
+            model,
+            strings: Vec::new(),
+        }))
+    }));
+    match result {
+        Ok(Ok(inst)) => Box::into_raw(inst) as fmi2Component,
+        Ok(Err(msg)) => fail(msg),
+        Err(payload) => fail(format!("panic in the model: {}", panic_message(&*payload))),
+    }
+}
+
+/// `fmi2FreeInstance`: allowed in every state, NULL is ignored.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let Some(p) = instance_ptr::<M>(c) else {
+        return;
+    };
+    (*p).magic = 0;
+    let boxed = Box::from_raw(p);
+    // A panicking Drop of the model must not unwind into the master; the memory of whatever
+    // was being dropped then leaks, which is the best we can do.
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+// ---------------------------------------------------------------------------------------------
+// life cycle
+
+/// `fmi2SetupExperiment`.
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2SetupExperiment",
+        mask::SETUP_EXPERIMENT,
+        None,
+        |inst| {
+            check_finite(start_time, "startTime")?;
+            let tol = if tolerance_defined != fmi2False {
+                if !(tolerance.is_finite() && tolerance > 0.0) {
+                    return Err(ModelError::error(format!(
+                        "tolerance = {tolerance} must be finite and > 0"
+                    )));
+                }
+                Some(tolerance)
+            } else {
+                None
+            };
+            let stop = if stop_time_defined != fmi2False {
+                check_finite(stop_time, "stopTime")?;
+                if stop_time < start_time {
+                    return Err(ModelError::error(format!(
+                        "stopTime = {stop_time} < startTime = {start_time}"
+                    )));
+                }
+                Some(stop_time)
+            } else {
+                None
+            };
+            let s = inst.model.setup_experiment(tol, start_time, stop)?;
+            inst.ls.tolerance = tol;
+            inst.ls.start_time = start_time;
+            inst.ls.stop_time = stop;
+            inst.ls.time = start_time;
+            inst.ls.last_successful_time = start_time;
+            inst.model.set_time(start_time);
+            Ok(s)
+        },
+    )
+}
+
+/// `fmi2EnterInitializationMode`.
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2EnterInitializationMode",
+        mask::ENTER_INITIALIZATION_MODE,
+        None,
+        |inst| {
+            let s = inst
+                .model
+                .enter_initialization_mode(&Logger::new(&inst.sink))?;
+            inst.ls.state = State::InitializationMode;
+            Ok(s)
+        },
+    )
+}
+
+/// `fmi2ExitInitializationMode`: to StepComplete (CS) or EventMode (ME).
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2ExitInitializationMode",
+        mask::EXIT_INITIALIZATION_MODE,
+        None,
+        |inst| {
+            let s = inst
+                .model
+                .exit_initialization_mode(&Logger::new(&inst.sink))?;
+            inst.ls.state = match inst.fmu_type() {
+                FmuType::CoSimulation => State::StepComplete,
+                FmuType::ModelExchange => State::EventMode,
+            };
+            inst.ls.last_successful_time = inst.ls.time;
+            Ok(s)
+        },
+    )
+}
+
+/// `fmi2Terminate`.
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2Terminate", mask::TERMINATE, None, |inst| {
+        let s = inst.model.terminate(&Logger::new(&inst.sink))?;
+        inst.ls.state = State::Terminated;
+        Ok(s)
+    })
+}
+
+/// `fmi2Reset`: back to Instantiated with the start values (also from the Error state).
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2Reset", mask::RESET, None, |inst| {
+        let info = inst.info.clone();
+        inst.model.reset(&info)?;
+        inst.ls = LayerState::initial();
+        inst.strings.clear();
+        Ok(Status::Ok)
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// getters and setters
+
+unsafe fn get_values<M: Model, T>(
+    c: fmi2Component,
+    func: &'static str,
+    base: Base,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    mut get: impl FnMut(&mut Instance<M>, Var) -> Result<T, ModelError>,
+) -> fmi2Status {
+    guarded::<M>(c, func, mask::GET, None, |inst| {
+        let vrs = in_slice(vr, nvr, "vr")?;
+        let out = out_slice(value, nvr, "value")?;
+        for (v, o) in vrs.iter().zip(out.iter_mut()) {
+            let var = inst.data.lookup(base, *v)?;
+            *o = get(inst, var)?;
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// Resolves and checks all value references first (so an unknown or non-settable one changes
+/// nothing), then sets them in order. A value the model rejects stops there: the earlier
+/// elements of the same call stay set.
+#[allow(clippy::too_many_arguments)]
+unsafe fn set_values<M: Model, T: Copy>(
+    c: fmi2Component,
+    func: &'static str,
+    allowed: u16,
+    base: Base,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    mut set: impl FnMut(&mut M, Var, T) -> Result<(), ModelError>,
+) -> fmi2Status {
+    guarded::<M>(c, func, allowed, None, |inst| {
+        let vrs = in_slice(vr, nvr, "vr")?;
+        let vals = in_slice(value, nvr, "value")?;
+        let state = inst.ls.state;
+        let mut vars = Vec::with_capacity(vrs.len());
+        for v in vrs {
+            let var = inst.data.lookup(base, *v)?;
+            if inst.data.set_mask(var) & state.bit() == 0 {
+                return Err(ModelError::error(format!(
+                    "variable {} (vr {}, causality {}, variability {}) cannot be set in state {}",
+                    var.name(),
+                    var.vr,
+                    causality_name(var.def.causality),
+                    variability_name(var.def.variability),
+                    state.name()
+                )));
+            }
+            vars.push(var);
+        }
+        for (var, val) in vars.into_iter().zip(vals.iter()) {
+            set(&mut inst.model, var, *val)?;
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2GetReal`.
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    get_values::<M, f64>(c, "fmi2GetReal", Base::Real, vr, nvr, value, |i, v| {
+        i.model.get_real(v)
+    })
+}
+
+/// `fmi2GetInteger` (Integer and Enumeration variables).
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    get_values::<M, i32>(
+        c,
+        "fmi2GetInteger",
+        Base::Integer,
+        vr,
+        nvr,
+        value,
+        |i, v| i.model.get_integer(v),
+    )
+}
+
+/// `fmi2GetBoolean`.
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    get_values::<M, fmi2Boolean>(
+        c,
+        "fmi2GetBoolean",
+        Base::Boolean,
+        vr,
+        nvr,
+        value,
+        |i, v| {
+            i.model
+                .get_boolean(v)
+                .map(|b| if b { fmi2True } else { fmi2False })
+        },
+    )
+}
+
+/// `fmi2GetString`: the returned pointers stay valid until the next `fmi2GetString`,
+/// `fmi2Reset` or `fmi2FreeInstance` on this instance.
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetString", mask::GET, None, |inst| {
+        let vrs = in_slice(vr, nvr, "vr")?;
+        let out = out_slice(value, nvr, "value")?;
+        let mut strings = Vec::with_capacity(vrs.len());
+        for v in vrs {
+            let var = inst.data.lookup(Base::String, *v)?;
+            strings.push(to_cstring(&inst.model.get_string(var)?));
+        }
+        for (o, s) in out.iter_mut().zip(strings.iter()) {
+            *o = s.as_ptr();
+        }
+        inst.strings = strings;
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2SetReal`.
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    set_values::<M, f64>(
+        c,
+        "fmi2SetReal",
+        mask::SET_REAL,
+        Base::Real,
+        vr,
+        nvr,
+        value,
+        |m, var, x| m.set_real(var, x),
+    )
+}
+
+/// `fmi2SetInteger`.
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    set_values::<M, i32>(
+        c,
+        "fmi2SetInteger",
+        mask::SET_DISCRETE,
+        Base::Integer,
+        vr,
+        nvr,
+        value,
+        |m, var, x| m.set_integer(var, x),
+    )
+}
+
+/// `fmi2SetBoolean` (any non-zero value is true).
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_values::<M, fmi2Boolean>(
+        c,
+        "fmi2SetBoolean",
+        mask::SET_DISCRETE,
+        Base::Boolean,
+        vr,
+        nvr,
+        value,
+        |m, var, x| m.set_boolean(var, x != fmi2False),
+    )
+}
+
+/// `fmi2SetString` (a NULL string is an error; invalid UTF-8 is decoded lossily).
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    if let Ok(vals) = in_slice(value, nvr, "value") {
+        if let Some(i) = vals.iter().position(|p| p.is_null()) {
+            return guarded::<M>(c, "fmi2SetString", mask::SET_DISCRETE, None, |_| {
+                Err(ModelError::error(format!("value[{i}] is NULL")))
+            });
+        }
+    }
+    set_values::<M, fmi2String>(
+        c,
+        "fmi2SetString",
+        mask::SET_DISCRETE,
+        Base::String,
+        vr,
+        nvr,
+        value,
+        |m, var, p| {
+            // SAFETY: checked non-NULL above; the master guarantees NUL termination.
+            let s = unsafe { CStr::from_ptr(p) }.to_string_lossy();
+            m.set_string(var, &s)
+        },
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMU state
+
+fn check_state_caps<M: Model>(inst: &Instance<M>, serialize: bool) -> Result<(), ModelError> {
+    let caps = &inst.data.table.capabilities;
+    if !caps.can_get_and_set_fmu_state {
+        return Err(ModelError::error(
+            "not supported (canGetAndSetFMUstate = false)",
+        ));
+    }
+    if serialize && !caps.can_serialize_fmu_state {
+        return Err(ModelError::error(
+            "not supported (canSerializeFMUstate = false)",
+        ));
+    }
+    Ok(())
+}
+
+unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, ModelError> {
+    if s.is_null() {
+        return Err(ModelError::error("FMUstate is NULL"));
+    }
+    let p = s as *mut Snapshot<M>;
+    if (p as usize) % std::mem::align_of::<Snapshot<M>>() != 0 || (*p).magic != SNAPSHOT_MAGIC {
+        return Err(ModelError::error(
+            "FMUstate is not a state of this FMU (or already freed)",
+        ));
+    }
+    Ok(&mut *p)
+}
+
+/// Stores `snap` in `*slot`: overwrites the state `*slot` points to, or allocates a new one.
+unsafe fn store_snapshot<M: Model>(
+    slot: &mut fmi2FMUstate,
+    snap: Snapshot<M>,
+) -> Result<(), ModelError> {
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+    } else {
+        *snapshot_ref::<M>(*slot)? = snap;
+    }
+    Ok(())
+}
+
+/// `fmi2GetFMUstate`: a boxed clone of the model plus the layer's time and state. If
+/// `*FMUstate` is not NULL it must be an earlier state of this FMU, which is overwritten.
+pub unsafe fn get_fmu_state<M: Model>(
+    c: fmi2Component,
+    fmu_state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetFMUstate", mask::FMU_STATE, None, |inst| {
+        check_state_caps(inst, false)?;
+        let slot = out_ref(fmu_state, "FMUstate")?;
+        let snap = Snapshot {
+            magic: SNAPSHOT_MAGIC,
+            ls: inst.ls,
+            fmu_type: inst.fmu_type(),
+            model: inst.model.clone(),
+        };
+        store_snapshot(slot, snap)?;
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2SetFMUstate`.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, fmu_state: fmi2FMUstate) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetFMUstate", mask::FMU_STATE, None, |inst| {
+        check_state_caps(inst, false)?;
+        let snap = snapshot_ref::<M>(fmu_state)?;
+        if snap.fmu_type != inst.fmu_type() {
+            return Err(ModelError::error(
+                "FMUstate was taken from an instance of the other FMU type",
+            ));
+        }
+        inst.model = snap.model.clone();
+        inst.ls = snap.ls;
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2FreeFMUstate`: frees `*FMUstate` and sets it to NULL (NULL is ignored).
+pub unsafe fn free_fmu_state<M: Model>(
+    c: fmi2Component,
+    fmu_state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2FreeFMUstate", mask::FMU_STATE, None, |_inst| {
+        if fmu_state.is_null() || (*fmu_state).is_null() {
+            return Ok(Status::Ok);
+        }
+        let snap = snapshot_ref::<M>(*fmu_state)?;
+        snap.magic = 0;
+        drop(Box::from_raw(snap as *mut Snapshot<M>));
+        *fmu_state = std::ptr::null_mut();
+        Ok(Status::Ok)
+    })
+}
+
+const SER_MAGIC: &[u8; 8] = b"AUVFMI2S";
+const SER_VERSION: u32 = 1;
+
+fn fmu_type_byte(t: FmuType) -> u8 {
+    match t {
+        FmuType::ModelExchange => 0,
+        FmuType::CoSimulation => 1,
+    }
+}
+
+fn opt(w: &mut Writer, v: Option<f64>) {
+    w.bool(v.is_some()).f64(v.unwrap_or(0.0));
+}
+
+/// The serialised form: magic, format version, GUID hash, FMU type, layer state, model bytes
+/// (length-prefixed), FNV-1a checksum of everything before it. All little-endian.
+fn serialize_snapshot<M: Model>(guid_hash: u64, snap: &Snapshot<M>) -> Vec<u8> {
+    let mut w = Writer::new();
+    w.buf.extend_from_slice(SER_MAGIC);
+    w.u32(SER_VERSION)
+        .u64(guid_hash)
+        .u8(fmu_type_byte(snap.fmu_type))
+        .u8(snap.ls.state as u8);
+    w.f64(snap.ls.time)
+        .f64(snap.ls.start_time)
+        .f64(snap.ls.last_successful_time);
+    opt(&mut w, snap.ls.stop_time);
+    opt(&mut w, snap.ls.tolerance);
+    opt(&mut w, snap.ls.first_step);
+    w.bytes(&snap.model.serialize());
+    let sum = fnv1a(&w.buf);
+    w.u64(sum);
+    w.finish()
+}
+
+fn deserialize_snapshot<M: Model>(
+    inst: &Instance<M>,
+    bytes: &[u8],
+) -> Result<Snapshot<M>, ModelError> {
+    let corrupt = |what: &str| ModelError::error(format!("serialized FMU state rejected: {what}"));
+    if bytes.len() < SER_MAGIC.len() + 4 + 8 || &bytes[..8] != SER_MAGIC {
+        return Err(corrupt(
+            "not an auv-fmu FMI 2.0 state (bad magic or too short)",
+        ));
+    }
+    let (body, sum) = bytes.split_at(bytes.len().saturating_sub(8));
+    let mut r = Reader::new(&bytes[8..]);
+    let version = r.u32()?;
+    if version != SER_VERSION {
+        return Err(corrupt(&format!(
+            "format version {version}, this binary reads {SER_VERSION}"
+        )));
+    }
+    if r.u64()? != inst.data.guid_hash {
+        return Err(corrupt(
+            "it was saved by a different FMU (GUID hash differs)",
+        ));
+    }
+    if sum.len() != 8 || u64::from_le_bytes(sum.try_into().unwrap_or([0; 8])) != fnv1a(body) {
+        return Err(corrupt("checksum mismatch (truncated or modified)"));
+    }
+    let ty = match r.u8()? {
+        0 => FmuType::ModelExchange,
+        1 => FmuType::CoSimulation,
+        b => return Err(corrupt(&format!("FMU type byte {b}"))),
+    };
+    if ty != inst.fmu_type() {
+        return Err(corrupt("it was saved by an instance of the other FMU type"));
+    }
+    let state = State::from_u8(r.u8()?).ok_or_else(|| corrupt("invalid state"))?;
+    if state == State::Fatal {
+        return Err(corrupt("a Fatal state cannot be restored"));
+    }
+    let time = r.f64()?;
+    let start_time = r.f64()?;
+    let last_successful_time = r.f64()?;
+    let ropt = |r: &mut Reader| -> Result<Option<f64>, ModelError> {
+        let defined = r.bool()?;
+        let v = r.f64()?;
+        Ok(defined.then_some(v))
+    };
+    let stop_time = ropt(&mut r)?;
+    let tolerance = ropt(&mut r)?;
+    let first_step = ropt(&mut r)?;
+    let model_bytes = r.bytes()?;
+    if r.remaining() != 8 {
+        return Err(corrupt("length fields inconsistent"));
+    }
+    let mut model = inst.model.clone();
+    model
+        .deserialize(model_bytes)
+        .map_err(|e| corrupt(e.message()))?;
+    Ok(Snapshot {
+        magic: SNAPSHOT_MAGIC,
+        ls: LayerState {
+            state,
+            time,
+            start_time,
+            stop_time,
+            tolerance,
+            last_successful_time,
+            first_step,
+        },
+        fmu_type: ty,
+        model,
+    })
+}
+
+/// `fmi2SerializedFMUstateSize`.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    fmu_state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2SerializedFMUstateSize",
+        mask::FMU_STATE,
+        None,
+        |inst| {
+            check_state_caps(inst, true)?;
+            let snap = snapshot_ref::<M>(fmu_state)?;
+            let out = out_ref(size, "size")?;
+            *out = serialize_snapshot(inst.data.guid_hash, snap).len();
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2SerializeFMUstate`: `size` must be at least `fmi2SerializedFMUstateSize`.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    fmu_state: fmi2FMUstate,
+    serialized_state: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2SerializeFMUstate", mask::FMU_STATE, None, |inst| {
+        check_state_caps(inst, true)?;
+        let snap = snapshot_ref::<M>(fmu_state)?;
+        let bytes = serialize_snapshot(inst.data.guid_hash, snap);
+        if size < bytes.len() {
+            return Err(ModelError::error(format!(
+                "buffer of {size} bytes is too small, {} needed",
+                bytes.len()
+            )));
+        }
+        let out = out_slice(serialized_state as *mut u8, bytes.len(), "serializedState")?;
+        out.copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2DeSerializeFMUstate`: corrupt, truncated or foreign bytes are an fmi2Error and change
+/// nothing (neither the instance nor `*FMUstate`).
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    serialized_state: *const fmi2Byte,
+    size: usize,
+    fmu_state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2DeSerializeFMUstate",
+        mask::FMU_STATE,
+        None,
+        |inst| {
+            check_state_caps(inst, true)?;
+            let bytes = in_slice(serialized_state as *const u8, size, "serializedState")?;
+            let slot = out_ref(fmu_state, "FMUstate")?;
+            if !slot.is_null() {
+                snapshot_ref::<M>(*slot)?;
+            }
+            let snap = deserialize_snapshot(inst, bytes)?;
+            store_snapshot(slot, snap)?;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2GetDirectionalDerivative` (Real value references only; requires
+/// `providesDirectionalDerivative`).
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    v_unknown_ref: *const fmi2ValueReference,
+    n_unknown: usize,
+    v_known_ref: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2GetDirectionalDerivative",
+        mask::DIRECTIONAL_DERIVATIVE,
+        None,
+        |inst| {
+            if !inst.data.table.capabilities.provides_directional_derivative {
+                return Err(ModelError::error(
+                    "not supported (providesDirectionalDerivative = false)",
+                ));
+            }
+            let u = in_slice(v_unknown_ref, n_unknown, "vUnknown_ref")?;
+            let k = in_slice(v_known_ref, n_known, "vKnown_ref")?;
+            let dk = in_slice(dv_known, n_known, "dvKnown")?;
+            let du = out_slice(dv_unknown, n_unknown, "dvUnknown")?;
+            let uv = u
+                .iter()
+                .map(|v| inst.data.lookup(Base::Real, *v))
+                .collect::<Result<Vec<_>, _>>()?;
+            let kv = k
+                .iter()
+                .map(|v| inst.data.lookup(Base::Real, *v))
+                .collect::<Result<Vec<_>, _>>()?;
+            inst.model.directional_derivative(&uv, &kv, dk, du)?;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model Exchange
+
+const ME: Option<FmuType> = Some(FmuType::ModelExchange);
+const CS: Option<FmuType> = Some(FmuType::CoSimulation);
+
+/// `fmi2EnterEventMode`.
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2EnterEventMode",
+        mask::ENTER_EVENT_MODE,
+        ME,
+        |inst| {
+            let s = inst.model.enter_event_mode(&Logger::new(&inst.sink))?;
+            inst.ls.state = State::EventMode;
+            Ok(s)
+        },
+    )
+}
+
+/// `fmi2NewDiscreteStates`.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    event_info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2NewDiscreteStates",
+        mask::NEW_DISCRETE_STATES,
+        ME,
+        |inst| {
+            let out = out_ref(event_info, "eventInfo")?;
+            let e = inst
+                .model
+                .update_discrete_states(&Logger::new(&inst.sink))?;
+            let b = |x: bool| if x { fmi2True } else { fmi2False };
+            *out = fmi2EventInfo {
+                newDiscreteStatesNeeded: b(e.new_discrete_states_needed),
+                terminateSimulation: b(e.terminate_simulation),
+                nominalsOfContinuousStatesChanged: b(e.nominals_of_continuous_states_changed),
+                valuesOfContinuousStatesChanged: b(e.values_of_continuous_states_changed),
+                nextEventTimeDefined: b(e.next_event_time.is_some()),
+                nextEventTime: e.next_event_time.unwrap_or(0.0),
+            };
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2EnterContinuousTimeMode`.
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2EnterContinuousTimeMode",
+        mask::ENTER_CONTINUOUS_TIME_MODE,
+        ME,
+        |inst| {
+            inst.ls.state = State::ContinuousTimeMode;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2CompletedIntegratorStep`.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2CompletedIntegratorStep",
+        mask::COMPLETED_INTEGRATOR_STEP,
+        ME,
+        |inst| {
+            let ev = out_ref(enter_event_mode, "enterEventMode")?;
+            let term = out_ref(terminate_simulation, "terminateSimulation")?;
+            let (e, t) = inst
+                .model
+                .completed_integrator_step(&Logger::new(&inst.sink))?;
+            *ev = e as fmi2Boolean;
+            *term = t as fmi2Boolean;
+            inst.ls.last_successful_time = inst.ls.time;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2SetTime`.
+pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetTime", mask::SET_TIME, ME, |inst| {
+        check_finite(time, "time")?;
+        inst.model.set_time(time);
+        inst.ls.time = time;
+        Ok(Status::Ok)
+    })
+}
+
+fn check_n(n: usize, expected: usize, what: &str) -> Result<(), ModelError> {
+    if n != expected {
+        return Err(ModelError::error(format!(
+            "{what} = {n}, but the model has {expected}"
+        )));
+    }
+    Ok(())
+}
+
+/// `fmi2SetContinuousStates` (`nx` must equal the number of states).
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2SetContinuousStates",
+        mask::SET_CONTINUOUS_STATES,
+        ME,
+        |inst| {
+            check_n(nx, inst.model.n_states(), "nx")?;
+            let x = in_slice(x, nx, "x")?;
+            inst.model.set_states(x)?;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2GetDerivatives`.
+pub unsafe fn get_derivatives<M: Model>(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetDerivatives", mask::GET_DERIVATIVES, ME, |inst| {
+        check_n(nx, inst.model.n_states(), "nx")?;
+        let dx = out_slice(derivatives, nx, "derivatives")?;
+        inst.model.derivatives(dx)?;
+        Ok(Status::Ok)
+    })
+}
+
+/// `fmi2GetEventIndicators`.
+pub unsafe fn get_event_indicators<M: Model>(
+    c: fmi2Component,
+    event_indicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2GetEventIndicators",
+        mask::GET_EVENT_INDICATORS,
+        ME,
+        |inst| {
+            check_n(ni, inst.model.n_event_indicators(), "ni")?;
+            let z = out_slice(event_indicators, ni, "eventIndicators")?;
+            inst.model.event_indicators(z)?;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2GetContinuousStates`.
+pub unsafe fn get_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2GetContinuousStates",
+        mask::GET_CONTINUOUS_STATES,
+        ME,
+        |inst| {
+            check_n(nx, inst.model.n_states(), "nx")?;
+            let x = out_slice(x, nx, "x")?;
+            inst.model.get_states(x);
+            Ok(Status::Ok)
+        },
+    )
+}
+
+/// `fmi2GetNominalsOfContinuousStates`.
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2GetNominalsOfContinuousStates",
+        mask::GET_NOMINALS,
+        ME,
+        |inst| {
+            check_n(nx, inst.model.n_states(), "nx")?;
+            let x = out_slice(x_nominal, nx, "x_nominal")?;
+            inst.model.nominals(x);
+            Ok(Status::Ok)
+        },
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// Co-Simulation
+
+/// `fmi2SetRealInputDerivatives`: not supported (canInterpolateInputs = false); `nvr = 0`
+/// is accepted as a no-op.
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2SetRealInputDerivatives",
+        mask::SET_REAL_INPUT_DERIVATIVES,
+        CS,
+        |_| {
+            if nvr == 0 {
+                return Ok(Status::Ok);
+            }
+            Err(ModelError::error(
+                "not supported (canInterpolateInputs = false)",
+            ))
+        },
+    )
+}
+
+/// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder = 0); `nvr = 0`
+/// is accepted as a no-op.
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    guarded::<M>(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        mask::GET_REAL_OUTPUT_DERIVATIVES,
+        CS,
+        |_| {
+            if nvr == 0 {
+                return Ok(Status::Ok);
+            }
+            Err(ModelError::error(
+                "not supported (maxOutputDerivativeOrder = 0)",
+            ))
+        },
+    )
+}
+
+/// Relative tolerance of the communication-point check.
+pub const TIME_REL_TOL: f64 = 1e-9;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_REL_TOL * a.abs().max(b.abs()).max(1.0)
+}
+
+/// `fmi2DoStep`: checks the communication point against the FMU's time (relative tolerance
+/// [`TIME_REL_TOL`] of max(1, |t|)), `h > 0` finite, the stop time, and a constant step if
+/// the table says `canHandleVariableCommunicationStepSize = false`; then calls
+/// [`Model::do_step`]. On success the time becomes `t + h` (snapped to the stop time when
+/// within tolerance).
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2DoStep", mask::DO_STEP, CS, |inst| {
+        let t = current_communication_point;
+        let h = communication_step_size;
+        check_finite(t, "currentCommunicationPoint")?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError::error(format!(
+                "communicationStepSize = {h} must be finite and > 0"
+            )));
+        }
+        if !close(t, inst.ls.time) {
+            return Err(ModelError::error(format!(
+                "currentCommunicationPoint = {t} does not match the FMU's time {}",
+                inst.ls.time
+            )));
+        }
+        let mut end = t + h;
+        if let Some(stop) = inst.ls.stop_time {
+            if end > stop && !close(end, stop) {
+                return Err(ModelError::error(format!(
+                    "step to {end} passes the stop time {stop}"
+                )));
+            }
+            if close(end, stop) {
+                end = stop;
+            }
+        }
+        if !inst
+            .data
+            .table
+            .capabilities
+            .can_handle_variable_communication_step_size
+        {
+            match inst.ls.first_step {
+                Some(h0) if !close(h, h0) => {
+                    return Err(ModelError::error(format!(
+                        "communicationStepSize = {h} differs from the first step {h0} \
+                         (canHandleVariableCommunicationStepSize = false)"
+                    )))
+                }
+                Some(_) => {}
+                None => inst.ls.first_step = Some(h),
+            }
+        }
+        match inst
+            .model
+            .do_step(inst.ls.time, end - inst.ls.time, &Logger::new(&inst.sink))
+        {
+            Ok(s) => {
+                inst.ls.time = end;
+                inst.ls.last_successful_time = end;
+                Ok(s)
+            }
+            Err(ModelError::Discard(m)) => {
+                inst.ls.state = State::StepFailed;
+                inst.ls.last_successful_time = inst.ls.time;
+                Err(ModelError::Discard(m))
+            }
+            Err(e) => Err(e),
+        }
+    })
+}
+
+/// `fmi2CancelStep`: steps are never asynchronous, so this is always an illegal call.
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, CS, |_| {
+        Ok(Status::Ok)
+    })
+}
+
+fn kind_name(s: fmi2StatusKind) -> String {
+    match s {
+        fmi2DoStepStatus => "fmi2DoStepStatus".into(),
+        fmi2PendingStatus => "fmi2PendingStatus".into(),
+        fmi2LastSuccessfulTime => "fmi2LastSuccessfulTime".into(),
+        fmi2Terminated => "fmi2Terminated".into(),
+        other => format!("invalid fmi2StatusKind {other}"),
+    }
+}
+
+/// `fmi2GetStatus`: only `fmi2DoStepStatus` after an asynchronous step is defined, which
+/// never happens here, so every kind is fmi2Discard.
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetStatus", mask::GET_STATUS, CS, |_| {
+        out_ref(value, "value")?;
+        Err(ModelError::discard(format!(
+            "{} is not available (no asynchronous steps)",
+            kind_name(s)
+        )))
+    })
+}
+
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is supported.
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetRealStatus", mask::GET_STATUS, CS, |inst| {
+        let out = out_ref(value, "value")?;
+        if s == fmi2LastSuccessfulTime {
+            *out = inst.ls.last_successful_time;
+            Ok(Status::Ok)
+        } else {
+            Err(ModelError::discard(format!(
+                "{} is not a Real status",
+                kind_name(s)
+            )))
+        }
+    })
+}
+
+/// `fmi2GetIntegerStatus`: no Integer status kinds exist.
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetIntegerStatus", mask::GET_STATUS, CS, |_| {
+        out_ref(value, "value")?;
+        Err(ModelError::discard(format!(
+            "{} is not an Integer status",
+            kind_name(s)
+        )))
+    })
+}
+
+/// `fmi2GetBooleanStatus`: `fmi2Terminated` is supported (true after a failed step, i.e. in
+/// StepFailed or Terminated).
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetBooleanStatus", mask::GET_STATUS, CS, |inst| {
+        let out = out_ref(value, "value")?;
+        if s == fmi2Terminated {
+            *out = matches!(inst.ls.state, State::StepFailed | State::Terminated) as fmi2Boolean;
+            Ok(Status::Ok)
+        } else {
+            Err(ModelError::discard(format!(
+                "{} is not a Boolean status",
+                kind_name(s)
+            )))
+        }
+    })
+}
+
+/// `fmi2GetStringStatus`: `fmi2PendingStatus` would be the only one; never available.
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetStringStatus", mask::GET_STATUS, CS, |_| {
+        out_ref(value, "value")?;
+        Err(ModelError::discard(format!(
+            "{} is not available (no asynchronous steps)",
+            kind_name(s)
+        )))
+    })
+}

@@ -1,0 +1,290 @@
+//! `Trivial`: the cheapest possible FMU built on the [`fmi2`] layer, the benchmark floor
+//! ("what the master costs with a model that does nothing").
+//!
+//! One Real input `u`, one continuous state `x` with `der(x) = k (u - x)`, output `y = x`,
+//! a tunable parameter `k` (default 1, so by default `x' = u - x`). Co-Simulation steps use
+//! the exact solution for an input held constant over the step,
+//! `x(t + h) = u + (x(t) - u) e^(-k h)`.
+//!
+//! | name | vr | causality | variability | start |
+//! |---|---|---|---|---|
+//! | `u` | 0 | input | continuous | 0 |
+//! | `x` | 1 | local (state) | continuous | 0 (initial exact) |
+//! | `y` | 2 | output | continuous | calculated |
+//! | `der(x)` | 3 | local | continuous | calculated |
+//! | `k` | 4 | parameter | tunable | 1 (min 0) |
+
+use std::sync::OnceLock;
+
+use fmi2::bytes::{Reader, Writer};
+use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
+use model_description::{
+    Capabilities, Causality, DefaultExperiment, Dependency, Initial, Kind, ModelTable, Start,
+    Variability, Variable,
+};
+
+pub const VR_U: u32 = 0;
+pub const VR_X: u32 = 1;
+pub const VR_Y: u32 = 2;
+pub const VR_DER_X: u32 = 3;
+pub const VR_K: u32 = 4;
+
+/// A Real variable without unit, min, max or derivative; the entries that need them
+/// override `kind` or `initial` with struct-update syntax.
+fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    variability: Variability,
+    start: Start,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        causality,
+        variability,
+        initial: None,
+        kind: real_kind(None, None),
+        start,
+        description,
+        source: "fmus/trivial",
+    }
+}
+
+fn real_kind(min: Option<f64>, derivative_of: Option<u32>) -> Kind {
+    Kind::Real {
+        unit: None,
+        display_unit: None,
+        min,
+        max: None,
+        nominal: None,
+        derivative_of,
+    }
+}
+
+/// The variable table of `Trivial` (built once).
+pub fn model_table() -> &'static ModelTable {
+    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        use Causality as C;
+        use Variability as V;
+        ModelTable {
+            model_name: "Trivial",
+            model_identifier: "Trivial",
+            description: "Benchmark floor: one first-order state, x' = k (u - x), y = x",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "auv-fmu",
+            copyright: "auv-fmu contributors",
+            license: "MIT OR Apache-2.0",
+            capabilities: Capabilities {
+                co_simulation: true,
+                model_exchange: true,
+                can_handle_variable_communication_step_size: true,
+                can_get_and_set_fmu_state: true,
+                can_serialize_fmu_state: true,
+                provides_directional_derivative: true,
+                can_be_instantiated_only_once_per_process: false,
+                can_not_use_memory_management_functions: true,
+                needs_execution_tool: false,
+                completed_integrator_step_not_needed: true,
+            },
+            units: vec![],
+            enumerations: vec![],
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 10.0,
+                tolerance: 1e-6,
+                step_size: 0.01,
+            },
+            variables: vec![
+                real(
+                    "u",
+                    VR_U,
+                    C::Input,
+                    V::Continuous,
+                    Start::Real(0.0),
+                    "input",
+                ),
+                Variable {
+                    initial: Some(Initial::Exact),
+                    ..real(
+                        "x",
+                        VR_X,
+                        C::Local,
+                        V::Continuous,
+                        Start::Real(0.0),
+                        "state",
+                    )
+                },
+                real(
+                    "y",
+                    VR_Y,
+                    C::Output,
+                    V::Continuous,
+                    Start::None,
+                    "output, y = x",
+                ),
+                Variable {
+                    kind: real_kind(None, Some(VR_X)),
+                    ..real(
+                        "der(x)",
+                        VR_DER_X,
+                        C::Local,
+                        V::Continuous,
+                        Start::None,
+                        "derivative of x, k (u - x)",
+                    )
+                },
+                Variable {
+                    kind: real_kind(Some(0.0), None),
+                    ..real(
+                        "k",
+                        VR_K,
+                        C::Parameter,
+                        V::Tunable,
+                        Start::Real(1.0),
+                        "rate [1/s]",
+                    )
+                },
+            ],
+            outputs: vec![Dependency {
+                vr: VR_Y,
+                depends_on: Some(vec![VR_X]),
+            }],
+            derivatives: vec![Dependency {
+                vr: VR_DER_X,
+                depends_on: Some(vec![VR_U, VR_X]),
+            }],
+            initial_unknowns: vec![],
+        }
+    })
+}
+
+/// The model state: three numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrivialModel {
+    pub u: f64,
+    pub x: f64,
+    pub k: f64,
+}
+
+impl TrivialModel {
+    #[inline]
+    fn der(&self) -> f64 {
+        self.k * (self.u - self.x)
+    }
+}
+
+impl Model for TrivialModel {
+    fn table() -> &'static ModelTable {
+        model_table()
+    }
+
+    fn new(_info: &InstanceInfo) -> Result<Self, ModelError> {
+        Ok(TrivialModel {
+            u: 0.0,
+            x: 0.0,
+            k: 1.0,
+        })
+    }
+
+    #[inline]
+    fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
+        Ok(match var.vr {
+            VR_U => self.u,
+            VR_X | VR_Y => self.x,
+            VR_DER_X => self.der(),
+            _ => self.k,
+        })
+    }
+
+    #[inline]
+    fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
+        check_real(var, value)?;
+        match var.vr {
+            VR_U => self.u = value,
+            VR_X => self.x = value,
+            VR_K => self.k = value,
+            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> ModelResult {
+        self.x = self.u + (self.x - self.u) * (-self.k * h).exp();
+        Ok(Status::Ok)
+    }
+
+    fn n_states(&self) -> usize {
+        1
+    }
+
+    fn get_states(&self, x: &mut [f64]) {
+        x[0] = self.x;
+    }
+
+    fn set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        if !x[0].is_finite() {
+            return Err(ModelError::error(format!(
+                "state x = {} is not finite",
+                x[0]
+            )));
+        }
+        self.x = x[0];
+        Ok(())
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), ModelError> {
+        dx[0] = self.der();
+        Ok(())
+    }
+
+    /// d der(x)/du = k, d der(x)/dx = -k, dy/dx = 1; everything else 0.
+    fn directional_derivative(
+        &mut self,
+        unknown: &[Var],
+        known: &[Var],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), ModelError> {
+        for (u, out) in unknown.iter().zip(dv_unknown.iter_mut()) {
+            *out = known
+                .iter()
+                .zip(dv_known)
+                .map(|(k, dv)| {
+                    let j = match (u.vr, k.vr) {
+                        (VR_DER_X, VR_U) => self.k,
+                        (VR_DER_X, VR_X) => -self.k,
+                        (VR_Y | VR_X, VR_X) => 1.0,
+                        (VR_U, VR_U) | (VR_K, VR_K) => 1.0,
+                        _ => 0.0,
+                    };
+                    j * dv
+                })
+                .sum();
+        }
+        Ok(())
+    }
+
+    fn serialize(&self) -> Vec<u8> {
+        let mut w = Writer::new();
+        w.f64(self.u).f64(self.x).f64(self.k);
+        w.finish()
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let mut r = Reader::new(bytes);
+        let m = TrivialModel {
+            u: r.f64()?,
+            x: r.f64()?,
+            k: r.f64()?,
+        };
+        r.finish()?;
+        *self = m;
+        Ok(())
+    }
+}
+
+fmi2::export_fmi2!(TrivialModel);

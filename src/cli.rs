@@ -322,7 +322,8 @@ fn write_row(csv: &mut String, sim: &Simulator, t: f64) {
         c.delta_r2,
         o.current_speed,
     ];
-    let line: Vec<String> = vals.iter().map(|v| format!("{v:.9e}")).collect();
+    // Shortest text that reads back to the same f64: CSV runs compare bit for bit.
+    let line: Vec<String> = vals.iter().map(|v| format!("{v:e}")).collect();
     csv.push_str(&line.join(","));
     csv.push('\n');
 }

@@ -142,6 +142,11 @@ impl OceanCurrent {
         self.speed
     }
 
+    /// Overrides the speed, m/s (Model Exchange evaluates the mean process at its own time).
+    pub fn set_speed(&mut self, speed: f64) {
+        self.speed = speed;
+    }
+
     /// The model's current in NED, m/s.
     pub fn velocity_ned(&self) -> Vector3<f64> {
         self.params.direction() * self.speed

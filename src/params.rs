@@ -207,15 +207,15 @@ parameter_sheet! {
 
     // --- Propeller (paper eqs. exprop, ekprop; coefficients MODEL.md 6), n in rev/s ---
     /// Thrust a1 n|n|, N/(rev/s)^2 (MODEL.md 6: fitted to n = 1413 rpm at 4 kn).
-    a1: "N.s^2" = 0.012438;
+    a1: "N.s^2/rev^2" = 0.012438;
     /// Thrust a2 n, N/(rev/s).
-    a2: "N.s" = 0.0;
+    a2: "N.s/rev" = 0.0;
     /// Thrust a3, N.
     a3: "N" = 0.0;
     /// Torque b1 n|n|, N m/(rev/s)^2 (MODEL.md 6: fitted to phi = -2.5941 deg at 4 kn).
-    b1: "N.m.s^2" = -4.6878e-4;
+    b1: "N.m.s^2/rev^2" = -4.6878e-4;
     /// Torque b2 n, N m/(rev/s).
-    b2: "N.m.s" = 0.0;
+    b2: "N.m.s/rev" = 0.0;
     /// Torque b3, N m.
     b3: "N.m" = 0.0;
 
@@ -234,7 +234,10 @@ impl VehicleParams {
 
     /// Every field with its name, in declaration order.
     pub fn named_values(&self) -> Vec<(&'static str, f64)> {
-        FIELDS.iter().map(|f| (f.name, self.get(f.name).unwrap_or(f64::NAN))).collect()
+        FIELDS
+            .iter()
+            .map(|f| (f.name, self.get(f.name).unwrap_or(f64::NAN)))
+            .collect()
     }
     /// Checks what physics requires of a parameter set; the error names the offending field.
     pub fn validate(&self) -> Result<(), ModelError> {

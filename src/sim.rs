@@ -172,6 +172,12 @@ impl Simulator {
         self.current_input_ned = ned;
     }
 
+    /// Sets the model current's speed U_c, m/s (Model Exchange follows the deterministic
+    /// mean U_c(t) instead of the sampled process).
+    pub fn set_model_current_speed(&mut self, speed: f64) {
+        self.current.set_speed(speed);
+    }
+
     /// Replaces the state (Model Exchange sets it from outside).
     pub fn set_state(&mut self, state: State) {
         self.state = state;

@@ -7,7 +7,7 @@
 //! w_r = U sin(alpha) cos(beta): seven equations for seven unknowns.
 
 use nalgebra::{SMatrix, SVector, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{Controls, EulerState, Plant, State};
 use crate::error::ModelError;
@@ -21,7 +21,7 @@ pub const TRIM_TOLERANCE: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 50;
 
 /// A level-flight equilibrium.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Trim {
     /// Speed through water, m/s.
     pub speed: f64,

@@ -15,6 +15,8 @@ pub mod lookup;
 pub mod sample;
 pub mod structure;
 pub mod table;
+pub mod tables;
+pub mod units;
 pub mod xml;
 
 pub use attrs::{format_f64, BaseType};

@@ -134,7 +134,10 @@ pub struct Capabilities {
 /// The log categories of FMI 2.0 `<LogCategories>`: (name, description).
 pub const STANDARD_LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logStatusWarning", "Messages with status fmi2Warning"),
-    ("logStatusError", "Messages with status fmi2Error or fmi2Fatal"),
+    (
+        "logStatusError",
+        "Messages with status fmi2Error or fmi2Fatal",
+    ),
     ("logEvents", "Initialisation, steps and state changes"),
     ("logAll", "Every message"),
 ];

@@ -1,5 +1,5 @@
-//! The one list of FMU crates the packager knows. To add an FMU: add its crate as a
-//! dependency in `packaging/Cargo.toml` and one line here.
+//! The one list of FMU crates the packager knows. To add an FMU: put its table in
+//! `model_description::tables` (the packager reads it without linking the FMU) and add one line here.
 
 use model_description::ModelTable;
 
@@ -15,8 +15,15 @@ pub struct FmuCrate {
 }
 
 /// Every FMU packaged by `cargo xtask dist`, in packaging order.
-pub const FMUS: &[FmuCrate] = &[FmuCrate {
-    package: "trivial-fmu",
-    lib_stem: "trivial_fmu",
-    table: trivial_fmu::model_table,
-}];
+pub const FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        package: "auv-plant-fmu",
+        lib_stem: "auv_plant_fmu",
+        table: model_description::tables::plant::plant_table,
+    },
+    FmuCrate {
+        package: "trivial-fmu",
+        lib_stem: "trivial_fmu",
+        table: model_description::tables::trivial::trivial_table,
+    },
+];

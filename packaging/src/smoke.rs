@@ -3,7 +3,7 @@
 //! Two masters: fmpy from the workspace's `.venv` if it is already set up, else a minimal
 //! FMI 2.0 master in Rust that `dlopen`s the FMU's shared library (extracted from the `.fmu`)
 //! and calls the C `fmi2*` functions: Co-Simulation with fixed communication steps, and Model
-//! Exchange with explicit Euler, each over the default experiment.
+//! Exchange with Heun's method, each over the default experiment.
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::io::Read;
@@ -42,7 +42,7 @@ for kind, present in (('CoSimulation', md.coSimulation), ('ModelExchange', md.mo
     if present is None:
         continue
     res = simulate_fmu(path, fmi_type=kind, output=outputs or None,
-                       solver='Euler' if kind == 'ModelExchange' else 'CVode')
+                       solver='CVode')
     last = res[-1]
     values = ' '.join('%s=%.6g' % (n, last[n]) for n in outputs)
     parts.append('%s t=%.6g rows=%d %s' % ('CS' if kind == 'CoSimulation' else 'ME', last['time'], len(res), values))
@@ -305,9 +305,16 @@ fn run(fmi: &Fmi, table: &ModelTable, resources: &Path, fmu_type: c_int) -> Resu
                     check("fmi2GetContinuousStates", get_x(c, x.as_mut_ptr(), nx))?;
                     check("fmi2GetDerivatives", get_dx(c, dx.as_mut_ptr(), nx))?;
                     t = d.start_time + (i + 1) as f64 * h;
+                    // Heun's method (explicit trapezoid): explicit Euler is unstable on
+                    // lightly damped oscillators such as the AUV's roll mode.
+                    let predicted: Vec<f64> =
+                        x.iter().zip(&dx).map(|(xi, dxi)| xi + h * dxi).collect();
                     check("fmi2SetTime", set_time(c, t))?;
-                    for (xi, dxi) in x.iter_mut().zip(&dx) {
-                        *xi += h * dxi;
+                    check("fmi2SetContinuousStates", set_x(c, predicted.as_ptr(), nx))?;
+                    let mut dx_end = vec![0.0; nx];
+                    check("fmi2GetDerivatives", get_dx(c, dx_end.as_mut_ptr(), nx))?;
+                    for ((xi, d0), d1) in x.iter_mut().zip(&dx).zip(&dx_end) {
+                        *xi += 0.5 * h * (d0 + d1);
                     }
                     check("fmi2SetContinuousStates", set_x(c, x.as_ptr(), nx))?;
                     let (mut enter_event, mut stop) = (0, 0);
@@ -371,7 +378,7 @@ fn smoke_native(root: &Path, table: &ModelTable, fmu: &Path) -> Result<String, S
     let caps = table.capabilities;
     for (present, kind, label) in [
         (caps.co_simulation, CO_SIMULATION, "CS"),
-        (caps.model_exchange, MODEL_EXCHANGE, "ME (Euler)"),
+        (caps.model_exchange, MODEL_EXCHANGE, "ME (Heun)"),
     ] {
         if !present {
             continue;

@@ -1,0 +1,581 @@
+//! `AUVPlant`: the 6-DOF vehicle of the `auv_fmu` library as an FMI 2.0 FMU (Co-Simulation
+//! and Model Exchange in one binary).
+//!
+//! The variables and their value references are the table
+//! `model_description::tables::plant`; this crate maps them onto the library:
+//! parameters into [`VehicleParams`], [`CurrentParams`] and the start settings, inputs into
+//! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
+//! Everything physical lives in the library, so the FMU and the library give the same numbers.
+
+use auv_fmu::current::{CurrentParams, OceanCurrent};
+use auv_fmu::dynamics::ClampReport;
+use auv_fmu::params::FIELDS;
+use auv_fmu::sim::check_state;
+use auv_fmu::{
+    Controls, InitialCondition, Method, Outputs, Plant, Simulator, State, StepConfig, Trim,
+    VehicleParams,
+};
+use fmi2::{
+    check_integer, check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult,
+    Status, Var,
+};
+use model_description::tables::plant::{
+    plant_table, vr, CURRENT_PARAMS, INITIAL_PARAMS, STATE_VRS,
+};
+use model_description::ModelTable;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// The table accessor the packager reads.
+pub fn model_table() -> &'static ModelTable {
+    plant_table()
+}
+
+/// Everything a master sets before initialisation ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Settings {
+    vehicle: VehicleParams,
+    current: CurrentParams,
+    /// x0 y0 z0 (m), phi0 theta0 psi0 (rad), u0 v0 w0 (m/s), p0 q0 r0 (rad/s).
+    initial: [f64; 12],
+    start_at_trim: bool,
+    /// m/s
+    trim_speed: f64,
+    step: StepConfig,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        let start = |vr: u32| match plant_table().real(vr).map(|(_, v)| &v.start) {
+            Some(model_description::Start::Real(x)) => *x,
+            _ => 0.0,
+        };
+        Settings {
+            vehicle: VehicleParams::default(),
+            current: CurrentParams::default(),
+            initial: [0.0; 12],
+            start_at_trim: true,
+            trim_speed: start(vr::TRIM_SPEED),
+            step: StepConfig {
+                method: Method::Rk4,
+                h: start(vr::H),
+                rtol: start(vr::RTOL),
+                atol: start(vr::RTOL) * 1e-3,
+            },
+        }
+    }
+}
+
+/// The running vehicle, built from the settings when they are complete.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Running {
+    sim: Simulator,
+    /// The trim at `trim_speed`, or why there is none.
+    trim: Result<Trim, String>,
+    /// Output cache, cleared whenever the state or an input changes.
+    #[serde(skip)]
+    outputs: Option<Outputs>,
+}
+
+/// The FMU instance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlantModel {
+    settings: Settings,
+    controls: Controls,
+    /// External current input, NED, m/s.
+    current_input: [f64; 3],
+    running: Option<Running>,
+    /// Clamps already reported (each kind is reported once per instance).
+    warned: (bool, bool),
+    model_exchange: bool,
+    start_time: f64,
+}
+
+/// Bumped whenever the serialised layout of [`PlantModel`] changes.
+const STATE_FORMAT: u32 = 1;
+
+impl PlantModel {
+    fn build(&self) -> Result<Running, String> {
+        let s = &self.settings;
+        let plant = Plant::new(s.vehicle.clone()).map_err(|e| e.to_string())?;
+        let current = OceanCurrent::new(s.current.clone()).map_err(|e| e.to_string())?;
+        let trim = auv_fmu::trim(&plant, s.trim_speed).map_err(|e| e.to_string());
+        let i = &s.initial;
+        let initial = if s.start_at_trim {
+            let t = trim.as_ref().map_err(|e| format!("start_at_trim: {e}"))?;
+            t.initial_condition([i[0], i[1], i[2]], i[5])
+        } else {
+            InitialCondition {
+                position: [i[0], i[1], i[2]],
+                euler: [i[3], i[4], i[5]],
+                nu_r: [i[6], i[7], i[8], i[9], i[10], i[11]],
+            }
+        };
+        let sim = Simulator::new(plant, current, s.step, initial.to_state(), self.start_time)
+            .map_err(|e| e.to_string())?;
+        Ok(Running {
+            sim,
+            trim,
+            outputs: None,
+        })
+    }
+
+    fn running(&mut self) -> Result<&mut Running, ModelError> {
+        if self.running.is_none() {
+            self.running = Some(self.build().map_err(ModelError::error)?);
+        }
+        Ok(self.running.as_mut().expect("just built"))
+    }
+
+    /// Settings may change only before the vehicle is built; a set drops a stale build.
+    fn settings_changed(&mut self) {
+        self.running = None;
+    }
+
+    fn apply_inputs(&mut self) -> Result<(), ModelError> {
+        let controls = self.controls;
+        let current = Vector3::from(self.current_input);
+        let r = self.running()?;
+        r.sim.set_controls(controls);
+        r.sim.set_current_input(current);
+        r.outputs = None;
+        Ok(())
+    }
+
+    fn outputs(&mut self) -> Result<Outputs, ModelError> {
+        self.apply_inputs()?;
+        let r = self.running()?;
+        if r.outputs.is_none() {
+            r.outputs = Some(r.sim.outputs());
+        }
+        Ok(r.outputs.expect("just computed"))
+    }
+
+    /// Reports a clamped command once per kind; returns whether it warned now.
+    fn report_clamps(&mut self, log: &Logger) -> bool {
+        let (_, report): (Controls, ClampReport) = self.controls.clamped(&self.settings.vehicle);
+        let p = &self.settings.vehicle;
+        let mut warned = false;
+        if report.fins && !self.warned.0 {
+            let c = self.controls;
+            log.warn(&format!(
+                "fin command (delta_s1 {:.4}, delta_s2 {:.4}, delta_r1 {:.4}, delta_r2 {:.4} rad) beyond fin_limit {:.4} rad: clamped (reported once)",
+                c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2, p.fin_limit
+            ));
+            self.warned.0 = true;
+            warned = true;
+        }
+        if report.rpm && !self.warned.1 {
+            log.warn(&format!(
+                "n_prop = {:.1} rpm beyond rpm_limit {:.1} rpm: clamped (reported once)",
+                self.controls.n_rpm, p.rpm_limit
+            ));
+            self.warned.1 = true;
+            warned = true;
+        }
+        warned
+    }
+
+    fn state_value(&mut self, index: usize) -> Result<f64, ModelError> {
+        Ok(self.running()?.sim.state()[index])
+    }
+
+    fn derivative_vector(&mut self) -> Result<State, ModelError> {
+        self.apply_inputs()?;
+        let d = self.running()?.sim.derivative();
+        if let Some(i) = d.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::error(format!(
+                "der state {i} is not finite: the state is outside the model's range"
+            )));
+        }
+        Ok(d)
+    }
+
+    fn trim_output(&mut self, pick: fn(&Trim) -> f64) -> Result<f64, ModelError> {
+        // No trim at this speed: 0, and a warning at initialisation says why (never NaN).
+        Ok(self.running()?.trim.as_ref().map(pick).unwrap_or(0.0))
+    }
+
+    fn set_state_component(&mut self, index: usize, value: f64) -> Result<(), ModelError> {
+        let r = self.running()?;
+        let mut s = *r.sim.state();
+        s[index] = value;
+        r.sim.set_state(s);
+        r.outputs = None;
+        Ok(())
+    }
+
+    fn set_known(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
+        if let Some(i) = STATE_VRS.iter().position(|&s| s == var.vr) {
+            return self.set_state_component(i, value);
+        }
+        match var.vr {
+            vr::N_PROP..=vr::CURRENT_DOWN => self.set_real(var, value),
+            _ => Err(ModelError::error(format!(
+                "directional derivative with respect to {} is not provided (only states and inputs)",
+                var.name()
+            ))),
+        }
+    }
+}
+
+impl Model for PlantModel {
+    fn table() -> &'static ModelTable {
+        plant_table()
+    }
+
+    fn new(info: &InstanceInfo) -> Result<Self, ModelError> {
+        Ok(PlantModel {
+            settings: Settings::default(),
+            controls: Controls::default(),
+            current_input: [0.0; 3],
+            running: None,
+            warned: (false, false),
+            model_exchange: info.fmu_type == FmuType::ModelExchange,
+            start_time: 0.0,
+        })
+    }
+
+    fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
+        let s = &self.settings;
+        let v = var.vr;
+        let value = match v {
+            vr::N_PROP => self.controls.n_rpm,
+            vr::DELTA_S1 => self.controls.delta_s1,
+            vr::DELTA_S2 => self.controls.delta_s2,
+            vr::DELTA_R1 => self.controls.delta_r1,
+            vr::DELTA_R2 => self.controls.delta_r2,
+            vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
+                self.current_input[(v - vr::CURRENT_NORTH) as usize]
+            }
+            vr::X..=vr::Z => self.state_value((v - vr::X) as usize)?,
+            vr::U_R..=vr::R => self.state_value(7 + (v - vr::U_R) as usize)?,
+            vr::PHI..=vr::PSI => self.outputs()?.euler[(v - vr::PHI) as usize],
+            vr::U..=vr::W => self.outputs()?.velocity_ground[(v - vr::U) as usize],
+            vr::SPEED => self.outputs()?.speed,
+            vr::ALPHA => self.outputs()?.alpha,
+            vr::BETA => self.outputs()?.beta,
+            vr::CURRENT_SPEED => self.outputs()?.current_speed,
+            vr::TRIM_N_PROP => self.trim_output(|t| t.n_rpm)?,
+            vr::TRIM_DELTA_S => self.trim_output(|t| t.delta_s)?,
+            vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
+            q if (vr::QUAT..vr::QUAT + 4).contains(&q) => {
+                self.state_value(3 + (q - vr::QUAT) as usize)?
+            }
+            d if (vr::DER..vr::DER + 13).contains(&d) => {
+                self.derivative_vector()?[(d - vr::DER) as usize]
+            }
+            p if (vr::VEHICLE..vr::VEHICLE + FIELDS.len() as u32).contains(&p) => {
+                let name = FIELDS[(p - vr::VEHICLE) as usize].name;
+                s.vehicle.get(name).expect("FIELDS names are fields")
+            }
+            c if (vr::CURRENT..vr::CURRENT + CURRENT_PARAMS.len() as u32).contains(&c) => {
+                let cp = &s.current;
+                [
+                    cp.U_c0, cp.alpha_c, cp.beta_c, cp.zeta, cp.mu_mean, cp.sigma,
+                ][(c - vr::CURRENT) as usize]
+            }
+            i if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&i) => {
+                s.initial[(i - vr::INITIAL) as usize]
+            }
+            vr::TRIM_SPEED => s.trim_speed,
+            vr::H => s.step.h,
+            vr::RTOL => s.step.rtol,
+            _ => {
+                return Err(ModelError::error(format!(
+                    "{} (vr {v}) has no value",
+                    var.name()
+                )))
+            }
+        };
+        Ok(value)
+    }
+
+    fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
+        check_real(var, value)?;
+        let v = var.vr;
+        match v {
+            vr::N_PROP => self.controls.n_rpm = value,
+            vr::DELTA_S1 => self.controls.delta_s1 = value,
+            vr::DELTA_S2 => self.controls.delta_s2 = value,
+            vr::DELTA_R1 => self.controls.delta_r1 = value,
+            vr::DELTA_R2 => self.controls.delta_r2 = value,
+            vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
+                self.current_input[(v - vr::CURRENT_NORTH) as usize] = value
+            }
+            _ => {
+                let s = &mut self.settings;
+                if (vr::VEHICLE..vr::VEHICLE + FIELDS.len() as u32).contains(&v) {
+                    let name = FIELDS[(v - vr::VEHICLE) as usize].name;
+                    let mut candidate = s.vehicle.clone();
+                    *candidate.get_mut(name).expect("FIELDS names are fields") = value;
+                    candidate
+                        .validate()
+                        .map_err(|e| ModelError::error(e.to_string()))?;
+                    s.vehicle = candidate;
+                } else if (vr::CURRENT..vr::CURRENT + CURRENT_PARAMS.len() as u32).contains(&v) {
+                    let cp = &mut s.current;
+                    let field = [
+                        &mut cp.U_c0,
+                        &mut cp.alpha_c,
+                        &mut cp.beta_c,
+                        &mut cp.zeta,
+                        &mut cp.mu_mean,
+                        &mut cp.sigma,
+                    ];
+                    *field
+                        .into_iter()
+                        .nth((v - vr::CURRENT) as usize)
+                        .expect("in range") = value;
+                } else if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&v) {
+                    s.initial[(v - vr::INITIAL) as usize] = value;
+                } else if v == vr::TRIM_SPEED {
+                    s.trim_speed = value;
+                } else if v == vr::H {
+                    s.step.h = value;
+                } else if v == vr::RTOL {
+                    s.step.rtol = value;
+                    s.step.atol = value * 1e-3;
+                } else {
+                    return Err(ModelError::error(format!(
+                        "{} (vr {v}) cannot be set",
+                        var.name()
+                    )));
+                }
+                self.settings_changed();
+                return Ok(());
+            }
+        }
+        if let Some(r) = self.running.as_mut() {
+            r.outputs = None;
+        }
+        Ok(())
+    }
+
+    fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
+        match var.vr {
+            vr::CURRENT_SEED => Ok(self.settings.current.seed as i32),
+            vr::INTEGRATOR => Ok(match self.settings.step.method {
+                Method::Rk4 => 1,
+                Method::Dopri5 => 2,
+            }),
+            _ => Err(ModelError::error(format!(
+                "{} has no Integer value",
+                var.name()
+            ))),
+        }
+    }
+
+    fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
+        check_integer(var, value)?;
+        match var.vr {
+            vr::CURRENT_SEED => self.settings.current.seed = value as u64,
+            vr::INTEGRATOR => {
+                self.settings.step.method = match value {
+                    1 => Method::Rk4,
+                    2 => Method::Dopri5,
+                    other => {
+                        return Err(ModelError::error(format!(
+                            "integrator = {other}: not an item of Integrator (1 rk4, 2 dopri5)"
+                        )))
+                    }
+                }
+            }
+            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
+        }
+        self.settings_changed();
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
+        match var.vr {
+            vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
+            _ => Err(ModelError::error(format!(
+                "{} has no Boolean value",
+                var.name()
+            ))),
+        }
+    }
+
+    fn set_boolean(&mut self, var: Var, value: bool) -> Result<(), ModelError> {
+        match var.vr {
+            vr::START_AT_TRIM => self.settings.start_at_trim = value,
+            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
+        }
+        self.settings_changed();
+        Ok(())
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+        _stop: Option<f64>,
+    ) -> ModelResult {
+        if start_time != self.start_time {
+            self.start_time = start_time;
+            self.settings_changed();
+        }
+        Ok(Status::Ok)
+    }
+
+    fn exit_initialization_mode(&mut self, log: &Logger) -> ModelResult {
+        let model_exchange = self.model_exchange;
+        let sigma = self.settings.current.sigma;
+        let r = self.running()?;
+        let mut status = Status::Ok;
+        if let Err(e) = &r.trim {
+            log.warn(&format!("no trim at trim_speed, trim.* outputs are 0: {e}"));
+            status = Status::Warning;
+        }
+        if model_exchange && sigma > 0.0 {
+            log.warn("current.sigma > 0 is ignored in Model Exchange: the current follows its mean U_c(t)");
+            status = Status::Warning;
+        }
+        Ok(status)
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, log: &Logger) -> ModelResult {
+        let warned = self.report_clamps(log);
+        self.apply_inputs()?;
+        let r = self.running()?;
+        let before = r.sim.clone();
+        if let Err(e) = r.sim.advance(h) {
+            // Roll back: the instance stays at the communication point, usable.
+            r.sim = before;
+            return Err(ModelError::error(e.to_string()));
+        }
+        r.outputs = None;
+        Ok(if warned { Status::Warning } else { Status::Ok })
+    }
+
+    fn n_states(&self) -> usize {
+        13
+    }
+
+    fn set_time(&mut self, t: f64) {
+        let start = self.start_time;
+        let speed = self.settings.current.mean_speed_at(t - start);
+        if let Ok(r) = self.running() {
+            r.sim.set_model_current_speed(speed);
+            r.outputs = None;
+        }
+    }
+
+    fn get_states(&self, x: &mut [f64]) {
+        match &self.running {
+            Some(r) => x.copy_from_slice(r.sim.state().as_slice()),
+            None => match self.build() {
+                Ok(r) => x.copy_from_slice(r.sim.state().as_slice()),
+                Err(_) => x.fill(0.0),
+            },
+        }
+    }
+
+    fn set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        let s = State::from_column_slice(x);
+        // Only non-finite values are refused: an implicit solver's trial states may be wild,
+        // and judging them is the integrator's business (the derivatives stay finite).
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::error(format!(
+                "continuous state {} = {} is not finite",
+                auv_fmu::sim::STATE_NAMES[i],
+                s[i]
+            )));
+        }
+        let r = self.running()?;
+        r.sim.set_state(s);
+        r.outputs = None;
+        Ok(())
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), ModelError> {
+        dx.copy_from_slice(self.derivative_vector()?.as_slice());
+        Ok(())
+    }
+
+    fn nominals(&self, x_nominal: &mut [f64]) {
+        // Positions in metres over a survey, the rest of order one.
+        for (i, n) in x_nominal.iter_mut().enumerate() {
+            *n = if i < 3 { 10.0 } else { 1.0 };
+        }
+    }
+
+    fn completed_integrator_step(&mut self, log: &Logger) -> ModelResult<(bool, bool)> {
+        self.report_clamps(log);
+        Ok((false, false))
+    }
+
+    fn directional_derivative(
+        &mut self,
+        unknown: &[Var],
+        known: &[Var],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), ModelError> {
+        // Central difference along the seed direction: J dv in two evaluations, whatever the
+        // number of knowns.
+        let mut base = Vec::with_capacity(known.len());
+        for &k in known {
+            base.push(self.get_real(k)?);
+        }
+        let scale = base.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let norm = dv_known.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if norm == 0.0 {
+            dv_unknown.fill(0.0);
+            return Ok(());
+        }
+        let eps = 1e-6 * scale / norm;
+        let evaluate = |sign: f64| -> Result<Vec<f64>, ModelError> {
+            let mut probe = self.clone();
+            for ((&k, b), dv) in known.iter().zip(&base).zip(dv_known) {
+                probe.set_known(k, b + sign * eps * dv)?;
+            }
+            unknown.iter().map(|&u| probe.get_real(u)).collect()
+        };
+        let plus = evaluate(1.0)?;
+        let minus = evaluate(-1.0)?;
+        for ((out, p), m) in dv_unknown.iter_mut().zip(plus).zip(minus) {
+            *out = (p - m) / (2.0 * eps);
+        }
+        Ok(())
+    }
+
+    fn serialize(&self) -> Vec<u8> {
+        let mut bytes = STATE_FORMAT.to_le_bytes().to_vec();
+        bytes.extend(bincode::serialize(self).expect("plain data serialises"));
+        bytes
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let (format, body) = bytes
+            .split_first_chunk::<4>()
+            .ok_or_else(|| ModelError::error("serialized state too short for its format tag"))?;
+        let format = u32::from_le_bytes(*format);
+        if format != STATE_FORMAT {
+            return Err(ModelError::error(format!(
+                "serialized state has format {format}, this AUVPlant reads format {STATE_FORMAT}"
+            )));
+        }
+        let restored: PlantModel = bincode::deserialize(body)
+            .map_err(|e| ModelError::error(format!("corrupt serialized state: {e}")))?;
+        // The bytes decoded, but they must also describe a vehicle that makes sense.
+        restored
+            .settings
+            .vehicle
+            .validate()
+            .and(restored.settings.current.validate())
+            .and(restored.settings.step.validate())
+            .map_err(|e| {
+                ModelError::error(format!("serialized state holds invalid settings: {e}"))
+            })?;
+        if let Some(r) = &restored.running {
+            check_state(r.sim.state())
+                .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
+        }
+        *self = restored;
+        Ok(())
+    }
+}
+
+fmi2::export_fmi2!(PlantModel);

@@ -1,0 +1,4 @@
+//! The variable tables of the project's FMUs, one module each.
+
+pub mod plant;
+pub mod trivial;

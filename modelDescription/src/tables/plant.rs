@@ -1,0 +1,749 @@
+//! The variable table of `AUVPlant`: the 6-DOF vehicle as an FMU.
+//!
+//! Value references are fixed here and nowhere else; the FMU crate dispatches on the
+//! constants of [`vr`] and on the parameter blocks below. Vehicle parameters come from
+//! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter
+//! added to the library appears in the FMU with the next build.
+
+use std::sync::OnceLock;
+
+use auv_fmu::params::{ParamInfo, FIELDS};
+use auv_fmu::{VehicleParams, KNOT_MPS};
+
+use crate::table::*;
+use crate::units::UnitSet;
+
+/// Value references of the plant's variables (Real unless noted).
+pub mod vr {
+    // Inputs.
+    pub const N_PROP: u32 = 0;
+    pub const DELTA_S1: u32 = 1;
+    pub const DELTA_S2: u32 = 2;
+    pub const DELTA_R1: u32 = 3;
+    pub const DELTA_R2: u32 = 4;
+    pub const CURRENT_NORTH: u32 = 5;
+    pub const CURRENT_EAST: u32 = 6;
+    pub const CURRENT_DOWN: u32 = 7;
+    // Outputs.
+    pub const X: u32 = 10;
+    pub const Y: u32 = 11;
+    pub const Z: u32 = 12;
+    pub const PHI: u32 = 13;
+    pub const THETA: u32 = 14;
+    pub const PSI: u32 = 15;
+    pub const U: u32 = 16;
+    pub const V: u32 = 17;
+    pub const W: u32 = 18;
+    pub const U_R: u32 = 19;
+    pub const V_R: u32 = 20;
+    pub const W_R: u32 = 21;
+    pub const P: u32 = 22;
+    pub const Q: u32 = 23;
+    pub const R: u32 = 24;
+    pub const SPEED: u32 = 25;
+    pub const ALPHA: u32 = 26;
+    pub const BETA: u32 = 27;
+    pub const CURRENT_SPEED: u32 = 28;
+    pub const TRIM_N_PROP: u32 = 29;
+    pub const TRIM_DELTA_S: u32 = 30;
+    pub const TRIM_DELTA_R: u32 = 31;
+    /// The quaternion states quat.w, quat.x, quat.y, quat.z (locals).
+    pub const QUAT: u32 = 40;
+    /// The 13 derivatives der(x) .. der(r), in state order.
+    pub const DER: u32 = 50;
+    /// The vehicle parameters: FIELDS[i] has vr VEHICLE + i.
+    pub const VEHICLE: u32 = 100;
+    /// Current model: U_c0, alpha_c, beta_c, zeta, mu_mean, sigma.
+    pub const CURRENT: u32 = 200;
+    /// Initial state: x0 y0 z0 phi0 theta0 psi0 u0 v0 w0 p0 q0 r0.
+    pub const INITIAL: u32 = 220;
+    pub const TRIM_SPEED: u32 = 240;
+    pub const H: u32 = 241;
+    pub const RTOL: u32 = 242;
+    // Integer / Enumeration.
+    pub const CURRENT_SEED: u32 = 0;
+    pub const INTEGRATOR: u32 = 1;
+    // Boolean.
+    pub const START_AT_TRIM: u32 = 0;
+}
+
+/// The 13 continuous states in ME order, as value references (x y z, quaternion, nu_r).
+pub const STATE_VRS: [u32; 13] = [
+    vr::X,
+    vr::Y,
+    vr::Z,
+    vr::QUAT,
+    vr::QUAT + 1,
+    vr::QUAT + 2,
+    vr::QUAT + 3,
+    vr::U_R,
+    vr::V_R,
+    vr::W_R,
+    vr::P,
+    vr::Q,
+    vr::R,
+];
+
+/// Names of the current-model parameters, in vr order from [`vr::CURRENT`].
+pub const CURRENT_PARAMS: [(&str, &str, f64, &str); 6] = [
+    ("current.U_c0", "m/s", 0.0, "Initial current speed U_c(0)"),
+    (
+        "current.alpha_c",
+        "rad",
+        0.0,
+        "Vertical direction of the current (positive: flowing down)",
+    ),
+    (
+        "current.beta_c",
+        "rad",
+        0.0,
+        "Horizontal direction of the current, from north towards east",
+    ),
+    (
+        "current.zeta",
+        "1/s",
+        0.0,
+        "Gauss-Markov rate zeta in U_c' + zeta U_c = mu (0: random walk)",
+    ),
+    (
+        "current.mu_mean",
+        "m/s^2",
+        0.0,
+        "Mean forcing mu; the steady speed is mu_mean / zeta",
+    ),
+    (
+        "current.sigma",
+        "m/s^2",
+        0.0,
+        "White-noise intensity of mu (Co-Simulation only; 0: deterministic)",
+    ),
+];
+
+/// Initial-state parameters, in vr order from [`vr::INITIAL`].
+pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
+    ("x0", "m", "Initial north position"),
+    ("y0", "m", "Initial east position"),
+    ("z0", "m", "Initial depth"),
+    ("phi0", "rad", "Initial roll"),
+    ("theta0", "rad", "Initial pitch"),
+    ("psi0", "rad", "Initial heading (kept when start_at_trim)"),
+    ("u0", "m/s", "Initial surge velocity relative to the water"),
+    ("v0", "m/s", "Initial sway velocity relative to the water"),
+    ("w0", "m/s", "Initial heave velocity relative to the water"),
+    ("p0", "rad/s", "Initial roll rate"),
+    ("q0", "rad/s", "Initial pitch rate"),
+    ("r0", "rad/s", "Initial yaw rate"),
+];
+
+const SOURCE_MODEL: &str = "MODEL.md 1, 7";
+
+fn real(
+    name: &'static str,
+    vr: u32,
+    c: Causality,
+    unit: &'static str,
+    start: Start,
+    desc: &'static str,
+) -> Variable {
+    let (variability, initial) = match c {
+        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+        Causality::Input => (Variability::Continuous, None),
+        _ => (Variability::Continuous, Some(Initial::Calculated)),
+    };
+    let display_unit = if unit == "rad" {
+        Some("deg")
+    } else if unit == "rad/s" {
+        Some("deg/s")
+    } else {
+        None
+    };
+    Variable {
+        name,
+        vr,
+        causality: c,
+        variability,
+        initial,
+        kind: Kind::Real {
+            unit: if unit.is_empty() { None } else { Some(unit) },
+            display_unit,
+            min: None,
+            max: None,
+            nominal: None,
+            derivative_of: None,
+        },
+        start,
+        description: desc,
+        source: SOURCE_MODEL,
+    }
+}
+
+fn with_min(mut v: Variable, lo: f64) -> Variable {
+    if let Kind::Real { min, .. } = &mut v.kind {
+        *min = Some(lo);
+    }
+    v
+}
+
+fn with_range(mut v: Variable, lo: f64, hi: f64) -> Variable {
+    if let Kind::Real { min, max, .. } = &mut v.kind {
+        *min = Some(lo);
+        *max = Some(hi);
+    }
+    v
+}
+
+fn sourced(mut v: Variable, source: &'static str) -> Variable {
+    v.source = source;
+    v
+}
+
+/// Parameters that physics requires to be positive (validated again by the library).
+const POSITIVE: [&str; 8] = [
+    "m",
+    "rho",
+    "g",
+    "Ixx",
+    "Iyy",
+    "Izz",
+    "fin_limit",
+    "rpm_limit",
+];
+
+fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParams) -> Variable {
+    let default = defaults.get(info.name).expect("FIELDS names are fields");
+    let v = real(
+        info.name,
+        vr::VEHICLE + i as u32,
+        Causality::Parameter,
+        info.unit,
+        Start::Real(default),
+        info.doc.trim(),
+    );
+    let v = sourced(v, "paper tables tmodpara, tfc; MODEL.md 2-6");
+    if POSITIVE.contains(&info.name) {
+        with_min(v, f64::MIN_POSITIVE)
+    } else {
+        v
+    }
+}
+
+fn variables() -> Vec<Variable> {
+    use Causality::{Input, Local, Output, Parameter};
+    let mut v = vec![
+        sourced(
+            real(
+                "n_prop",
+                vr::N_PROP,
+                Input,
+                "rpm",
+                Start::Real(0.0),
+                "Propeller speed command (clamped to rpm_limit)",
+            ),
+            "MODEL.md 6",
+        ),
+        sourced(
+            real(
+                "delta_s1",
+                vr::DELTA_S1,
+                Input,
+                "rad",
+                Start::Real(0.0),
+                "Port stern plane (clamped to fin_limit)",
+            ),
+            "MODEL.md 6",
+        ),
+        sourced(
+            real(
+                "delta_s2",
+                vr::DELTA_S2,
+                Input,
+                "rad",
+                Start::Real(0.0),
+                "Starboard stern plane (clamped to fin_limit)",
+            ),
+            "MODEL.md 6",
+        ),
+        sourced(
+            real(
+                "delta_r1",
+                vr::DELTA_R1,
+                Input,
+                "rad",
+                Start::Real(0.0),
+                "Upper rudder (clamped to fin_limit)",
+            ),
+            "MODEL.md 6",
+        ),
+        sourced(
+            real(
+                "delta_r2",
+                vr::DELTA_R2,
+                Input,
+                "rad",
+                Start::Real(0.0),
+                "Lower rudder (clamped to fin_limit)",
+            ),
+            "MODEL.md 6",
+        ),
+        real(
+            "current_north",
+            vr::CURRENT_NORTH,
+            Input,
+            "m/s",
+            Start::Real(0.0),
+            "Current north, added to the internal current model",
+        ),
+        real(
+            "current_east",
+            vr::CURRENT_EAST,
+            Input,
+            "m/s",
+            Start::Real(0.0),
+            "Current east, added to the internal current model",
+        ),
+        real(
+            "current_down",
+            vr::CURRENT_DOWN,
+            Input,
+            "m/s",
+            Start::Real(0.0),
+            "Current down, added to the internal current model",
+        ),
+        real(
+            "x",
+            vr::X,
+            Output,
+            "m",
+            Start::None,
+            "North position (state)",
+        ),
+        real(
+            "y",
+            vr::Y,
+            Output,
+            "m",
+            Start::None,
+            "East position (state)",
+        ),
+        real(
+            "z",
+            vr::Z,
+            Output,
+            "m",
+            Start::None,
+            "Depth, positive down (state)",
+        ),
+        real(
+            "phi",
+            vr::PHI,
+            Output,
+            "rad",
+            Start::None,
+            "Roll angle (zyx Euler)",
+        ),
+        real(
+            "theta",
+            vr::THETA,
+            Output,
+            "rad",
+            Start::None,
+            "Pitch angle (zyx Euler)",
+        ),
+        real(
+            "psi",
+            vr::PSI,
+            Output,
+            "rad",
+            Start::None,
+            "Heading (zyx Euler), in (-pi, pi]",
+        ),
+        real(
+            "u",
+            vr::U,
+            Output,
+            "m/s",
+            Start::None,
+            "Surge velocity over ground, body axes",
+        ),
+        real(
+            "v",
+            vr::V,
+            Output,
+            "m/s",
+            Start::None,
+            "Sway velocity over ground, body axes",
+        ),
+        real(
+            "w",
+            vr::W,
+            Output,
+            "m/s",
+            Start::None,
+            "Heave velocity over ground, body axes",
+        ),
+        real(
+            "u_r",
+            vr::U_R,
+            Output,
+            "m/s",
+            Start::None,
+            "Surge velocity relative to the water (state)",
+        ),
+        real(
+            "v_r",
+            vr::V_R,
+            Output,
+            "m/s",
+            Start::None,
+            "Sway velocity relative to the water (state)",
+        ),
+        real(
+            "w_r",
+            vr::W_R,
+            Output,
+            "m/s",
+            Start::None,
+            "Heave velocity relative to the water (state)",
+        ),
+        real(
+            "p",
+            vr::P,
+            Output,
+            "rad/s",
+            Start::None,
+            "Roll rate (state)",
+        ),
+        real(
+            "q",
+            vr::Q,
+            Output,
+            "rad/s",
+            Start::None,
+            "Pitch rate (state)",
+        ),
+        real("r", vr::R, Output, "rad/s", Start::None, "Yaw rate (state)"),
+        real(
+            "speed",
+            vr::SPEED,
+            Output,
+            "m/s",
+            Start::None,
+            "Speed through water",
+        ),
+        real(
+            "alpha",
+            vr::ALPHA,
+            Output,
+            "rad",
+            Start::None,
+            "Angle of attack atan2(w_r, u_r)",
+        ),
+        real(
+            "beta",
+            vr::BETA,
+            Output,
+            "rad",
+            Start::None,
+            "Side-slip angle asin(v_r / speed)",
+        ),
+        real(
+            "current_speed",
+            vr::CURRENT_SPEED,
+            Output,
+            "m/s",
+            Start::None,
+            "Magnitude of the total current",
+        ),
+        sourced(
+            real(
+                "trim.n_prop",
+                vr::TRIM_N_PROP,
+                Output,
+                "rpm",
+                Start::None,
+                "Level-flight propeller speed at trim_speed",
+            ),
+            "MODEL.md 8",
+        ),
+        sourced(
+            real(
+                "trim.delta_s",
+                vr::TRIM_DELTA_S,
+                Output,
+                "rad",
+                Start::None,
+                "Level-flight stern angle (each plane) at trim_speed",
+            ),
+            "MODEL.md 8",
+        ),
+        sourced(
+            real(
+                "trim.delta_r",
+                vr::TRIM_DELTA_R,
+                Output,
+                "rad",
+                Start::None,
+                "Level-flight rudder angle (each rudder) at trim_speed",
+            ),
+            "MODEL.md 8",
+        ),
+    ];
+    for (i, name) in ["quat.w", "quat.x", "quat.y", "quat.z"]
+        .into_iter()
+        .enumerate()
+    {
+        v.push(real(
+            name,
+            vr::QUAT + i as u32,
+            Local,
+            "",
+            Start::None,
+            "Attitude quaternion component (state)",
+        ));
+    }
+    const DER_NAMES: [&str; 13] = [
+        "der(x)",
+        "der(y)",
+        "der(z)",
+        "der(quat.w)",
+        "der(quat.x)",
+        "der(quat.y)",
+        "der(quat.z)",
+        "der(u_r)",
+        "der(v_r)",
+        "der(w_r)",
+        "der(p)",
+        "der(q)",
+        "der(r)",
+    ];
+    const DER_UNITS: [&str; 13] = [
+        "m/s", "m/s", "m/s", "1/s", "1/s", "1/s", "1/s", "m/s^2", "m/s^2", "m/s^2", "rad/s^2",
+        "rad/s^2", "rad/s^2",
+    ];
+    for i in 0..13 {
+        let mut d = real(
+            DER_NAMES[i],
+            vr::DER + i as u32,
+            Local,
+            DER_UNITS[i],
+            Start::None,
+            "State derivative",
+        );
+        if let Kind::Real {
+            derivative_of,
+            display_unit,
+            ..
+        } = &mut d.kind
+        {
+            *derivative_of = Some(STATE_VRS[i]);
+            *display_unit = None;
+        }
+        v.push(d);
+    }
+    let defaults = VehicleParams::default();
+    for (i, info) in FIELDS.iter().enumerate() {
+        v.push(vehicle_parameter(i, info, &defaults));
+    }
+    for (i, (name, unit, start, desc)) in CURRENT_PARAMS.into_iter().enumerate() {
+        let p = sourced(
+            real(
+                name,
+                vr::CURRENT + i as u32,
+                Parameter,
+                unit,
+                Start::Real(start),
+                desc,
+            ),
+            "MODEL.md 7",
+        );
+        v.push(if name == "current.zeta" || name == "current.sigma" {
+            with_min(p, 0.0)
+        } else {
+            p
+        });
+    }
+    for (i, (name, unit, desc)) in INITIAL_PARAMS.into_iter().enumerate() {
+        v.push(real(
+            name,
+            vr::INITIAL + i as u32,
+            Parameter,
+            unit,
+            Start::Real(0.0),
+            desc,
+        ));
+    }
+    v.push(sourced(
+        with_min(
+            real(
+                "trim_speed",
+                vr::TRIM_SPEED,
+                Parameter,
+                "m/s",
+                Start::Real(4.0 * KNOT_MPS),
+                "Speed through water of the trim (4 kn); used for trim.* and by start_at_trim",
+            ),
+            f64::MIN_POSITIVE,
+        ),
+        "MODEL.md 8",
+    ));
+    v.push(with_min(
+        real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid"),
+        f64::MIN_POSITIVE,
+    ));
+    v.push(with_range(
+        real(
+            "rtol",
+            vr::RTOL,
+            Parameter,
+            "",
+            Start::Real(1e-6),
+            "Relative tolerance of dopri5 (absolute tolerance rtol * 1e-3)",
+        ),
+        f64::MIN_POSITIVE,
+        0.5,
+    ));
+    v.push(Variable {
+        name: "current.seed",
+        vr: vr::CURRENT_SEED,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Integer {
+            min: Some(0),
+            max: None,
+        },
+        start: Start::Integer(0),
+        description: "Seed of the current's noise stream (same seed, same run, on every machine)",
+        source: "MODEL.md 7",
+    });
+    v.push(Variable {
+        name: "integrator",
+        vr: vr::INTEGRATOR,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Enumeration {
+            type_name: "Integrator",
+        },
+        start: Start::Integer(1),
+        description: "Co-Simulation integrator",
+        source: "auv-fmu",
+    });
+    v.push(Variable {
+        name: "start_at_trim",
+        vr: vr::START_AT_TRIM,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Boolean,
+        start: Start::Boolean(true),
+        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0)",
+        source: "MODEL.md 8",
+    });
+    v
+}
+
+fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
+    let quat: Vec<u32> = (0..4).map(|i| vr::QUAT + i).collect();
+    let lin = [vr::U_R, vr::V_R, vr::W_R];
+    let rates = [vr::P, vr::Q, vr::R];
+    let current_in = [vr::CURRENT_NORTH, vr::CURRENT_EAST, vr::CURRENT_DOWN];
+    let commands = [
+        vr::N_PROP,
+        vr::DELTA_S1,
+        vr::DELTA_S2,
+        vr::DELTA_R1,
+        vr::DELTA_R2,
+    ];
+    let join = |parts: &[&[u32]]| Some(parts.concat());
+    let dep = |vr: u32, depends_on: Option<Vec<u32>>| Dependency { vr, depends_on };
+    let outputs = vec![
+        dep(vr::X, join(&[&[vr::X]])),
+        dep(vr::Y, join(&[&[vr::Y]])),
+        dep(vr::Z, join(&[&[vr::Z]])),
+        dep(vr::PHI, join(&[&quat])),
+        dep(vr::THETA, join(&[&quat])),
+        dep(vr::PSI, join(&[&quat])),
+        dep(vr::U, join(&[&quat, &lin, &current_in])),
+        dep(vr::V, join(&[&quat, &lin, &current_in])),
+        dep(vr::W, join(&[&quat, &lin, &current_in])),
+        dep(vr::U_R, join(&[&[vr::U_R]])),
+        dep(vr::V_R, join(&[&[vr::V_R]])),
+        dep(vr::W_R, join(&[&[vr::W_R]])),
+        dep(vr::P, join(&[&[vr::P]])),
+        dep(vr::Q, join(&[&[vr::Q]])),
+        dep(vr::R, join(&[&[vr::R]])),
+        dep(vr::SPEED, join(&[&lin])),
+        dep(vr::ALPHA, join(&[&lin])),
+        dep(vr::BETA, join(&[&lin])),
+        dep(vr::CURRENT_SPEED, join(&[&current_in])),
+        dep(vr::TRIM_N_PROP, Some(vec![])),
+        dep(vr::TRIM_DELTA_S, Some(vec![])),
+        dep(vr::TRIM_DELTA_R, Some(vec![])),
+    ];
+    let mut derivatives = vec![];
+    for i in 0..3 {
+        derivatives.push(dep(vr::DER + i, join(&[&quat, &lin, &current_in])));
+    }
+    for i in 3..7 {
+        derivatives.push(dep(vr::DER + i, join(&[&quat, &rates])));
+    }
+    for i in 7..13 {
+        derivatives.push(dep(vr::DER + i, join(&[&quat, &lin, &rates, &commands])));
+    }
+    (outputs, derivatives)
+}
+
+/// The table of `AUVPlant` (built once).
+pub fn plant_table() -> &'static ModelTable {
+    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let variables = variables();
+        let mut units = UnitSet::default();
+        for v in &variables {
+            if let Kind::Real { unit: Some(u), .. } = &v.kind {
+                units.add(u);
+            }
+        }
+        let (outputs, derivatives) = dependencies();
+        ModelTable {
+            model_name: "AUVPlant",
+            model_identifier: "AUVPlant",
+            description: "6-DOF REMUS-class AUV (Makam et al. after Prestero 2001) with ocean current; velocities relative to water, quaternion attitude",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "auv-fmu",
+            copyright: "auv-fmu contributors",
+            license: "MIT OR Apache-2.0",
+            capabilities: Capabilities {
+                co_simulation: true,
+                model_exchange: true,
+                can_handle_variable_communication_step_size: true,
+                can_get_and_set_fmu_state: true,
+                can_serialize_fmu_state: true,
+                provides_directional_derivative: true,
+                can_be_instantiated_only_once_per_process: false,
+                can_not_use_memory_management_functions: true,
+                needs_execution_tool: false,
+                completed_integrator_step_not_needed: true,
+            },
+            units: units.into_units(),
+            enumerations: vec![Enumeration {
+                name: "Integrator",
+                items: vec![
+                    ("rk4", 1, "Classical Runge-Kutta, fixed step h"),
+                    ("dopri5", 2, "Dormand-Prince 5(4), adaptive (rtol), steps <= h"),
+                ],
+            }],
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 60.0,
+                tolerance: 1e-6,
+                step_size: 0.01,
+            },
+            variables,
+            outputs,
+            derivatives,
+            initial_unknowns: vec![],
+        }
+    })
+}

@@ -1,0 +1,146 @@
+//! The variable table of `Trivial`: the benchmark-floor FMU (see `fmus/trivial`).
+
+use std::sync::OnceLock;
+
+use crate::table::{
+    Capabilities, Causality, DefaultExperiment, Dependency, Initial, Kind, ModelTable, Start,
+    Variability, Variable,
+};
+
+pub const VR_U: u32 = 0;
+pub const VR_X: u32 = 1;
+pub const VR_Y: u32 = 2;
+pub const VR_DER_X: u32 = 3;
+pub const VR_K: u32 = 4;
+
+/// A Real variable without unit, min, max or derivative; the entries that need them
+/// override `kind` or `initial` with struct-update syntax.
+fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    variability: Variability,
+    start: Start,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        causality,
+        variability,
+        initial: None,
+        kind: real_kind(None, None),
+        start,
+        description,
+        source: "fmus/trivial",
+    }
+}
+
+fn real_kind(min: Option<f64>, derivative_of: Option<u32>) -> Kind {
+    Kind::Real {
+        unit: None,
+        display_unit: None,
+        min,
+        max: None,
+        nominal: None,
+        derivative_of,
+    }
+}
+
+/// The variable table of `Trivial` (built once).
+pub fn trivial_table() -> &'static ModelTable {
+    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        use Causality as C;
+        use Variability as V;
+        ModelTable {
+            model_name: "Trivial",
+            model_identifier: "Trivial",
+            description: "Benchmark floor: one first-order state, x' = k (u - x), y = x",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "auv-fmu",
+            copyright: "auv-fmu contributors",
+            license: "MIT OR Apache-2.0",
+            capabilities: Capabilities {
+                co_simulation: true,
+                model_exchange: true,
+                can_handle_variable_communication_step_size: true,
+                can_get_and_set_fmu_state: true,
+                can_serialize_fmu_state: true,
+                provides_directional_derivative: true,
+                can_be_instantiated_only_once_per_process: false,
+                can_not_use_memory_management_functions: true,
+                needs_execution_tool: false,
+                completed_integrator_step_not_needed: true,
+            },
+            units: vec![],
+            enumerations: vec![],
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 10.0,
+                tolerance: 1e-6,
+                step_size: 0.01,
+            },
+            variables: vec![
+                real(
+                    "u",
+                    VR_U,
+                    C::Input,
+                    V::Continuous,
+                    Start::Real(0.0),
+                    "input",
+                ),
+                Variable {
+                    initial: Some(Initial::Exact),
+                    ..real(
+                        "x",
+                        VR_X,
+                        C::Local,
+                        V::Continuous,
+                        Start::Real(0.0),
+                        "state",
+                    )
+                },
+                real(
+                    "y",
+                    VR_Y,
+                    C::Output,
+                    V::Continuous,
+                    Start::None,
+                    "output, y = x",
+                ),
+                Variable {
+                    kind: real_kind(None, Some(VR_X)),
+                    ..real(
+                        "der(x)",
+                        VR_DER_X,
+                        C::Local,
+                        V::Continuous,
+                        Start::None,
+                        "derivative of x, k (u - x)",
+                    )
+                },
+                Variable {
+                    kind: real_kind(Some(0.0), None),
+                    ..real(
+                        "k",
+                        VR_K,
+                        C::Parameter,
+                        V::Tunable,
+                        Start::Real(1.0),
+                        "rate [1/s]",
+                    )
+                },
+            ],
+            outputs: vec![Dependency {
+                vr: VR_Y,
+                depends_on: Some(vec![VR_X]),
+            }],
+            derivatives: vec![Dependency {
+                vr: VR_DER_X,
+                depends_on: Some(vec![VR_U, VR_X]),
+            }],
+            initial_unknowns: vec![],
+        }
+    })
+}

@@ -1,0 +1,47 @@
+//! The AUVPlant table is consistent and covers what the FMU promises.
+
+use model_description::tables::plant::{plant_table, vr, STATE_VRS};
+use model_description::{check_table, guid, model_description_xml, Causality, Kind};
+
+#[test]
+fn plant_table_passes_the_checks() {
+    check_table(plant_table()).unwrap();
+}
+
+#[test]
+fn every_vehicle_parameter_is_a_parameter_with_its_library_default() {
+    let defaults = auv_fmu::VehicleParams::default();
+    for (i, f) in auv_fmu::params::FIELDS.iter().enumerate() {
+        let v = plant_table()
+            .real(vr::VEHICLE + i as u32)
+            .expect("parameter present")
+            .1;
+        assert_eq!(v.name, f.name);
+        assert_eq!(v.causality, Causality::Parameter);
+        assert_eq!(
+            v.start,
+            model_description::Start::Real(defaults.get(f.name).unwrap())
+        );
+    }
+}
+
+#[test]
+fn states_have_derivatives_in_order() {
+    let t = plant_table();
+    for (i, state) in STATE_VRS.iter().enumerate() {
+        let d = t.real(vr::DER + i as u32).unwrap().1;
+        match d.kind {
+            Kind::Real { derivative_of, .. } => assert_eq!(derivative_of, Some(*state)),
+            _ => panic!("derivative is Real"),
+        }
+    }
+}
+
+#[test]
+fn xml_and_guid_are_reproducible() {
+    let a = model_description_xml(plant_table());
+    let b = model_description_xml(plant_table());
+    assert_eq!(a, b);
+    assert!(a.contains(&guid(plant_table())));
+    assert!(a.contains("name=\"rpm\""));
+}

@@ -122,6 +122,22 @@ pub fn trim_json(params: &VehicleParams, speed: SpeedArg) -> Result<String, Mode
     Ok(obj.to_string())
 }
 
+/// The explanation printed under the transfer functions of `auv-fmu linearize`.
+const WHY_THEY_DIFFER: &str = "
+Why they differ:
+- model vs paper's formula: the full Jacobian block keeps the coupling through the mass
+  matrix (m z_g, Z_qdot, M_wdot, Y_rdot, N_vdot) and the heave/sway force rows that act
+  through it; the paper's reduced formulas keep only the pitch (yaw) moment row. The states
+  outside a block (w, v) are held at trim, so the Munk moments M_uw and N_uv show only in the
+  eigenvalues of the full A (its two positive real eigenvalues: open-loop unstable, MODEL.md 8).
+- paper's formula vs printed: the printed damping does not follow from the paper's own table:
+  M_q/(Iyy - M_qdot) = M_uq U/(Iyy - M_qdot) = -0.49 1/s at 4 kn, printed 0.824; N_r likewise
+  -0.49 against 0.579.
+- fin gains: the paper's delta_s is the sum delta_s1 + delta_s2; here the input is each fin's
+  deflection with both moving, a factor 2 on the gain.
+- G_u: the printed 1.6 is -X_uu without the factor 2U of the linearised drag, and its
+  numerator uses an unstated thrust slope; here X_u = 2 X_uu U and m_n = 2 n0 with a1.";
+
 /// A, B and the subsystem transfer functions beside the paper's.
 pub fn linearize_report(
     params: &VehicleParams,
@@ -158,22 +174,22 @@ pub fn linearize_report(
         t.speed
     );
     let _ = writeln!(s, "\nA = d x'/d x  (x = [{}])", STATE_LABELS.join(" "));
-    for i in 0..12 {
+    for (i, label) in STATE_LABELS.iter().enumerate() {
         let row: Vec<String> = (0..12)
             .map(|j| format!("{:>10.4}", lin.a[(i, j)]))
             .collect();
-        let _ = writeln!(s, "{:>6} {}", STATE_LABELS[i], row.join(""));
+        let _ = writeln!(s, "{label:>6} {}", row.join(""));
     }
     let _ = writeln!(
         s,
         "\nB = d x'/d u  (u = [{}]; fins per rad, propeller per rpm)",
         INPUT_LABELS.join(" ")
     );
-    for i in 0..12 {
+    for (i, label) in STATE_LABELS.iter().enumerate() {
         let row: Vec<String> = (0..5)
             .map(|j| format!("{:>12.4e}", lin.b[(i, j)]))
             .collect();
-        let _ = writeln!(s, "{:>6} {}", STATE_LABELS[i], row.join(""));
+        let _ = writeln!(s, "{label:>6} {}", row.join(""));
     }
     let _ = writeln!(s, "\neigenvalues of A (1/s):");
     for [re, im] in &eig {
@@ -209,15 +225,8 @@ pub fn linearize_report(
     }
     let _ = write!(
         s,
-        "\nWhy they differ:\n\
-         - The paper's formulas drop couplings the full block keeps (heave w in the pitch rows,\n\
-           sway v in the yaw rows, the Munk moments M_uw and N_uv): the full blocks include them.\n\
-         - Its damping terms do not follow from its own table: M_q/(Iyy - M_qdot) = M_uq U/(Iyy - M_qdot)\n\
-           = -0.49 at 4 kn, printed as -0.824; N_r likewise -0.49 against 0.579.\n\
-         - Fin gains: the paper's delta_s is the sum of both fins (delta_s1 + delta_s2); here it is each\n\
-           fin's deflection with both moving, hence a factor 2 against a per-sum gain.\n\
-         - G_u: the printed 1.6 is -X_uu without the factor 2U of the linearised drag, and its numerator\n\
-           uses an unstated thrust slope; here X_u = 2 X_uu U and m_n = 2 n0 with the default a1."
+        "{}",
+        WHY_THEY_DIFFER
     );
     Ok(s)
 }

@@ -9,7 +9,7 @@ fn deterministic_current_follows_the_analytic_exponential() {
     for k in 1..=1000 {
         c.advance(0.01);
         let t = k as f64 * 0.01;
-        let exact = 0.25 + (0.5 - 0.25) * (-t as f64).exp();
+        let exact = 0.25 + (0.5 - 0.25) * (-t).exp();
         assert!(
             (c.speed() - exact).abs() <= 1e-12,
             "t = {t}: {} vs {exact}",

@@ -16,7 +16,8 @@
 
 use fmi2::bytes::{Reader, Writer};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-use model_description::tables::trivial::{trivial_table, VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
+pub use model_description::tables::trivial::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
+use model_description::tables::trivial::trivial_table;
 use model_description::ModelTable;
 
 /// The table accessor (the table itself lives in `model_description::tables::trivial`).

@@ -1,0 +1,45 @@
+//! The command-line outputs keep their documented shape.
+
+use auv_fmu::cli::{simulate, trim_json, OpenLoopRun, SpeedArg, CSV_HEADER};
+use auv_fmu::{CurrentParams, VehicleParams};
+
+#[test]
+fn trim_json_has_exactly_the_documented_keys() {
+    let text = trim_json(&VehicleParams::default(), SpeedArg::Knots(4.0)).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    let mut expected = vec![
+        "speed_mps", "u", "v", "w", "p", "q", "r", "phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg",
+        "n_rpm", "delta_s_deg", "delta_r_deg", "residual", "iterations",
+    ];
+    expected.sort();
+    assert_eq!(keys, expected);
+    assert!((v["speed_mps"].as_f64().unwrap() - 2.057_777_777_777_778).abs() < 1e-12);
+}
+
+#[test]
+fn simulate_writes_a_header_with_units_and_one_row_per_sample() {
+    let run = OpenLoopRun {
+        from_trim: true,
+        speed: SpeedArg::Knots(4.0),
+        duration: 2.0,
+        stern_deg: 0.0,
+        rudder_deg: 5.0,
+        diff_stern_deg: 0.0,
+        rpm_step: 0.0,
+        step_at: 1.0,
+        current: CurrentParams::default(),
+        output_dt: 0.5,
+        h: 0.01,
+    };
+    let csv = simulate(&VehicleParams::default(), &run).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], CSV_HEADER);
+    assert!(CSV_HEADER.split(',').all(|c| c.contains('[') && c.ends_with(']')));
+    assert_eq!(lines.len(), 1 + 5);
+    let last: Vec<f64> = lines[5].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(last[0], 2.0);
+    // The rudder step applied from t = 1 s: delta_r1 is trim + 5 deg.
+    assert!(last[19] > 4.9f64.to_radians());
+}

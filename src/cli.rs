@@ -223,11 +223,7 @@ pub fn linearize_report(
             pick(&printed, i).monic().display()
         );
     }
-    let _ = write!(
-        s,
-        "{}",
-        WHY_THEY_DIFFER
-    );
+    let _ = write!(s, "{}", WHY_THEY_DIFFER);
     Ok(s)
 }
 

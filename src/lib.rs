@@ -12,12 +12,15 @@
 //! - [`trim`], [`linearize`]: level flight and the linear subsystems.
 
 pub mod cli;
+pub mod control;
 pub mod current;
 pub mod dynamics;
 pub mod error;
+pub mod guidance;
 pub mod integrate;
 pub mod kinematics;
 pub mod linearize;
+pub mod mission;
 pub mod params;
 pub mod sim;
 pub mod trim;

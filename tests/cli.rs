@@ -10,8 +10,23 @@ fn trim_json_has_exactly_the_documented_keys() {
     let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
     keys.sort();
     let mut expected = vec![
-        "speed_mps", "u", "v", "w", "p", "q", "r", "phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg",
-        "n_rpm", "delta_s_deg", "delta_r_deg", "residual", "iterations",
+        "speed_mps",
+        "u",
+        "v",
+        "w",
+        "p",
+        "q",
+        "r",
+        "phi_deg",
+        "theta_deg",
+        "psi_deg",
+        "alpha_deg",
+        "beta_deg",
+        "n_rpm",
+        "delta_s_deg",
+        "delta_r_deg",
+        "residual",
+        "iterations",
     ];
     expected.sort();
     assert_eq!(keys, expected);
@@ -36,7 +51,9 @@ fn simulate_writes_a_header_with_units_and_one_row_per_sample() {
     let csv = simulate(&VehicleParams::default(), &run).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], CSV_HEADER);
-    assert!(CSV_HEADER.split(',').all(|c| c.contains('[') && c.ends_with(']')));
+    assert!(CSV_HEADER
+        .split(',')
+        .all(|c| c.contains('[') && c.ends_with(']')));
     assert_eq!(lines.len(), 1 + 5);
     let last: Vec<f64> = lines[5].split(',').map(|x| x.parse().unwrap()).collect();
     assert_eq!(last[0], 2.0);

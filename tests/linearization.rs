@@ -17,7 +17,11 @@ fn jacobian_matches_analytic_kinematic_entries() {
     let (sth, cth) = t.theta.sin_cos();
     // z' = -sin(theta) u_r + cos(theta) sin(phi) v_r + cos(theta) cos(phi) w_r
     let dz_dtheta = -cth * v[0] - sth * sphi * v[1] - sth * cphi * v[2];
-    assert!((lin.a[(2, 4)] - dz_dtheta).abs() < 1e-8, "{} vs {dz_dtheta}", lin.a[(2, 4)]);
+    assert!(
+        (lin.a[(2, 4)] - dz_dtheta).abs() < 1e-8,
+        "{} vs {dz_dtheta}",
+        lin.a[(2, 4)]
+    );
     assert!((lin.a[(2, 8)] - cth * cphi).abs() < 1e-8);
     // psi' = (sin(phi) q + cos(phi) r) / cos(theta)
     assert!((lin.a[(5, 11)] - cphi / cth).abs() < 1e-8);

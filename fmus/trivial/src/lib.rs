@@ -16,8 +16,8 @@
 
 use fmi2::bytes::{Reader, Writer};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-pub use model_description::tables::trivial::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
 use model_description::tables::trivial::trivial_table;
+pub use model_description::tables::trivial::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
 use model_description::ModelTable;
 
 /// The table accessor (the table itself lives in `model_description::tables::trivial`).

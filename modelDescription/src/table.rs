@@ -131,6 +131,24 @@ pub struct Capabilities {
     pub completed_integrator_step_not_needed: bool,
 }
 
+impl Capabilities {
+    /// Everything the project's FMI layer implements: both interfaces, variable communication
+    /// steps, FMU state with serialisation, directional derivatives, any number of instances,
+    /// Rust's own allocator.
+    pub const FULL: Capabilities = Capabilities {
+        co_simulation: true,
+        model_exchange: true,
+        can_handle_variable_communication_step_size: true,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        provides_directional_derivative: true,
+        can_be_instantiated_only_once_per_process: false,
+        can_not_use_memory_management_functions: true,
+        needs_execution_tool: false,
+        completed_integrator_step_not_needed: true,
+    };
+}
+
 /// The log categories of FMI 2.0 `<LogCategories>`: (name, description).
 pub const STANDARD_LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logStatusWarning", "Messages with status fmi2Warning"),

@@ -272,3 +272,24 @@ def test_invalid_parameters_are_rejected_by_name_during_initialisation(plant_fmu
         p.step(0.1)
     finally:
         p.close()
+
+
+def test_directional_derivatives_match_the_kinematics(plant_fmu):
+    """ME Jacobian entries with analytic values: d der(x)/d u_r = cos(psi) cos(theta),
+    d der(z)/d w_r = cos(theta) cos(phi), d der(z)/d u_r = -sin(theta)."""
+    p = Plant(plant_fmu, fmi_type="ModelExchange")
+    try:
+        p.initialize({"psi0": 0.7})
+        p.fmu.enterContinuousTimeMode()
+        phi, theta, psi = p.get("phi", "theta", "psi")
+        der = [p.vr(n) for n in ("der(x)", "der(z)")]
+        d_ur = p.fmu.getDirectionalDerivative(der, [p.vr("u_r")], [1.0])
+        d_wr = p.fmu.getDirectionalDerivative(der, [p.vr("w_r")], [1.0])
+        assert d_ur[0] == pytest.approx(math.cos(psi) * math.cos(theta), abs=1e-8)
+        assert d_ur[1] == pytest.approx(-math.sin(theta), abs=1e-8)
+        assert d_wr[1] == pytest.approx(math.cos(theta) * math.cos(phi), abs=1e-8)
+        # Linear in the seed: twice the seed, twice the answer.
+        d2 = p.fmu.getDirectionalDerivative(der, [p.vr("u_r")], [2.0])
+        assert d2[0] == pytest.approx(2 * d_ur[0], rel=1e-6)
+    finally:
+        p.close()

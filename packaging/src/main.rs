@@ -2,8 +2,10 @@
 //!
 //! - `cargo xtask dist`: build every FMU crate (see [`fmus::FMUS`]), write `dist/<id>.fmu`,
 //!   then smoke-check each FMU by running its default experiment.
-//! - `cargo xtask test`: `cargo test --workspace`, `dist`, the Python venv, pytest.
+//! - `cargo xtask test`: `cargo test --workspace`, `dist`, the Python venv, pytest, then the
+//!   `fmi`-crate import tests of `tests/fmi-import` (see [`fmi_import`]).
 
+mod fmi_import;
 mod fmus;
 mod package;
 mod smoke;
@@ -28,7 +30,8 @@ enum Cmd {
         #[arg(long)]
         no_smoke: bool,
     },
-    /// Run every test: cargo test --workspace, dist, then the Python tests in tests/python.
+    /// Run every test: cargo test --workspace, dist, the Python tests in tests/python, then the
+    /// fmi-crate import tests in tests/fmi-import (installs libclang-dev if missing).
     Test,
 }
 
@@ -134,15 +137,15 @@ fn has_python_tests(dir: &Path) -> bool {
 fn test() -> Result<(), String> {
     let root = root();
 
-    heading("1/4 cargo test --workspace");
+    heading("1/5 cargo test --workspace");
     let mut t = cargo();
     t.args(["test", "--workspace"]);
     run(t, "cargo test --workspace")?;
 
-    heading("2/4 cargo xtask dist");
+    heading("2/5 cargo xtask dist");
     dist(true)?;
 
-    heading("3/4 Python venv (.venv) and requirements-test.txt");
+    heading("3/5 Python venv (.venv) and requirements-test.txt");
     let venv = root.join(".venv");
     let python = venv.join("bin/python");
     if !python.exists() {
@@ -162,7 +165,7 @@ fn test() -> Result<(), String> {
     .arg(root.join("requirements-test.txt"));
     run(pip, "pip install -r requirements-test.txt")?;
 
-    heading("4/4 pytest tests/python");
+    heading("4/5 pytest tests/python");
     let tests = root.join("tests/python");
     let status = Command::new(&python)
         .args(["-m", "pytest"])
@@ -173,14 +176,16 @@ fn test() -> Result<(), String> {
         .status()
         .map_err(|e| format!("pytest: could not start: {e}"))?;
     match status.code() {
-        Some(0) => Ok(()),
+        Some(0) => {}
         // pytest's "no tests collected"
         Some(5) if !has_python_tests(&tests) => {
             println!("(no Python test files in tests/python)");
-            Ok(())
         }
-        _ => Err(format!("pytest failed ({status})")),
+        _ => return Err(format!("pytest failed ({status})")),
     }
+
+    heading("5/5 fmi-crate import tests (tests/fmi-import)");
+    fmi_import::run_tests(&root, &root.join("dist"))
 }
 
 fn main() -> ExitCode {

@@ -33,6 +33,9 @@ pub enum IntegrationError {
     StepTooSmall { t: f64, h: f64 },
     /// A stage produced NaN or Inf.
     NonFinite { t: f64 },
+    /// More than [`MAX_STEPS`] steps in one interval: the problem is stiff or blowing up,
+    /// and going on would hang the caller.
+    TooManySteps { t: f64 },
 }
 
 // Dormand-Prince 5(4) coefficients (Hairer-Norsett-Wanner table 5.2).
@@ -65,6 +68,9 @@ const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
+/// Most steps (accepted or rejected) in one call of [`Dopri5::integrate`].
+pub const MAX_STEPS: usize = 1_000_000;
+
 const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
@@ -94,7 +100,12 @@ impl Dopri5 {
         };
         let mut k1 = f(&x);
         let min_step = duration * 1e-14;
+        let mut steps = 0;
         while t < duration {
+            steps += 1;
+            if steps > MAX_STEPS {
+                return Err(IntegrationError::TooManySteps { t });
+            }
             let last = t + h >= duration * (1.0 - 1e-15);
             if last {
                 h = duration - t;

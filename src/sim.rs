@@ -71,6 +71,9 @@ impl StepConfig {
     }
 }
 
+/// Most grid steps in one [`Simulator::advance`]: about 2.5 s of CPU with RK4.
+pub const MAX_GRID_STEPS_PER_ADVANCE: f64 = 1e7;
+
 /// Beyond these the model means nothing (a REMUS does 2.5 m/s): a state past them is a
 /// numerical blow-up, reported instead of integrated on.
 const MAX_SPEED_MPS: f64 = 100.0;
@@ -202,6 +205,18 @@ impl Simulator {
                 format!("must be finite and >= 0 s, got {dt}"),
             ));
         }
+        let steps = dt / self.config.h;
+        if steps > MAX_GRID_STEPS_PER_ADVANCE {
+            return Err(ModelError::input(
+                "dt",
+                format!(
+                    "{dt} s is {steps:.3e} internal steps of h = {} s, more than \
+                     {MAX_GRID_STEPS_PER_ADVANCE:e} per call (a longer call would hang the caller): \
+                     use shorter intervals or a larger h",
+                    self.config.h
+                ),
+            ));
+        }
         let h = self.config.h;
         let t_end = self.t + dt;
         // Grid points closer than this to the end count as the end: masters add step sizes
@@ -245,6 +260,11 @@ impl Simulator {
                     )),
                     IntegrationError::NonFinite { t } => ModelError::BlowUp(format!(
                         "non-finite derivative at t = {:.6} s",
+                        self.t + t
+                    )),
+                    IntegrationError::TooManySteps { t } => ModelError::BlowUp(format!(
+                        "dopri5 needed more than {} steps at t = {:.6} s: the solution diverges or is stiff",
+                        crate::integrate::MAX_STEPS,
                         self.t + t
                     )),
                 })?,

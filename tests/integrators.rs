@@ -103,3 +103,15 @@ fn an_interval_that_is_not_a_multiple_of_h_lands_exactly_and_stays_on_the_grid()
         "split run differs by {diff:.3e}, RK4 error {rk4_error:.3e}"
     );
 }
+
+#[test]
+fn an_interval_needing_absurd_step_counts_is_refused_not_run() {
+    let plant = default_plant();
+    let t = trim_4kn(&plant);
+    let mut sim = simulator(plant, rk4(0.01), t.state([0.0; 3], 0.0));
+    let before = *sim.state();
+    let err = sim.advance(1e300).unwrap_err().to_string();
+    assert!(err.contains("internal steps"), "{err}");
+    assert_eq!(*sim.state(), before);
+    sim.advance(0.5).unwrap();
+}

@@ -251,6 +251,9 @@ def test_bad_input_gets_an_error_with_a_message_and_the_instance_stays_usable(pl
     expect_error(plant, lambda: plant.set(m=40.0), "m")
     expect_error(plant, lambda: plant.fmu.doStep(currentCommunicationPoint=plant.time, communicationStepSize=-0.1))
     expect_error(plant, lambda: plant.fmu.doStep(currentCommunicationPoint=plant.time + 1.0, communicationStepSize=0.1))
+    # A step that would take hours of internal steps is refused instead of hanging the master.
+    expect_error(plant, lambda: plant.fmu.doStep(currentCommunicationPoint=plant.time, communicationStepSize=1e12),
+                 "internal steps")
     expect_error(plant, lambda: plant.fmu.exitInitializationMode(), "illegal call sequence")
     assert plant.get(*ALL_OUT) == before
     plant.step(0.1)

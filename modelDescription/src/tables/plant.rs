@@ -588,7 +588,8 @@ fn variables() -> Vec<Variable> {
     ));
     v.push(with_min(
         real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid"),
-        f64::MIN_POSITIVE,
+        // Below a microsecond a step is round-off, and a doStep would need absurd step counts.
+        1e-6,
     ));
     v.push(with_range(
         real(

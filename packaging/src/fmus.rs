@@ -26,4 +26,14 @@ pub const FMUS: &[FmuCrate] = &[
         lib_stem: "trivial_fmu",
         table: model_description::tables::trivial::trivial_table,
     },
+    FmuCrate {
+        package: "auv-autopilot-fmu",
+        lib_stem: "auv_autopilot_fmu",
+        table: model_description::tables::autopilot::autopilot_table,
+    },
+    FmuCrate {
+        package: "auv-mission-fmu",
+        lib_stem: "auv_mission_fmu",
+        table: model_description::tables::mission::mission_table,
+    },
 ];

@@ -8,7 +8,10 @@
 mod fmi_import;
 mod fmus;
 mod package;
+mod paper;
 mod smoke;
+mod ssp;
+mod venv;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -33,6 +36,8 @@ enum Cmd {
     /// Run every test: cargo test --workspace, dist, the Python tests in tests/python, then the
     /// fmi-crate import tests in tests/fmi-import (installs libclang-dev if missing).
     Test,
+    /// Reproduce the paper's experiments: report/paper.md, report/data/*.csv, report/*.png.
+    Paper,
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -99,6 +104,7 @@ fn dist(smoke_check: bool) -> Result<Vec<PathBuf>, String> {
         println!("wrote {}", fmu.display());
         written.push(fmu);
     }
+    println!("wrote {}", ssp::write_ssp(&dist)?.display());
     if smoke_check {
         for (f, fmu) in fmus::FMUS.iter().zip(&written) {
             let table = (f.table)();
@@ -146,24 +152,7 @@ fn test() -> Result<(), String> {
     dist(true)?;
 
     heading("3/5 Python venv (.venv) and requirements-test.txt");
-    let venv = root.join(".venv");
-    let python = venv.join("bin/python");
-    if !python.exists() {
-        let mut v = Command::new("python3");
-        v.args(["-m", "venv"]).arg(&venv);
-        run(v, "python3 -m venv .venv")?;
-    }
-    let mut pip = Command::new(&python);
-    pip.args([
-        "-m",
-        "pip",
-        "install",
-        "--quiet",
-        "--disable-pip-version-check",
-        "-r",
-    ])
-    .arg(root.join("requirements-test.txt"));
-    run(pip, "pip install -r requirements-test.txt")?;
+    let python = venv::ensure_venv(&root)?;
 
     heading("4/5 pytest tests/python");
     let tests = root.join("tests/python");
@@ -193,6 +182,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Cmd::Dist { no_smoke } => dist(!no_smoke).map(|_| ()),
         Cmd::Test => test(),
+        Cmd::Paper => paper::paper(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,165 @@
+//! The controller parameters shared by `AUVAutopilot` and `AUVMission`: controller choice,
+//! lawnmower geometry, heading law and every gain, read and written through the lists of
+//! `model_description::tables::autopilot` (so names, value references and fields cannot
+//! drift). Both FMU crates include this file (`#[path]`): two cdylibs cannot link each other.
+
+use auv_fmu::control::{ControllerKind, Gains};
+use auv_fmu::guidance::{HeadingLaw, Lawnmower};
+use fmi2::{check_integer, check_real, ModelError, Var};
+use model_description::tables::autopilot::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
+use serde::{Deserialize, Serialize};
+
+/// Controller, survey and gains as a master sets them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerSettings {
+    pub kind: ControllerKind,
+    /// Every gain; `heading_law` is kept as [`HeadingLaw::CrossTrackPd`] here and chosen by
+    /// `los` / `lookahead` in [`ControllerSettings::gains`].
+    gains: Gains,
+    los: bool,
+    /// m
+    lookahead: f64,
+    pub survey: Lawnmower,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        ControllerSettings {
+            kind: ControllerKind::Conventional,
+            gains: Gains::default(),
+            los: false,
+            lookahead: DEFAULT_LOS_LOOKAHEAD,
+            survey: Lawnmower::default(),
+        }
+    }
+}
+
+fn gain_index(v: u32) -> Option<usize> {
+    let i = v.checked_sub(vr::GAINS)? as usize;
+    (i < GAINS.len()).then_some(i)
+}
+
+fn lawnmower_index(v: u32) -> Option<usize> {
+    let i = v.checked_sub(vr::LAWNMOWER)? as usize;
+    (i < LAWNMOWER.len()).then_some(i)
+}
+
+impl ControllerSettings {
+    /// The gains the autopilot is built with (heading law included).
+    pub fn gains(&self) -> Gains {
+        let mut g = self.gains;
+        g.heading_law = if self.los {
+            HeadingLaw::Los {
+                lookahead: self.lookahead,
+            }
+        } else {
+            HeadingLaw::CrossTrackPd
+        };
+        g
+    }
+
+    /// The value of a controller Real parameter, or None if `vr` is not one.
+    pub fn get_real(&self, v: u32) -> Option<f64> {
+        if let Some(i) = gain_index(v) {
+            return Some((GAINS[i].get)(&self.gains));
+        }
+        if let Some(i) = lawnmower_index(v) {
+            return Some((LAWNMOWER[i].3)(&self.survey));
+        }
+        (v == vr::LOS_LOOKAHEAD).then_some(self.lookahead)
+    }
+
+    /// Sets a controller Real parameter; None if `var` is not one.
+    pub fn set_real(&mut self, var: Var, value: f64) -> Option<Result<(), ModelError>> {
+        let v = var.vr;
+        let known =
+            gain_index(v).is_some() || lawnmower_index(v).is_some() || v == vr::LOS_LOOKAHEAD;
+        if !known {
+            return None;
+        }
+        if let Err(e) = check_real(var, value) {
+            return Some(Err(e));
+        }
+        if let Some(i) = gain_index(v) {
+            (GAINS[i].set)(&mut self.gains, value);
+        } else if let Some(i) = lawnmower_index(v) {
+            let mut survey = self.survey;
+            (LAWNMOWER[i].4)(&mut survey, value);
+            if let Err(e) = survey.path() {
+                return Some(Err(ModelError::error(format!("{}: {e}", var.name()))));
+            }
+            self.survey = survey;
+        } else {
+            self.lookahead = value;
+        }
+        Some(Ok(()))
+    }
+
+    /// The value of a controller Integer/Enumeration parameter, or None.
+    pub fn get_integer(&self, v: u32) -> Option<i32> {
+        match v {
+            vr::CONTROLLER => Some(match self.kind {
+                ControllerKind::Conventional => 1,
+                ControllerKind::Smc => 2,
+            }),
+            vr::LAWNMOWER_LEGS => Some(self.survey.legs as i32),
+            vr::HEADING_LAW => Some(if self.los { 2 } else { 1 }),
+            _ => None,
+        }
+    }
+
+    /// Sets a controller Integer/Enumeration parameter; None if `var` is not one.
+    pub fn set_integer(&mut self, var: Var, value: i32) -> Option<Result<(), ModelError>> {
+        let bad = |what: &str| {
+            Some(Err(ModelError::error(format!(
+                "{} = {value}: not an item of {what}",
+                var.name()
+            ))))
+        };
+        match var.vr {
+            vr::CONTROLLER => {
+                self.kind = match value {
+                    1 => ControllerKind::Conventional,
+                    2 => ControllerKind::Smc,
+                    _ => return bad("Controller (1 conventional, 2 smc)"),
+                }
+            }
+            vr::HEADING_LAW => {
+                self.los = match value {
+                    1 => false,
+                    2 => true,
+                    _ => return bad("HeadingLaw (1 cross_track_pd, 2 los)"),
+                }
+            }
+            vr::LAWNMOWER_LEGS => {
+                if let Err(e) = check_integer(var, value) {
+                    return Some(Err(e));
+                }
+                self.survey.legs = value as usize;
+            }
+            _ => return None,
+        }
+        Some(Ok(()))
+    }
+
+    /// Checks restored (deserialised) settings: every gain finite and within its bounds, a
+    /// lawnmower that makes a path.
+    pub fn validate(&self) -> Result<(), String> {
+        for g in &GAINS {
+            let x = (g.get)(&self.gains);
+            if !x.is_finite() || g.min.is_some_and(|m| x < m) {
+                return Err(format!("{} = {x} is out of range", g.name));
+            }
+        }
+        if !(self.lookahead.is_finite() && self.lookahead > 0.0) {
+            return Err(format!("gains.los_lookahead = {}", self.lookahead));
+        }
+        if !(self.survey.speed.is_finite()
+            && self.survey.speed > 0.0
+            && self.survey.depth.is_finite())
+        {
+            return Err("lawnmower speed or depth out of range".into());
+        }
+        self.survey.path().map(|_| ()).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,455 @@
+//! `AUVAutopilot`: the autopilot of the `auv_fmu` library (`auv_fmu::control::Autopilot`) with
+//! the lawnmower guidance (`auv_fmu::guidance::PathFollower`) as an FMI 2.0 Co-Simulation FMU.
+//!
+//! The variables are the table `model_description::tables::autopilot`. Timing: one control
+//! step per `fmi2DoStep(t, h)`, on the inputs set before the call, with sample time h; its
+//! commands are the outputs after the call, meant for [t, t + h] (see the table's module
+//! documentation for what that means for Gauss-Seidel and Jacobi masters). Everything about
+//! the control law lives in the library, so the FMU and `run_mission` compute the same
+//! commands from the same measurements.
+
+mod controller;
+
+use auv_fmu::control::{Autopilot, References};
+use auv_fmu::guidance::{PathFollower, TrackReference};
+use auv_fmu::kinematics::rotation_zyx;
+use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
+use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
+use model_description::tables::autopilot::{autopilot_table, vr, MEASUREMENTS};
+use model_description::{Causality, ModelTable};
+use nalgebra::{Vector2, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+pub use controller::ControllerSettings;
+
+/// The table accessor the packager reads.
+pub fn model_table() -> &'static ModelTable {
+    autopilot_table()
+}
+
+/// Where the references come from (the `guidance` Enumeration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Guidance {
+    /// u_ref, z_ref, psi_ref (and phi_ref) inputs.
+    References,
+    /// The built-in lawnmower (phi_ref still from its input).
+    Lawnmower,
+}
+
+/// Everything a master sets before initialisation ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Settings {
+    controller: ControllerSettings,
+    guidance: Guidance,
+    /// m/s
+    design_speed: f64,
+}
+
+/// The running controller, built from the settings when they are complete.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Running {
+    ap: Autopilot,
+    follower: PathFollower,
+    /// Whether the depth reference filter was started (at the first measured depth).
+    started: bool,
+    commands: Controls,
+    theta_ref: f64,
+    psi_cmd: f64,
+    cross_track: f64,
+    complete: bool,
+}
+
+/// The FMU instance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AutopilotModel {
+    settings: Settings,
+    /// The measurement inputs, in [`MEASUREMENTS`] order.
+    measurements: [f64; MEASUREMENTS.len()],
+    /// u_ref, z_ref, psi_ref, phi_ref.
+    references: [f64; 4],
+    running: Option<Running>,
+}
+
+/// Bumped whenever the serialised layout of [`AutopilotModel`] changes.
+const STATE_FORMAT: u32 = 1;
+
+const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF];
+
+fn start_of(v: u32) -> f64 {
+    match autopilot_table().real(v).map(|(_, v)| &v.start) {
+        Some(model_description::Start::Real(x)) => *x,
+        _ => 0.0,
+    }
+}
+
+fn measurement_index(var: Var) -> Option<usize> {
+    if var.def.causality != Causality::Input {
+        return None;
+    }
+    MEASUREMENTS.iter().position(|n| *n == var.name())
+}
+
+/// The plant outputs the autopilot reads, as the library's record of them. Fields the
+/// autopilot does not use (v_r, w_r, alpha, beta, current speeds) are 0.
+pub fn outputs_from(m: &[f64; MEASUREMENTS.len()]) -> Outputs {
+    let at = |name: &str| {
+        m[MEASUREMENTS
+            .iter()
+            .position(|n| *n == name)
+            .expect("a measurement")]
+    };
+    Outputs {
+        position: Vector3::new(at("x"), at("y"), at("z")),
+        euler: Vector3::new(at("phi"), at("theta"), at("psi")),
+        velocity_ground: Vector3::new(at("u"), at("v"), at("w")),
+        nu_r: Vector6::new(at("u_r"), 0.0, 0.0, at("p"), at("q"), at("r")),
+        speed: at("speed"),
+        alpha: 0.0,
+        beta: 0.0,
+        current_speed: 0.0,
+        model_current_speed: 0.0,
+    }
+}
+
+/// Horizontal position and NED ground velocity, as run_mission hands them to the follower.
+pub fn horizontal(y: &Outputs) -> (Vector2<f64>, Vector2<f64>) {
+    let rot = rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+    let v = rot * y.velocity_ground;
+    (
+        Vector2::new(y.position[0], y.position[1]),
+        Vector2::new(v[0], v[1]),
+    )
+}
+
+impl AutopilotModel {
+    fn build(&self) -> Result<Running, String> {
+        let s = &self.settings;
+        let c = &s.controller;
+        // The feed-forwards come from the nominal vehicle (the controller does not know the
+        // plant's variations), as in run_mission.
+        let design = Plant::new(VehicleParams::default()).map_err(|e| e.to_string())?;
+        let u_design = match s.guidance {
+            Guidance::Lawnmower => c.survey.speed,
+            Guidance::References => s.design_speed,
+        };
+        let trim = auv_fmu::trim(&design, u_design)
+            .map_err(|e| format!("no design trim at {u_design} m/s: {e}"))?;
+        let ap = Autopilot::new(c.kind, c.gains(), &design, u_design).map_err(|e| e.to_string())?;
+        let follower = PathFollower::new(c.survey.path().map_err(|e| e.to_string())?);
+        Ok(Running {
+            theta_ref: ap.theta_ref(),
+            psi_cmd: ap.psi_ref(),
+            ap,
+            follower,
+            started: false,
+            commands: Controls {
+                n_rpm: trim.n_rpm,
+                delta_s1: trim.delta_s,
+                delta_s2: trim.delta_s,
+                delta_r1: trim.delta_r,
+                delta_r2: trim.delta_r,
+            },
+            cross_track: 0.0,
+            complete: false,
+        })
+    }
+
+    fn running(&mut self) -> Result<&mut Running, ModelError> {
+        if self.running.is_none() {
+            self.running = Some(self.build().map_err(ModelError::error)?);
+        }
+        Ok(self.running.as_mut().expect("just built"))
+    }
+
+    /// One control step over [t, t + h] on the present inputs.
+    fn control_step(&mut self, h: f64) -> Result<(), ModelError> {
+        let y = outputs_from(&self.measurements);
+        let [u_ref, z_ref, psi_ref, phi_ref] = self.references;
+        let guidance = self.settings.guidance;
+        let survey = self.settings.controller.survey;
+        let r = self.running()?;
+        // Work on a copy: an error leaves the instance at the communication point.
+        let mut next = r.clone();
+        if !next.started {
+            next.ap.reset_depth_reference(y.position[2]);
+            next.started = true;
+        }
+        let refs = match guidance {
+            Guidance::References => References {
+                z: z_ref,
+                u: u_ref,
+                phi: phi_ref,
+                track: TrackReference {
+                    cross_track: 0.0,
+                    course: psi_ref,
+                    course_rate: 0.0,
+                },
+            },
+            Guidance::Lawnmower => {
+                let (pos, vel) = horizontal(&y);
+                let track = next.follower.update(pos, vel);
+                next.complete = next.follower.is_complete();
+                References {
+                    z: survey.depth,
+                    u: survey.speed,
+                    phi: phi_ref,
+                    track,
+                }
+            }
+        };
+        let c = next
+            .ap
+            .step(&y, &refs, h)
+            .map_err(|e| ModelError::error(format!("control step: {e}")))?;
+        let all = [c.n_rpm, c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::error(
+                "the control law gave a non-finite command: the measurements are outside its range",
+            ));
+        }
+        next.commands = c;
+        next.theta_ref = next.ap.theta_ref();
+        next.psi_cmd = next.ap.psi_ref();
+        next.cross_track = refs.track.cross_track;
+        *r = next;
+        Ok(())
+    }
+}
+
+impl Model for AutopilotModel {
+    fn table() -> &'static ModelTable {
+        autopilot_table()
+    }
+
+    fn new(_info: &InstanceInfo) -> Result<Self, ModelError> {
+        Ok(AutopilotModel {
+            settings: Settings {
+                controller: ControllerSettings::default(),
+                guidance: Guidance::Lawnmower,
+                design_speed: start_of(vr::DESIGN_SPEED),
+            },
+            measurements: [0.0; MEASUREMENTS.len()],
+            references: REFERENCE_VRS.map(start_of),
+            running: None,
+        })
+    }
+
+    fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
+        if let Some(i) = measurement_index(var) {
+            return Ok(self.measurements[i]);
+        }
+        if let Some(i) = REFERENCE_VRS.iter().position(|&r| r == var.vr) {
+            return Ok(self.references[i]);
+        }
+        if let Some(x) = self.settings.controller.get_real(var.vr) {
+            return Ok(x);
+        }
+        let v = var.vr;
+        if v == vr::DESIGN_SPEED {
+            return Ok(self.settings.design_speed);
+        }
+        let r = self.running()?;
+        let c = &r.commands;
+        Ok(match v {
+            vr::N_PROP => c.n_rpm,
+            vr::DELTA_S1 => c.delta_s1,
+            vr::DELTA_S2 => c.delta_s2,
+            vr::DELTA_R1 => c.delta_r1,
+            vr::DELTA_R2 => c.delta_r2,
+            vr::THETA_REF => r.theta_ref,
+            vr::PSI_CMD => r.psi_cmd,
+            vr::CROSS_TRACK_ERROR => r.cross_track,
+            _ => {
+                return Err(ModelError::error(format!(
+                    "{} (vr {v}) has no value",
+                    var.name()
+                )))
+            }
+        })
+    }
+
+    fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
+        if let Some(i) = measurement_index(var) {
+            check_real(var, value)?;
+            self.measurements[i] = value;
+            return Ok(());
+        }
+        if let Some(i) = REFERENCE_VRS.iter().position(|&r| r == var.vr) {
+            check_real(var, value)?;
+            self.references[i] = value;
+            return Ok(());
+        }
+        if let Some(result) = self.settings.controller.set_real(var, value) {
+            result?;
+        } else if var.vr == vr::DESIGN_SPEED {
+            check_real(var, value)?;
+            self.settings.design_speed = value;
+        } else {
+            return Err(ModelError::error(format!(
+                "{} (vr {}) cannot be set",
+                var.name(),
+                var.vr
+            )));
+        }
+        self.running = None;
+        Ok(())
+    }
+
+    fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
+        if var.vr == vr::GUIDANCE {
+            return Ok(match self.settings.guidance {
+                Guidance::References => 1,
+                Guidance::Lawnmower => 2,
+            });
+        }
+        self.settings
+            .controller
+            .get_integer(var.vr)
+            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+    }
+
+    fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
+        if var.vr == vr::GUIDANCE {
+            self.settings.guidance = match value {
+                1 => Guidance::References,
+                2 => Guidance::Lawnmower,
+                other => {
+                    return Err(ModelError::error(format!(
+                        "guidance = {other}: not an item of Guidance (1 references, 2 lawnmower)"
+                    )))
+                }
+            };
+        } else {
+            self.settings
+                .controller
+                .set_integer(var, value)
+                .ok_or_else(|| ModelError::error(format!("{} cannot be set", var.name())))??;
+        }
+        self.running = None;
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
+        match var.vr {
+            vr::MISSION_COMPLETE => Ok(self.running()?.complete),
+            _ => Err(ModelError::error(format!(
+                "{} has no Boolean value",
+                var.name()
+            ))),
+        }
+    }
+
+    fn exit_initialization_mode(&mut self, _log: &Logger) -> ModelResult {
+        // Build now, so that settings without a design trim fail here, with the reason.
+        self.running()?;
+        Ok(Status::Ok)
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> ModelResult {
+        self.control_step(h)?;
+        Ok(Status::Ok)
+    }
+
+    fn serialize(&self) -> Vec<u8> {
+        let mut bytes = STATE_FORMAT.to_le_bytes().to_vec();
+        bytes.extend(bincode::serialize(self).expect("plain data serialises"));
+        bytes
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let (format, body) = bytes
+            .split_first_chunk::<4>()
+            .ok_or_else(|| ModelError::error("serialized state too short for its format tag"))?;
+        let format = u32::from_le_bytes(*format);
+        if format != STATE_FORMAT {
+            return Err(ModelError::error(format!(
+                "serialized state has format {format}, this AUVAutopilot reads format {STATE_FORMAT}"
+            )));
+        }
+        let restored: AutopilotModel = bincode::deserialize(body)
+            .map_err(|e| ModelError::error(format!("corrupt serialized state: {e}")))?;
+        let invalid =
+            |e: String| ModelError::error(format!("serialized state holds invalid settings: {e}"));
+        restored.settings.controller.validate().map_err(invalid)?;
+        let s = restored.settings.design_speed;
+        if !(s.is_finite() && s > 0.0) {
+            return Err(invalid(format!("design_speed = {s}")));
+        }
+        let values = restored.measurements.iter().chain(&restored.references);
+        if values.clone().any(|v| !v.is_finite()) {
+            return Err(invalid("a non-finite input".into()));
+        }
+        *self = restored;
+        Ok(())
+    }
+}
+
+fmi2::export_fmi2!(AutopilotModel);
+
+#[cfg(test)]
+mod tests {
+    use model_description::tables::autopilot::GAINS;
+
+    /// Leaf paths of a serde_json value, "a.b.c".
+    fn leaves(v: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let p = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    leaves(x, &p, out);
+                }
+            }
+            _ => out.push(prefix.to_string()),
+        }
+    }
+
+    #[test]
+    fn gain_list_is_every_field_of_gains_exactly_once() {
+        let g = auv_fmu::control::Gains::default();
+        let json = serde_json::to_value(g).unwrap();
+        let mut fields = Vec::new();
+        leaves(&json, "", &mut fields);
+        // The heading law is the Enumeration gains.heading_law (+ gains.los_lookahead).
+        fields.retain(|f| f != "heading_law");
+        let mut listed: Vec<String> = GAINS
+            .iter()
+            .map(|p| p.name.strip_prefix("gains.").unwrap().to_string())
+            .collect();
+        fields.sort();
+        listed.sort();
+        assert_eq!(fields, listed);
+        // Each accessor reads and writes its own field (and no other).
+        for (i, p) in GAINS.iter().enumerate() {
+            let mut h = g;
+            let marker = 1000.0 + i as f64;
+            (p.set)(&mut h, marker);
+            assert_eq!((p.get)(&h), marker);
+            let mut changed = Vec::new();
+            let (a, b) = (
+                serde_json::to_value(g).unwrap(),
+                serde_json::to_value(h).unwrap(),
+            );
+            for f in &fields {
+                let ptr = format!("/{}", f.replace('.', "/"));
+                if a.pointer(&ptr) != b.pointer(&ptr) {
+                    changed.push(f.clone());
+                }
+            }
+            assert_eq!(
+                changed,
+                [p.name.strip_prefix("gains.").unwrap()],
+                "{}",
+                p.name
+            );
+            assert_eq!(
+                b.pointer(&format!("/{}", changed[0].replace('.', "/")))
+                    .unwrap(),
+                marker
+            );
+        }
+    }
+}

@@ -1,0 +1,508 @@
+//! `AUVMission`: the closed loop of `auv_fmu::mission::run_mission` (plant, autopilot,
+//! lawnmower guidance) as one FMI 2.0 Co-Simulation FMU.
+//!
+//! [`MissionRun`] is run_mission's loop cut into a stepper: the same start (the level trim of
+//! the survey speed, at the origin, at the survey depth, heading north), the same control
+//! instants t0 + k control_dt, the same order of guidance update, control step and metrics,
+//! the same plant advance between instants. A communication step may be any length: control
+//! instants inside it are taken as they come, commands are held in between. At every
+//! communication point that is a control instant the outputs are the state there, the
+//! command computed from it (held over the next control period) and the metrics including it.
+//! After the end of the last leg the metrics are frozen and the vehicle keeps following the
+//! last leg.
+
+#[path = "../../autopilot/src/controller.rs"]
+mod controller;
+
+use auv_fmu::control::{Autopilot, References};
+use auv_fmu::current::{CurrentParams, OceanCurrent};
+use auv_fmu::guidance::PathFollower;
+use auv_fmu::kinematics::rotation_zyx;
+use auv_fmu::params::FIELDS;
+use auv_fmu::sim::check_state;
+use auv_fmu::{Controls, Method, Plant, Simulator, StepConfig, VehicleParams};
+use fmi2::{
+    check_integer, check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
+};
+use model_description::tables::mission::{mission_table, vr};
+use model_description::tables::plant::{vr as plant_vr, CURRENT_PARAMS};
+use model_description::ModelTable;
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+pub use controller::ControllerSettings;
+
+/// The table accessor the packager reads.
+pub fn model_table() -> &'static ModelTable {
+    mission_table()
+}
+
+/// Everything a master sets before initialisation ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionSettings {
+    pub vehicle: VehicleParams,
+    pub current: CurrentParams,
+    pub step: StepConfig,
+    pub controller: ControllerSettings,
+    /// s
+    pub control_dt: f64,
+}
+
+impl Default for MissionSettings {
+    fn default() -> Self {
+        let start = |v: u32| match mission_table().real(v).map(|(_, v)| &v.start) {
+            Some(model_description::Start::Real(x)) => *x,
+            _ => 0.0,
+        };
+        MissionSettings {
+            vehicle: VehicleParams::default(),
+            current: CurrentParams::default(),
+            step: StepConfig {
+                method: Method::Rk4,
+                h: start(plant_vr::H),
+                rtol: start(plant_vr::RTOL),
+                atol: start(plant_vr::RTOL) * 1e-3,
+            },
+            controller: ControllerSettings::default(),
+            control_dt: start(vr::CONTROL_DT),
+        }
+    }
+}
+
+/// The mission in progress: run_mission's loop state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionRun {
+    sim: Simulator,
+    ap: Autopilot,
+    follower: PathFollower,
+    vehicle: VehicleParams,
+    depth: f64,
+    speed: f64,
+    dt: f64,
+    t0: f64,
+    /// Control instants taken (the last at t0 + (ticks - 1) dt).
+    ticks: u64,
+    /// Control steps counted in the metrics (run_mission's `steps`).
+    pub steps: u64,
+    sum_sq: f64,
+    pub cross_track_max: f64,
+    pub depth_error_max_after_60s: f64,
+    pub energy: f64,
+    pub time_to_complete: Option<f64>,
+    pub commands: Controls,
+    pub theta_ref: f64,
+    pub psi_cmd: f64,
+    pub cross_track: f64,
+}
+
+impl MissionRun {
+    /// Starts as run_mission does and takes the control instant at `t0`.
+    pub fn new(s: &MissionSettings, t0: f64) -> Result<MissionRun, String> {
+        let e = |e: auv_fmu::ModelError| e.to_string();
+        if !(s.control_dt > 0.0 && s.control_dt.is_finite()) {
+            return Err(format!(
+                "control_dt = {} must be finite and > 0",
+                s.control_dt
+            ));
+        }
+        let plant = Plant::new(s.vehicle.clone()).map_err(e)?;
+        let design = Plant::new(VehicleParams::default()).map_err(e)?;
+        let survey = s.controller.survey;
+        let (speed, depth) = (survey.speed, survey.depth);
+        // The vehicle's own trim, else the design trim (run_mission's start).
+        let start_trim = auv_fmu::trim(&plant, speed)
+            .or_else(|_| auv_fmu::trim(&design, speed))
+            .map_err(e)?;
+        let state = start_trim.state([0.0, 0.0, depth], 0.0);
+        let current = OceanCurrent::new(s.current.clone()).map_err(e)?;
+        let sim = Simulator::new(plant, current, s.step, state, t0).map_err(e)?;
+        let mut ap =
+            Autopilot::new(s.controller.kind, s.controller.gains(), &design, speed).map_err(e)?;
+        ap.reset_depth_reference(depth);
+        let follower = PathFollower::new(survey.path().map_err(e)?);
+        let mut run = MissionRun {
+            sim,
+            theta_ref: ap.theta_ref(),
+            psi_cmd: ap.psi_ref(),
+            ap,
+            follower,
+            vehicle: s.vehicle.clone(),
+            depth,
+            speed,
+            dt: s.control_dt,
+            t0,
+            ticks: 0,
+            steps: 0,
+            sum_sq: 0.0,
+            cross_track_max: 0.0,
+            depth_error_max_after_60s: 0.0,
+            energy: 0.0,
+            time_to_complete: None,
+            commands: Controls::default(),
+            cross_track: 0.0,
+        };
+        run.tick()?;
+        Ok(run)
+    }
+
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+
+    pub fn is_complete(&self) -> bool {
+        self.time_to_complete.is_some()
+    }
+
+    /// sqrt(mean(e_ct^2)) over the control steps counted so far, m.
+    pub fn cross_track_rmse(&self) -> f64 {
+        (self.sum_sq / self.steps.max(1) as f64).sqrt()
+    }
+
+    /// One control instant at the present time: run_mission's loop body up to the advance.
+    fn tick(&mut self) -> Result<(), String> {
+        let t = self.sim.time();
+        let y = self.sim.outputs();
+        let pos = Vector2::new(y.position[0], y.position[1]);
+        let rot = rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+        let v_ned = rot * y.velocity_ground;
+        let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
+        if self.time_to_complete.is_none() && self.follower.is_complete() {
+            self.time_to_complete = Some(t - self.t0);
+        }
+        let refs = References {
+            z: self.depth,
+            u: self.speed,
+            phi: 0.0,
+            track,
+        };
+        let c = self
+            .ap
+            .step(&y, &refs, self.dt)
+            .map_err(|e| e.to_string())?;
+        let fins = [c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
+        if !(fins.iter().all(|f| f.is_finite()) && c.n_rpm.is_finite()) {
+            return Err(format!("non-finite command at t = {t:.3} s"));
+        }
+        if self.time_to_complete.is_none() {
+            let e = track.cross_track;
+            self.sum_sq += e * e;
+            self.cross_track_max = self.cross_track_max.max(e.abs());
+            if t - self.t0 >= 60.0 {
+                self.depth_error_max_after_60s = self
+                    .depth_error_max_after_60s
+                    .max((y.position[2] - self.depth).abs());
+            }
+            let p = &self.vehicle;
+            let ns = c.n_rpm / 60.0;
+            let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
+            self.energy += (thrust * y.nu_r[0]).abs() * self.dt;
+            self.steps += 1;
+        }
+        self.sim.set_controls(c);
+        self.commands = c;
+        self.theta_ref = self.ap.theta_ref();
+        self.psi_cmd = self.ap.psi_ref();
+        self.cross_track = track.cross_track;
+        self.ticks += 1;
+        Ok(())
+    }
+
+    /// Advances by `h` > 0, taking every control instant on the way (one that coincides with
+    /// the end, to a billionth of control_dt, included).
+    pub fn advance(&mut self, h: f64) -> Result<(), String> {
+        let t_end = self.sim.time() + h;
+        let snap = 1e-9 * self.dt;
+        loop {
+            let next = self.t0 + self.ticks as f64 * self.dt;
+            if next <= t_end + snap {
+                self.sim
+                    .advance(next - self.sim.time())
+                    .map_err(|e| e.to_string())?;
+                self.tick()?;
+            } else {
+                self.sim
+                    .advance(t_end - self.sim.time())
+                    .map_err(|e| e.to_string())?;
+                return Ok(());
+            }
+            if (t_end - self.sim.time()).abs() <= snap {
+                return Ok(());
+            }
+        }
+    }
+}
+
+/// The FMU instance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionModel {
+    pub settings: MissionSettings,
+    run: Option<MissionRun>,
+    start_time: f64,
+}
+
+/// Bumped whenever the serialised layout of [`MissionModel`] changes.
+const STATE_FORMAT: u32 = 1;
+
+fn in_block(v: u32, start: u32, len: usize) -> Option<usize> {
+    let i = v.checked_sub(start)? as usize;
+    (i < len).then_some(i)
+}
+
+impl MissionModel {
+    /// An instance at its start values (what fmi2Instantiate makes).
+    pub fn with_defaults() -> MissionModel {
+        MissionModel {
+            settings: MissionSettings::default(),
+            run: None,
+            start_time: 0.0,
+        }
+    }
+
+    /// The mission, built from the settings on first use.
+    pub fn run(&mut self) -> Result<&mut MissionRun, ModelError> {
+        if self.run.is_none() {
+            self.run =
+                Some(MissionRun::new(&self.settings, self.start_time).map_err(ModelError::error)?);
+        }
+        Ok(self.run.as_mut().expect("just built"))
+    }
+
+    /// fmi2DoStep's work: advance by `h`; on an error the instance stays where it was.
+    pub fn communication_step(&mut self, h: f64) -> Result<(), ModelError> {
+        let r = self.run()?;
+        let mut next = r.clone();
+        next.advance(h).map_err(ModelError::error)?;
+        *r = next;
+        Ok(())
+    }
+
+    fn current_field(&mut self, i: usize) -> &mut f64 {
+        let c = &mut self.settings.current;
+        [
+            &mut c.U_c0,
+            &mut c.alpha_c,
+            &mut c.beta_c,
+            &mut c.zeta,
+            &mut c.mu_mean,
+            &mut c.sigma,
+        ]
+        .into_iter()
+        .nth(i)
+        .expect("in range")
+    }
+}
+
+impl Model for MissionModel {
+    fn table() -> &'static ModelTable {
+        mission_table()
+    }
+
+    fn new(_info: &InstanceInfo) -> Result<Self, ModelError> {
+        Ok(MissionModel::with_defaults())
+    }
+
+    fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
+        let v = var.vr;
+        if let Some(x) = self.settings.controller.get_real(v) {
+            return Ok(x);
+        }
+        if let Some(i) = in_block(v, plant_vr::VEHICLE, FIELDS.len()) {
+            return Ok(self
+                .settings
+                .vehicle
+                .get(FIELDS[i].name)
+                .expect("FIELDS names are fields"));
+        }
+        if let Some(i) = in_block(v, plant_vr::CURRENT, CURRENT_PARAMS.len()) {
+            return Ok(*self.current_field(i));
+        }
+        match v {
+            plant_vr::H => return Ok(self.settings.step.h),
+            plant_vr::RTOL => return Ok(self.settings.step.rtol),
+            vr::CONTROL_DT => return Ok(self.settings.control_dt),
+            _ => {}
+        }
+        let r = self.run()?;
+        let s = r.sim.state();
+        let c = &r.commands;
+        let y = || r.sim.outputs();
+        Ok(match v {
+            plant_vr::X..=plant_vr::Z => s[(v - plant_vr::X) as usize],
+            plant_vr::U_R..=plant_vr::R => s[7 + (v - plant_vr::U_R) as usize],
+            plant_vr::PHI..=plant_vr::PSI => y().euler[(v - plant_vr::PHI) as usize],
+            plant_vr::U..=plant_vr::W => y().velocity_ground[(v - plant_vr::U) as usize],
+            plant_vr::SPEED => y().speed,
+            plant_vr::ALPHA => y().alpha,
+            plant_vr::BETA => y().beta,
+            plant_vr::CURRENT_SPEED => y().current_speed,
+            vr::N_PROP => c.n_rpm,
+            vr::DELTA_S1 => c.delta_s1,
+            vr::DELTA_S2 => c.delta_s2,
+            vr::DELTA_R1 => c.delta_r1,
+            vr::DELTA_R2 => c.delta_r2,
+            vr::THETA_REF => r.theta_ref,
+            vr::PSI_CMD => r.psi_cmd,
+            vr::CROSS_TRACK_ERROR => r.cross_track,
+            vr::CROSS_TRACK_RMSE => r.cross_track_rmse(),
+            vr::CROSS_TRACK_MAX => r.cross_track_max,
+            vr::ENERGY => r.energy,
+            vr::MAX_DEPTH_ERROR => r.depth_error_max_after_60s,
+            _ => {
+                return Err(ModelError::error(format!(
+                    "{} (vr {v}) has no value",
+                    var.name()
+                )))
+            }
+        })
+    }
+
+    fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
+        let v = var.vr;
+        if let Some(result) = self.settings.controller.set_real(var, value) {
+            result?;
+        } else {
+            check_real(var, value)?;
+            if let Some(i) = in_block(v, plant_vr::VEHICLE, FIELDS.len()) {
+                let mut candidate = self.settings.vehicle.clone();
+                *candidate
+                    .get_mut(FIELDS[i].name)
+                    .expect("FIELDS names are fields") = value;
+                candidate
+                    .validate()
+                    .map_err(|e| ModelError::error(e.to_string()))?;
+                self.settings.vehicle = candidate;
+            } else if let Some(i) = in_block(v, plant_vr::CURRENT, CURRENT_PARAMS.len()) {
+                *self.current_field(i) = value;
+            } else if v == plant_vr::H {
+                self.settings.step.h = value;
+            } else if v == plant_vr::RTOL {
+                self.settings.step.rtol = value;
+                self.settings.step.atol = value * 1e-3;
+            } else if v == vr::CONTROL_DT {
+                self.settings.control_dt = value;
+            } else {
+                return Err(ModelError::error(format!(
+                    "{} (vr {v}) cannot be set",
+                    var.name()
+                )));
+            }
+        }
+        self.run = None;
+        Ok(())
+    }
+
+    fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
+        match var.vr {
+            plant_vr::CURRENT_SEED => Ok(self.settings.current.seed as i32),
+            plant_vr::INTEGRATOR => Ok(match self.settings.step.method {
+                Method::Rk4 => 1,
+                Method::Dopri5 => 2,
+            }),
+            v => {
+                self.settings.controller.get_integer(v).ok_or_else(|| {
+                    ModelError::error(format!("{} has no Integer value", var.name()))
+                })
+            }
+        }
+    }
+
+    fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
+        match var.vr {
+            plant_vr::CURRENT_SEED => {
+                check_integer(var, value)?;
+                self.settings.current.seed = value as u64;
+            }
+            plant_vr::INTEGRATOR => {
+                self.settings.step.method = match value {
+                    1 => Method::Rk4,
+                    2 => Method::Dopri5,
+                    other => {
+                        return Err(ModelError::error(format!(
+                            "integrator = {other}: not an item of Integrator (1 rk4, 2 dopri5)"
+                        )))
+                    }
+                }
+            }
+            _ => self
+                .settings
+                .controller
+                .set_integer(var, value)
+                .ok_or_else(|| ModelError::error(format!("{} cannot be set", var.name())))??,
+        }
+        self.run = None;
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
+        match var.vr {
+            vr::MISSION_COMPLETE => Ok(self.run()?.is_complete()),
+            _ => Err(ModelError::error(format!(
+                "{} has no Boolean value",
+                var.name()
+            ))),
+        }
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+        _stop: Option<f64>,
+    ) -> ModelResult {
+        if start_time != self.start_time {
+            self.start_time = start_time;
+            self.run = None;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn exit_initialization_mode(&mut self, _log: &Logger) -> ModelResult {
+        self.run()?;
+        Ok(Status::Ok)
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> ModelResult {
+        self.communication_step(h)?;
+        Ok(Status::Ok)
+    }
+
+    fn serialize(&self) -> Vec<u8> {
+        let mut bytes = STATE_FORMAT.to_le_bytes().to_vec();
+        bytes.extend(bincode::serialize(self).expect("plain data serialises"));
+        bytes
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
+        let (format, body) = bytes
+            .split_first_chunk::<4>()
+            .ok_or_else(|| ModelError::error("serialized state too short for its format tag"))?;
+        let format = u32::from_le_bytes(*format);
+        if format != STATE_FORMAT {
+            return Err(ModelError::error(format!(
+                "serialized state has format {format}, this AUVMission reads format {STATE_FORMAT}"
+            )));
+        }
+        let restored: MissionModel = bincode::deserialize(body)
+            .map_err(|e| ModelError::error(format!("corrupt serialized state: {e}")))?;
+        let s = &restored.settings;
+        let invalid =
+            |e: String| ModelError::error(format!("serialized state holds invalid settings: {e}"));
+        s.vehicle
+            .validate()
+            .and(s.current.validate())
+            .and(s.step.validate())
+            .map_err(|e| invalid(e.to_string()))?;
+        s.controller.validate().map_err(invalid)?;
+        if !(s.control_dt.is_finite() && s.control_dt > 0.0) {
+            return Err(invalid(format!("control_dt = {}", s.control_dt)));
+        }
+        if let Some(r) = &restored.run {
+            check_state(r.sim.state())
+                .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
+        }
+        *self = restored;
+        Ok(())
+    }
+}
+
+fmi2::export_fmi2!(MissionModel);

@@ -1,0 +1,780 @@
+//! The variable table of `AUVAutopilot`: the library's autopilot (`auv_fmu::control`) and,
+//! optionally, its lawnmower guidance, as a Co-Simulation FMU that drives `AUVPlant`.
+//!
+//! Names are chosen for port-to-port coupling: every measurement input has the name, unit and
+//! value reference of the `AUVPlant` output it reads (built from the plant table, so they
+//! cannot drift), and every command output the name, unit and value reference of the plant
+//! input it drives. The heading reference *input* is `psi_ref`; the heading reference the
+//! autopilot actually steers to (path course plus the cross-track correction) is the output
+//! `psi_cmd` (an output cannot share the input's name).
+//!
+//! Timing (the communication step is the controller's sample time): `fmi2DoStep(t, h)` runs
+//! the control law once, on the inputs set before the call (the measurements at t), with
+//! sample time h; the commands it computes are the outputs from then on, meant for the
+//! interval [t, t + h]. Outputs therefore never depend on inputs of the same instant (no
+//! direct feedthrough; `dependencies=""`). A master that steps the autopilot first and then
+//! hands its outputs to the plant before stepping the plant over the same interval
+//! (Gauss-Seidel) reproduces the library's sampled loop (`auv_fmu::mission::run_mission`)
+//! exactly; a master that exchanges values only at communication points (Jacobi) holds each
+//! command one communication step longer. Before the first step the outputs are the design
+//! model's trim commands at the design speed.
+//!
+//! The shared pieces (the gain list [`GAINS`], the lawnmower parameters, the enumerations)
+//! are used by the `AUVMission` table too.
+
+use std::sync::OnceLock;
+
+use auv_fmu::control::Gains;
+use auv_fmu::guidance::Lawnmower;
+use auv_fmu::KNOT_MPS;
+
+use crate::table::*;
+use crate::tables::plant::{plant_table, vr as plant_vr};
+use crate::units::UnitSet;
+
+/// Value references of the autopilot's variables (Real unless noted). Measurements and
+/// commands reuse the plant's value references ([`plant_vr`]).
+pub mod vr {
+    use super::plant_vr;
+    // Command outputs: the plant's command inputs.
+    pub const N_PROP: u32 = plant_vr::N_PROP;
+    pub const DELTA_S1: u32 = plant_vr::DELTA_S1;
+    pub const DELTA_S2: u32 = plant_vr::DELTA_S2;
+    pub const DELTA_R1: u32 = plant_vr::DELTA_R1;
+    pub const DELTA_R2: u32 = plant_vr::DELTA_R2;
+    // Reference inputs.
+    pub const U_REF: u32 = 40;
+    pub const Z_REF: u32 = 41;
+    pub const PSI_REF: u32 = 42;
+    pub const PHI_REF: u32 = 43;
+    // Outputs (shared with AUVMission).
+    pub const THETA_REF: u32 = 300;
+    pub const PSI_CMD: u32 = 301;
+    pub const CROSS_TRACK_ERROR: u32 = 302;
+    /// Lawnmower geometry: leg_length, spacing, depth, speed (Real), from LAWNMOWER.
+    pub const LAWNMOWER: u32 = 310;
+    pub const LOS_LOOKAHEAD: u32 = 314;
+    /// AUVAutopilot only: speed of the design trim in `references` guidance.
+    pub const DESIGN_SPEED: u32 = 316;
+    /// The gains: GAINS[i] has vr GAINS + i.
+    pub const GAINS: u32 = 400;
+    // Integer / Enumeration.
+    pub const CONTROLLER: u32 = 10;
+    pub const GUIDANCE: u32 = 11;
+    pub const LAWNMOWER_LEGS: u32 = 12;
+    pub const HEADING_LAW: u32 = 13;
+    // Boolean (a vr no Real output has, so ModelStructure is unambiguous).
+    pub const MISSION_COMPLETE: u32 = 90;
+}
+
+/// The plant outputs the autopilot reads, by their plant names: position and attitude
+/// (control and guidance), ground velocity (the path's course rate), u_r and speed (speed
+/// loop, roll feed-forward), rates p, q, r (carried in the measurement record; the present
+/// laws differentiate filtered errors instead).
+pub const MEASUREMENTS: [&str; 14] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "p", "q", "r", "speed",
+];
+
+/// The plant inputs the autopilot drives, in `Controls` order.
+pub const COMMANDS: [&str; 5] = ["n_prop", "delta_s1", "delta_s2", "delta_r1", "delta_r2"];
+
+/// One flattened gain of [`Gains`]: its FMU name (`gains.` + the serde path), unit, text and
+/// accessors. The FMU crates get and set gains only through this list, so the table and the
+/// code cannot disagree; a test of the autopilot FMU checks the list against `Gains`'s serde
+/// form (every field, exactly once).
+#[derive(Clone, Copy)]
+pub struct GainParam {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    /// Lower bound the FMU enforces (None: any finite value).
+    pub min: Option<f64>,
+    pub get: fn(&Gains) -> f64,
+    pub set: fn(&mut Gains, f64),
+}
+
+macro_rules! gain {
+    ($name:literal, $unit:literal, $min:expr, $desc:literal, $($field:ident).+) => {
+        GainParam {
+            name: concat!("gains.", $name),
+            unit: $unit,
+            description: $desc,
+            min: $min,
+            get: |g| g.$($field).+,
+            set: |g, v| g.$($field).+ = v,
+        }
+    };
+}
+
+const NONNEG: Option<f64> = Some(0.0);
+const POS: Option<f64> = Some(f64::MIN_POSITIVE);
+
+/// Every Real field of [`Gains`] (the heading law is the Enumeration `gains.heading_law` with
+/// the Real `gains.los_lookahead`).
+pub const GAINS: [GainParam; 29] = [
+    gain!(
+        "z_ref_tau",
+        "s",
+        NONNEG,
+        "Depth reference low-pass time constant",
+        z_ref_tau
+    ),
+    gain!(
+        "k_pd",
+        "rad/m",
+        None,
+        "Outer depth PD: proportional gain",
+        k_pd
+    ),
+    gain!(
+        "k_dd",
+        "rad.s/m",
+        None,
+        "Outer depth PD: derivative gain",
+        k_dd
+    ),
+    gain!(
+        "theta_ref_limit",
+        "rad",
+        POS,
+        "Limit of |theta_ref - theta_trim|",
+        theta_ref_limit
+    ),
+    gain!(
+        "k_pp",
+        "",
+        None,
+        "Inner pitch PD: proportional gain (rad/rad)",
+        k_pp
+    ),
+    gain!(
+        "k_dp",
+        "s",
+        None,
+        "Inner pitch PD: derivative gain (rad s/rad)",
+        k_dp
+    ),
+    gain!(
+        "k_py",
+        "rad/m",
+        None,
+        "Outer cross-track PD: proportional gain",
+        k_py
+    ),
+    gain!(
+        "k_dy",
+        "rad.s/m",
+        None,
+        "Outer cross-track PD: derivative gain",
+        k_dy
+    ),
+    gain!(
+        "intercept_limit",
+        "rad",
+        POS,
+        "Limit of |psi_ref - chi_path| (largest intercept angle)",
+        intercept_limit
+    ),
+    gain!(
+        "k_ppsi",
+        "",
+        None,
+        "Inner yaw PD: proportional gain (rad/rad)",
+        k_ppsi
+    ),
+    gain!(
+        "k_dpsi",
+        "s",
+        None,
+        "Inner yaw PD: derivative gain (rad s/rad)",
+        k_dpsi
+    ),
+    gain!(
+        "k_rff",
+        "s",
+        None,
+        "Rudder per unit reference yaw rate (turn feed-forward), rad/(rad/s)",
+        k_rff
+    ),
+    gain!(
+        "k_ps",
+        "rev.s/min/m",
+        None,
+        "Speed PD: proportional gain, rpm/(m/s)",
+        k_ps
+    ),
+    gain!(
+        "k_ds",
+        "rev.s^2/min/m",
+        None,
+        "Speed PD: derivative gain, rpm/(m/s^2)",
+        k_ds
+    ),
+    gain!(
+        "k_pphi",
+        "",
+        None,
+        "Roll PD: proportional gain (rad/rad)",
+        k_pphi
+    ),
+    gain!(
+        "k_dphi",
+        "s",
+        None,
+        "Roll PD: derivative gain (rad s/rad)",
+        k_dphi
+    ),
+    gain!(
+        "kappa",
+        "",
+        NONNEG,
+        "Share of the roll command given to the stern planes (paper eq. erollcontrol)",
+        kappa
+    ),
+    gain!(
+        "smc_pitch.gamma1",
+        "",
+        None,
+        "Pitch sliding mode: weight of e' in s = gamma1 e' + gamma2 e",
+        smc_pitch.gamma1
+    ),
+    gain!(
+        "smc_pitch.gamma2",
+        "1/s",
+        None,
+        "Pitch sliding mode: weight of e in s",
+        smc_pitch.gamma2
+    ),
+    gain!(
+        "smc_pitch.gamma3",
+        "rad",
+        NONNEG,
+        "Pitch sliding mode: switching amplitude (fin)",
+        smc_pitch.gamma3
+    ),
+    gain!(
+        "smc_pitch.phi",
+        "rad/s",
+        NONNEG,
+        "Pitch sliding mode: boundary layer (0: sign function)",
+        smc_pitch.phi
+    ),
+    gain!(
+        "smc_yaw.gamma1",
+        "",
+        None,
+        "Yaw sliding mode: weight of e' in s = gamma1 e' + gamma2 e",
+        smc_yaw.gamma1
+    ),
+    gain!(
+        "smc_yaw.gamma2",
+        "1/s",
+        None,
+        "Yaw sliding mode: weight of e in s",
+        smc_yaw.gamma2
+    ),
+    gain!(
+        "smc_yaw.gamma3",
+        "rad",
+        NONNEG,
+        "Yaw sliding mode: switching amplitude (fin)",
+        smc_yaw.gamma3
+    ),
+    gain!(
+        "smc_yaw.phi",
+        "rad/s",
+        NONNEG,
+        "Yaw sliding mode: boundary layer (0: sign function)",
+        smc_yaw.phi
+    ),
+    gain!(
+        "t_f",
+        "s",
+        NONNEG,
+        "Derivative filter time constant of the inner loops (pitch, yaw, roll, speed)",
+        t_f
+    ),
+    gain!(
+        "t_f_outer",
+        "s",
+        NONNEG,
+        "Derivative filter time constant of the outer loops (depth, cross-track)",
+        t_f_outer
+    ),
+    gain!(
+        "fin_limit",
+        "rad",
+        POS,
+        "Fin limit the autopilot respects",
+        fin_limit
+    ),
+    gain!(
+        "rpm_limit",
+        "rpm",
+        POS,
+        "Propeller limit the autopilot respects",
+        rpm_limit
+    ),
+];
+
+/// Default lookahead of the LOS law, m (docs/autopilot-design.md uses 10 m).
+pub const DEFAULT_LOS_LOOKAHEAD: f64 = 10.0;
+
+/// The Real lawnmower parameters, in vr order from [`vr::LAWNMOWER`]: name, unit, text, get,
+/// set.
+pub type LawnmowerField = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&Lawnmower) -> f64,
+    fn(&mut Lawnmower, f64),
+);
+pub const LAWNMOWER: [LawnmowerField; 4] = [
+    (
+        "lawnmower.leg_length",
+        "m",
+        "Length of each survey leg (north/south)",
+        |l| l.leg_length,
+        |l, v| l.leg_length = v,
+    ),
+    (
+        "lawnmower.spacing",
+        "m",
+        "Distance between legs (stepping east); turns of radius spacing / 2",
+        |l| l.spacing,
+        |l, v| l.spacing = v,
+    ),
+    (
+        "lawnmower.depth",
+        "m",
+        "Survey depth (the depth reference)",
+        |l| l.depth,
+        |l, v| l.depth = v,
+    ),
+    (
+        "lawnmower.speed",
+        "m/s",
+        "Survey speed through water (the speed reference)",
+        |l| l.speed,
+        |l, v| l.speed = v,
+    ),
+];
+
+const SOURCE: &str = "MODEL.md 9-10; docs/autopilot-design.md";
+
+pub(crate) fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    unit: &'static str,
+    start: Start,
+    description: &'static str,
+) -> Variable {
+    let (variability, initial) = match causality {
+        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+        Causality::Input => (Variability::Continuous, None),
+        _ => (Variability::Discrete, Some(Initial::Calculated)),
+    };
+    let display_unit = match unit {
+        "rad" => Some("deg"),
+        "rad/s" => Some("deg/s"),
+        _ => None,
+    };
+    Variable {
+        name,
+        vr,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real {
+            unit: if unit.is_empty() { None } else { Some(unit) },
+            display_unit,
+            min: None,
+            max: None,
+            nominal: None,
+            derivative_of: None,
+        },
+        start,
+        description,
+        source: SOURCE,
+    }
+}
+
+pub(crate) fn with_min(mut v: Variable, lo: Option<f64>) -> Variable {
+    if let Kind::Real { min, .. } = &mut v.kind {
+        *min = lo;
+    }
+    v
+}
+
+fn discrete(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    start: Start,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind,
+        start,
+        description,
+        source: SOURCE,
+    }
+}
+
+/// The plant variable called `name` (the table is built from constants: a missing name is a
+/// programming error, caught by the tests).
+pub(crate) fn plant_variable(name: &str) -> &'static Variable {
+    plant_table()
+        .variables
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("AUVPlant has no variable {name}"))
+}
+
+/// A plant output as an autopilot input: same name, value reference, unit and description.
+fn measurement(name: &str) -> Variable {
+    let p = plant_variable(name);
+    Variable {
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        start: Start::Real(0.0),
+        source: "AUVPlant output of the same name",
+        ..p.clone()
+    }
+}
+
+/// A plant input as an output of the controller: same name, value reference and unit.
+pub(crate) fn command(name: &str) -> Variable {
+    let p = plant_variable(name);
+    Variable {
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        start: Start::None,
+        source: "AUVPlant input of the same name",
+        ..p.clone()
+    }
+}
+
+/// Commands, theta_ref, psi_cmd and cross_track_error (shared with AUVMission).
+pub(crate) fn controller_outputs() -> Vec<Variable> {
+    use Causality::Output;
+    let mut v: Vec<Variable> = COMMANDS.iter().map(|n| command(n)).collect();
+    v.push(real(
+        "theta_ref",
+        vr::THETA_REF,
+        Output,
+        "rad",
+        Start::None,
+        "Pitch reference of the depth loop (last control step)",
+    ));
+    v.push(real(
+        "psi_cmd",
+        vr::PSI_CMD,
+        Output,
+        "rad",
+        Start::None,
+        "Heading the autopilot steers to: path course plus cross-track correction (lawnmower), or the psi_ref input (references)",
+    ));
+    v.push(real(
+        "cross_track_error",
+        vr::CROSS_TRACK_ERROR,
+        Output,
+        "m",
+        Start::None,
+        "Signed cross-track error to the active path segment, positive to starboard (0 in references guidance)",
+    ));
+    v
+}
+
+/// The controller choice, lawnmower geometry, heading law and every gain (shared with
+/// AUVMission).
+pub(crate) fn controller_parameters() -> Vec<Variable> {
+    use Causality::Parameter;
+    let survey = Lawnmower::default();
+    let gains = Gains::default();
+    let mut v = vec![discrete(
+        "controller",
+        vr::CONTROLLER,
+        Kind::Enumeration {
+            type_name: "Controller",
+        },
+        Start::Integer(1),
+        "Inner pitch and yaw laws",
+    )];
+    v.push(discrete(
+        "lawnmower.legs",
+        vr::LAWNMOWER_LEGS,
+        Kind::Integer {
+            min: Some(1),
+            max: Some(1000),
+        },
+        Start::Integer(survey.legs as i32),
+        "Number of survey legs",
+    ));
+    for (i, (name, unit, desc, get, _)) in LAWNMOWER.into_iter().enumerate() {
+        let p = real(
+            name,
+            vr::LAWNMOWER + i as u32,
+            Parameter,
+            unit,
+            Start::Real(get(&survey)),
+            desc,
+        );
+        // Depth may be 0 (the surface); lengths and speed must be positive.
+        v.push(with_min(
+            p,
+            Some(if name == "lawnmower.depth" {
+                0.0
+            } else {
+                f64::MIN_POSITIVE
+            }),
+        ));
+    }
+    v.push(discrete(
+        "gains.heading_law",
+        vr::HEADING_LAW,
+        Kind::Enumeration {
+            type_name: "HeadingLaw",
+        },
+        Start::Integer(1),
+        "Outer heading law: cross-track PD (paper eq. eyacl) or line of sight",
+    ));
+    v.push(with_min(
+        real(
+            "gains.los_lookahead",
+            vr::LOS_LOOKAHEAD,
+            Parameter,
+            "m",
+            Start::Real(DEFAULT_LOS_LOOKAHEAD),
+            "Lookahead Delta of the line-of-sight law (used when gains.heading_law = los)",
+        ),
+        Some(f64::MIN_POSITIVE),
+    ));
+    for (i, g) in GAINS.iter().enumerate() {
+        v.push(with_min(
+            real(
+                g.name,
+                vr::GAINS + i as u32,
+                Parameter,
+                g.unit,
+                Start::Real((g.get)(&gains)),
+                g.description,
+            ),
+            g.min,
+        ));
+    }
+    v
+}
+
+/// The enumerations of the controller parameters.
+pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
+    vec![
+        Enumeration {
+            name: "Controller",
+            items: vec![
+                ("conventional", 1, "PD inner loops (paper eqs. epcl, eycl)"),
+                (
+                    "smc",
+                    2,
+                    "Sliding-mode inner loops (paper eqs. eslidsurp-esliduy)",
+                ),
+            ],
+        },
+        Enumeration {
+            name: "HeadingLaw",
+            items: vec![
+                (
+                    "cross_track_pd",
+                    1,
+                    "PD on the cross-track error (paper eq. eyacl)",
+                ),
+                ("los", 2, "Line of sight, lookahead gains.los_lookahead"),
+            ],
+        },
+    ]
+}
+
+/// Collects the units of `variables`.
+pub(crate) fn units_of(variables: &[Variable]) -> Vec<Unit> {
+    let mut units = UnitSet::default();
+    for v in variables {
+        if let Kind::Real { unit: Some(u), .. } = &v.kind {
+            units.add(u);
+        }
+    }
+    units.into_units()
+}
+
+/// The mission-complete flag.
+pub(crate) fn mission_complete(description: &'static str) -> Variable {
+    Variable {
+        name: "mission_complete",
+        vr: vr::MISSION_COMPLETE,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        kind: Kind::Boolean,
+        start: Start::None,
+        description,
+        source: "MODEL.md 10",
+    }
+}
+
+fn variables() -> Vec<Variable> {
+    use Causality::{Input, Parameter};
+    let survey = Lawnmower::default();
+    let mut v: Vec<Variable> = MEASUREMENTS.iter().map(|n| measurement(n)).collect();
+    v.push(with_min(
+        real(
+            "u_ref",
+            vr::U_REF,
+            Input,
+            "m/s",
+            Start::Real(survey.speed),
+            "Speed reference through water (references guidance); needs a level trim of the design model",
+        ),
+        Some(0.1),
+    ));
+    v.push(real(
+        "z_ref",
+        vr::Z_REF,
+        Input,
+        "m",
+        Start::Real(survey.depth),
+        "Depth reference, positive down (references guidance)",
+    ));
+    v.push(real(
+        "psi_ref",
+        vr::PSI_REF,
+        Input,
+        "rad",
+        Start::Real(0.0),
+        "Heading reference (references guidance)",
+    ));
+    v.push(real(
+        "phi_ref",
+        vr::PHI_REF,
+        Input,
+        "rad",
+        Start::Real(0.0),
+        "Roll reference (both guidance modes)",
+    ));
+    v.extend(controller_outputs());
+    v.push(mission_complete(
+        "True once the vehicle passed the end of the last lawnmower leg (lawnmower guidance; control goes on along the last leg)",
+    ));
+    v.extend(controller_parameters());
+    v.push(discrete(
+        "guidance",
+        vr::GUIDANCE,
+        Kind::Enumeration {
+            type_name: "Guidance",
+        },
+        Start::Integer(2),
+        "Where the references come from: the u_ref, z_ref, psi_ref inputs, or the built-in lawnmower",
+    ));
+    v.push(with_min(
+        real(
+            "design_speed",
+            vr::DESIGN_SPEED,
+            Parameter,
+            "m/s",
+            Start::Real(4.0 * KNOT_MPS),
+            "Speed of the design trim (pitch, stern and rudder feed-forwards) in references guidance; lawnmower guidance uses lawnmower.speed",
+        ),
+        Some(f64::MIN_POSITIVE),
+    ));
+    v
+}
+
+/// The table of `AUVAutopilot` (built once).
+pub fn autopilot_table() -> &'static ModelTable {
+    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let variables = variables();
+        let mut outputs: Vec<Dependency> = variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| Dependency {
+                vr: v.vr,
+                // Computed in doStep from the inputs before the step: no direct feedthrough.
+                depends_on: Some(vec![]),
+            })
+            .collect();
+        outputs.sort_by_key(|d| d.vr);
+        let mut enumerations = controller_enumerations();
+        enumerations.push(Enumeration {
+            name: "Guidance",
+            items: vec![
+                ("references", 1, "Use the u_ref, z_ref, psi_ref inputs directly"),
+                ("lawnmower", 2, "Built-in lawnmower survey from the origin heading north (lawnmower.*)"),
+            ],
+        });
+        ModelTable {
+            model_name: "AUVAutopilot",
+            model_identifier: "AUVAutopilot",
+            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading cascades, speed, roll; PD or sliding-mode inner loops) with optional lawnmower guidance; one control step per communication step",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "auv-fmu",
+            copyright: "auv-fmu contributors",
+            license: "MIT OR Apache-2.0",
+            capabilities: Capabilities {
+                model_exchange: false,
+                // A sampled controller: no Jacobian to offer.
+                provides_directional_derivative: false,
+                ..Capabilities::FULL
+            },
+            units: units_of(&variables),
+            enumerations,
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 60.0,
+                tolerance: 1e-6,
+                step_size: 0.05,
+            },
+            variables,
+            outputs,
+            derivatives: vec![],
+            initial_unknowns: vec![],
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check_table;
+
+    #[test]
+    fn table_is_valid_and_matches_the_plant() {
+        let t = autopilot_table();
+        check_table(t).unwrap();
+        let plant = plant_table();
+        for name in MEASUREMENTS {
+            let a = t.variables.iter().find(|v| v.name == name).unwrap();
+            let p = plant.variables.iter().find(|v| v.name == name).unwrap();
+            assert_eq!(p.causality, Causality::Output);
+            assert_eq!(
+                (a.causality, a.vr, &a.kind),
+                (Causality::Input, p.vr, &p.kind)
+            );
+        }
+        for name in COMMANDS {
+            let a = t.variables.iter().find(|v| v.name == name).unwrap();
+            let p = plant.variables.iter().find(|v| v.name == name).unwrap();
+            assert_eq!(p.causality, Causality::Input);
+            assert_eq!(
+                (a.causality, a.vr, &a.kind),
+                (Causality::Output, p.vr, &p.kind)
+            );
+        }
+    }
+}

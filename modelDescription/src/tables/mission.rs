@@ -1,0 +1,189 @@
+//! The variable table of `AUVMission`: plant, autopilot and lawnmower guidance in one
+//! Co-Simulation FMU, the closed loop of `auv_fmu::mission::run_mission` stepped at the
+//! controller period `control_dt` whatever the communication step.
+//!
+//! The vehicle, current and integrator parameters are the `AUVPlant` table's own parameter
+//! variables (same names, value references, units, bounds and documentation), so a robustness
+//! variation is the same parameter set for both FMUs. Left out: the plant's initial state,
+//! `start_at_trim` and `trim_speed` (the mission starts as run_mission does: at the level trim
+//! of the survey speed, at the origin, at the survey depth, heading north). The controller
+//! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
+
+use std::sync::OnceLock;
+
+use crate::table::*;
+use crate::tables::autopilot::{
+    controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
+    units_of, with_min,
+};
+use crate::tables::plant::{plant_table, vr as plant_vr, INITIAL_PARAMS};
+
+/// Value references of the mission's own variables (Real unless noted); plant parameters and
+/// outputs keep the plant's, controller variables the autopilot's ([`autopilot_vr`]).
+pub mod vr {
+    pub use crate::tables::autopilot::vr::*;
+    pub const CROSS_TRACK_RMSE: u32 = 303;
+    pub const ENERGY: u32 = 304;
+    pub const MAX_DEPTH_ERROR: u32 = 305;
+    pub const CROSS_TRACK_MAX: u32 = 306;
+    pub const CONTROL_DT: u32 = 315;
+}
+
+pub use crate::tables::autopilot::vr as autopilot_vr;
+
+/// Whether a plant parameter is a mission parameter (everything but the start settings).
+pub fn is_mission_parameter(v: &Variable) -> bool {
+    let initial = plant_vr::INITIAL..plant_vr::INITIAL + INITIAL_PARAMS.len() as u32;
+    let real_start = matches!(v.kind, Kind::Real { .. })
+        && (initial.contains(&v.vr) || v.vr == plant_vr::TRIM_SPEED);
+    let bool_start = matches!(v.kind, Kind::Boolean) && v.vr == plant_vr::START_AT_TRIM;
+    v.causality == Causality::Parameter && !real_start && !bool_start
+}
+
+/// The plant's parameters that the mission takes over, as the plant table declares them.
+pub fn plant_parameters() -> impl Iterator<Item = &'static Variable> {
+    plant_table()
+        .variables
+        .iter()
+        .filter(|v| is_mission_parameter(v))
+}
+
+/// The plant's outputs that the mission reports (the trim outputs are left out: the mission
+/// has no trim_speed).
+pub fn plant_outputs() -> impl Iterator<Item = &'static Variable> {
+    plant_table()
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && !v.name.starts_with("trim."))
+}
+
+fn variables() -> Vec<Variable> {
+    use Causality::{Output, Parameter};
+    let mut v: Vec<Variable> = plant_outputs().cloned().collect();
+    v.extend(controller_outputs());
+    v.push(real(
+        "cross_track_rmse",
+        vr::CROSS_TRACK_RMSE,
+        Output,
+        "m",
+        Start::None,
+        "Running RMSE of the cross-track error over the control steps so far (turns included; frozen at completion, as run_mission's)",
+    ));
+    v.push(real(
+        "cross_track_max",
+        vr::CROSS_TRACK_MAX,
+        Output,
+        "m",
+        Start::None,
+        "Largest |cross_track_error| so far (frozen at completion)",
+    ));
+    v.push(real(
+        "energy",
+        vr::ENERGY,
+        Output,
+        "kg.m^2/s^2",
+        Start::None,
+        "Propulsion energy so far, J: sum of |thrust * u_r| * control_dt (frozen at completion)",
+    ));
+    v.push(real(
+        "max_depth_error",
+        vr::MAX_DEPTH_ERROR,
+        Output,
+        "m",
+        Start::None,
+        "Largest |z - lawnmower.depth| after the first 60 s of the mission (frozen at completion)",
+    ));
+    v.push(mission_complete(
+        "True once the vehicle passed the end of the last leg; the metrics are frozen from then on and the vehicle keeps following the last leg",
+    ));
+    v.extend(plant_parameters().cloned());
+    v.extend(controller_parameters());
+    v.push(with_min(
+        real(
+            "control_dt",
+            vr::CONTROL_DT,
+            Parameter,
+            "s",
+            Start::Real(0.05),
+            "Controller period: the autopilot and guidance run at t0 + k control_dt, commands held in between",
+        ),
+        Some(1e-4),
+    ));
+    v
+}
+
+/// The table of `AUVMission` (built once).
+pub fn mission_table() -> &'static ModelTable {
+    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let variables = variables();
+        let mut outputs: Vec<Dependency> = variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| Dependency {
+                vr: v.vr,
+                depends_on: Some(vec![]),
+            })
+            .collect();
+        outputs.sort_by_key(|d| d.vr);
+        let mut enumerations = controller_enumerations();
+        enumerations.extend(
+            plant_table()
+                .enumerations
+                .iter()
+                .filter(|e| {
+                    variables.iter().any(|v| {
+                        matches!(v.kind, Kind::Enumeration { type_name } if type_name == e.name)
+                    })
+                })
+                .cloned(),
+        );
+        ModelTable {
+            model_name: "AUVMission",
+            model_identifier: "AUVMission",
+            description: "Closed-loop lawnmower survey of the REMUS-class AUV: plant, autopilot and guidance in one FMU, stepped internally at the controller period",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "auv-fmu",
+            copyright: "auv-fmu contributors",
+            license: "MIT OR Apache-2.0",
+            capabilities: Capabilities {
+                model_exchange: false,
+                provides_directional_derivative: false,
+                ..Capabilities::FULL
+            },
+            units: units_of(&variables),
+            enumerations,
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 800.0,
+                tolerance: 1e-6,
+                step_size: 0.1,
+            },
+            variables,
+            outputs,
+            derivatives: vec![],
+            initial_unknowns: vec![],
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check_table;
+
+    #[test]
+    fn table_is_valid_and_reuses_the_plant_parameters() {
+        let t = mission_table();
+        check_table(t).unwrap();
+        let n = plant_parameters().count();
+        assert!(n > 70, "{n}");
+        for p in plant_parameters() {
+            let m = t.variables.iter().find(|v| v.name == p.name).unwrap();
+            assert_eq!(m, p);
+        }
+        for name in ["x0", "z0", "start_at_trim", "trim_speed"] {
+            assert!(t.variables.iter().all(|v| v.name != name), "{name}");
+        }
+    }
+}

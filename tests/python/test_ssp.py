@@ -1,0 +1,111 @@
+"""AUVSystem.ssp (SSP 1.0): AUVPlant and AUVAutopilot connected port to port.
+
+The .ssd is read twice: by fmpy.ssp (which validates it against the SSP 1.0 schema) and with
+ElementTree for what fmpy does not keep (the connectors' units). Every connection must join an
+existing output to an existing input of the same type and unit, in the FMUs inside the .ssp.
+Then fmpy's own SSP master (a Jacobi loop whose connectors start at 0) runs the system for
+60 s: the vehicle, released at the surface, dives towards the survey depth and starts up the
+first (northbound) lawnmower leg.
+"""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+}
+
+
+@pytest.fixture(scope="module")
+def ssp(dist_dir) -> Path:
+    path = dist_dir / "AUVSystem.ssp"
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: run `cargo xtask dist`")
+    return path
+
+
+@pytest.fixture(scope="module")
+def models(ssp):
+    """Component name -> {variable name: ScalarVariable} of the FMU inside the .ssp."""
+    root = ET.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(ssp) as zf:
+        for comp in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
+            fmu = Path(tmp) / Path(comp.get("source")).name
+            fmu.write_bytes(zf.read(comp.get("source")))
+            md = read_model_description(str(fmu))
+            out[comp.get("name")] = {v.name: v for v in md.modelVariables}
+    return out
+
+
+def test_archive_layout_and_schema(ssp, dist_dir):
+    with zipfile.ZipFile(ssp) as zf:
+        assert zf.namelist() == ["SystemStructure.ssd", "resources/AUVPlant.fmu", "resources/AUVAutopilot.fmu"]
+        for name in ["AUVPlant", "AUVAutopilot"]:
+            assert zf.read(f"resources/{name}.fmu") == (dist_dir / f"{name}.fmu").read_bytes()
+    ssd = read_ssd(str(ssp))  # validates against SystemStructureDescription.xsd (SSP 1.0)
+    assert ssd.version == "1.0"
+    assert sorted(e.name for e in ssd.system.elements) == ["autopilot", "plant"]
+
+
+def test_connections_join_matching_variables(ssp, models):
+    root = ET.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    units = {u.get("name") for u in root.iterfind("ssd:Units/ssc:Unit", NS)}
+    connectors = {}
+    for comp in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
+        for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS):
+            real = c.find("ssc:Real", NS)
+            connectors[(comp.get("name"), c.get("name"))] = (c.get("kind"), None if real is None else real.get("unit"))
+    # Each connector names a variable of its FMU with that causality and unit.
+    for (element, name), (kind, unit) in connectors.items():
+        v = models[element][name]
+        assert v.causality == kind, (element, name)
+        assert unit == v.unit, (element, name, unit, v.unit)
+        assert unit is None or unit in units
+    connections = [(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+                   for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS)]
+    for se, sc, ee, ec in connections:
+        src, dst = models[se][sc], models[ee][ec]
+        assert (src.causality, dst.causality) == ("output", "input"), (sc, ec)
+        assert (src.type, src.unit) == (dst.type, dst.unit), (sc, ec)
+        assert (se, sc) in connectors and (ee, ec) in connectors
+    # Port to port and complete: every same-named output/input pair between the two is joined.
+    expected = set()
+    for a, b in [("autopilot", "plant"), ("plant", "autopilot")]:
+        for name, v in models[a].items():
+            w = models[b].get(name)
+            if v.causality == "output" and w is not None and w.causality == "input":
+                expected.add((a, name, b, name))
+    assert set(connections) == expected
+    assert {"n_prop", "delta_s1", "delta_s2", "delta_r1", "delta_r2"} <= {c[1] for c in connections if c[0] == "autopilot"}
+    assert {"x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"} <= {c[1] for c in connections if c[0] == "plant"}
+
+
+def test_system_dives_and_follows_the_first_leg(ssp):
+    result = simulate_ssp(str(ssp), stop_time=60.0, step_size=0.05)
+    t, z, x, y = result["time"], result["plant.z"], result["plant.x"], result["plant.y"]
+    assert t[-1] >= 59.9
+    for name in result.dtype.names:
+        if result.dtype[name].kind == "f":
+            assert np.all(np.isfinite(result[name])), name
+    # Released at the surface (z0 = 0) with the survey depth 60 m as reference: it dives,
+    # steadily, and does not overshoot.
+    assert z[-1] > 20.0, z[-1]
+    assert np.all(np.diff(z[t > 5.0]) > -1e-3)
+    assert z.max() < 61.0
+    # Up the first leg (north along y = 0), close to it.
+    assert x[-1] > 80.0
+    assert np.abs(y).max() < 2.0
+    assert not result["autopilot.mission_complete"][-1]

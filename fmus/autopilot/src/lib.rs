@@ -8,8 +8,6 @@
 //! the control law lives in the library, so the FMU and `run_mission` compute the same
 //! commands from the same measurements.
 
-mod controller;
-
 use auv_fmu::control::{Autopilot, References};
 use auv_fmu::guidance::{PathFollower, TrackReference};
 use auv_fmu::kinematics::rotation_zyx;
@@ -20,7 +18,7 @@ use model_description::{Causality, ModelTable};
 use nalgebra::{Vector2, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-pub use controller::ControllerSettings;
+pub use controller_settings::ControllerSettings;
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {

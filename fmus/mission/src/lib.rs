@@ -11,9 +11,6 @@
 //! After the end of the last leg the metrics are frozen and the vehicle keeps following the
 //! last leg.
 
-#[path = "../../autopilot/src/controller.rs"]
-mod controller;
-
 use auv_fmu::control::{Autopilot, References};
 use auv_fmu::current::{CurrentParams, OceanCurrent};
 use auv_fmu::guidance::PathFollower;
@@ -30,7 +27,7 @@ use model_description::ModelTable;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-pub use controller::ControllerSettings;
+pub use controller_settings::ControllerSettings;
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {

@@ -146,6 +146,51 @@ impl Simulator {
         })
     }
 
+    /// Checks a simulator that came from outside (a deserialised FMU state): every number
+    /// finite, settings valid, the grid consistent with the time. The error names the field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        self.config.validate()?;
+        self.current.params().validate()?;
+        check_state(&self.state)?;
+        let finite = [
+            ("t0", self.t0),
+            ("t", self.t),
+            ("current speed", self.current.speed()),
+            ("dopri5 last step", self.dopri.last_step),
+            ("n_prop", self.controls.n_rpm),
+            ("delta_s1", self.controls.delta_s1),
+            ("delta_s2", self.controls.delta_s2),
+            ("delta_r1", self.controls.delta_r1),
+            ("delta_r2", self.controls.delta_r2),
+            ("current_north", self.current_input_ned[0]),
+            ("current_east", self.current_input_ned[1]),
+            ("current_down", self.current_input_ned[2]),
+        ];
+        for (name, value) in finite {
+            if !value.is_finite() {
+                return Err(ModelError::input(name, format!("is {value}")));
+            }
+        }
+        if self.dopri.rtol != self.config.rtol
+            || self.dopri.atol != self.config.atol
+            || self.dopri.last_step < 0.0
+        {
+            return Err(ModelError::input(
+                "dopri5",
+                "tolerances differ from the step settings",
+            ));
+        }
+        // The time must lie in the grid step the index says (or end it).
+        let grid = self.t0 + self.grid_index as f64 * self.config.h;
+        if self.t < grid - 1e-9 * self.config.h || self.t > grid + self.config.h * (1.0 + 1e-9) {
+            return Err(ModelError::input(
+                "t",
+                format!("{} s is off the grid step {}", self.t, self.grid_index),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn plant(&self) -> &Plant {
         &self.plant
     }

@@ -86,16 +86,12 @@ fn run(mut cmd: Command, what: &str) -> Result<(), String> {
 /// `cargo xtask dist`.
 fn dist(smoke_check: bool) -> Result<Vec<PathBuf>, String> {
     let root = root();
-    let mut build = cargo();
-    build.args(["build", "--release"]);
-    for f in fmus::FMUS {
-        build.args(["-p", f.package]);
-    }
-    run(build, "cargo build --release of the FMU crates")?;
+    // cargo-zigbuild for glibc 2.17: the shipped binaries load on old Linux distributions.
+    let packages: Vec<&str> = fmus::FMUS.iter().map(|f| f.package).collect();
+    let release = package::build_portable(&root, &target_dir(&root), &packages)?;
 
     let dist = root.join("dist");
     remove_stale_fmus(&dist)?;
-    let release = target_dir(&root).join("release");
     let mut written = Vec::new();
     for f in fmus::FMUS {
         let table = (f.table)();

@@ -2,6 +2,7 @@
 
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use model_description::{check_table, documentation_html, model_description_xml, ModelTable};
 use zip::write::SimpleFileOptions;
@@ -65,6 +66,142 @@ pub fn write_fmu(table: &ModelTable, so_path: &Path, dist: &Path) -> Result<Path
     let out = dist.join(format!("{}.fmu", table.model_identifier));
     std::fs::write(&out, bytes).map_err(|e| format!("writing {}: {e}", out.display()))?;
     Ok(out)
+}
+
+/// The glibc baseline of the shipped binaries: they must load on glibc 2.17 and later.
+pub const PORTABLE_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+/// The Rust target triple behind [`PORTABLE_TARGET`] (its output directory).
+const TRIPLE: &str = "x86_64-unknown-linux-gnu";
+/// Pinned PyPI packages that bring zig and cargo-zigbuild as binary wheels (as maturin does).
+const ZIG_PACKAGES: [&str; 2] = ["ziglang==0.17.0", "cargo-zigbuild==0.24.0"];
+
+/// Builds the release cdylibs of `packages` for [`PORTABLE_TARGET`] with cargo-zigbuild and
+/// returns the directory that holds `lib<stem>.so`. Installs what it needs and says so: a
+/// venv `target/zig-venv` with the pinned `ziglang` and `cargo-zigbuild` wheels (or, if the
+/// cargo-zigbuild wheel cannot be had, `cargo install cargo-zigbuild --locked`).
+///
+/// If the portable build cannot be done, it says so loudly, builds for the host instead and
+/// returns `<target>/release`: those binaries need this machine's glibc, and the portability
+/// test (tests/python/test_hardening_portable.py) fails on them.
+pub fn build_portable(
+    root: &Path,
+    target_dir: &Path,
+    packages: &[&str],
+) -> Result<PathBuf, String> {
+    match zigbuild(root, target_dir, packages) {
+        Ok(dir) => Ok(dir),
+        Err(why) => {
+            let bar = "!".repeat(78);
+            eprintln!("\n{bar}\n!! PORTABLE BUILD FAILED: {why}");
+            eprintln!("!! Falling back to a host build: these FMUs need this machine's glibc, NOT glibc {}.", "2.17");
+            eprintln!("!! The glibc-2.17 test will fail.\n{bar}\n");
+            let mut build =
+                Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+            build.current_dir(root).args(["build", "--release"]);
+            for p in packages {
+                build.args(["-p", p]);
+            }
+            let status = build.status().map_err(|e| format!("cargo build: {e}"))?;
+            if !status.success() {
+                return Err(format!("cargo build --release failed ({status})"));
+            }
+            Ok(target_dir.join("release"))
+        }
+    }
+}
+
+fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf, String> {
+    let venv = target_dir.join("zig-venv");
+    let bin = venv.join("bin");
+    let python = bin.join("python");
+    if !python.exists() {
+        println!(
+            "portable build: creating {} for zig and cargo-zigbuild",
+            venv.display()
+        );
+        run_tool(
+            Command::new("python3").args(["-m", "venv"]).arg(&venv),
+            "python3 -m venv",
+        )?;
+    }
+    let have = |pkg: &str| {
+        Command::new(&python)
+            .args(["-m", "pip", "show", "--quiet", pkg])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !(have("ziglang") && bin.join("cargo-zigbuild").exists()) {
+        println!(
+            "portable build: pip install {} into {}",
+            ZIG_PACKAGES.join(" "),
+            venv.display()
+        );
+        let mut pip = Command::new(&python);
+        pip.args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+        ]);
+        if run_tool(pip.args(ZIG_PACKAGES), "pip install ziglang cargo-zigbuild").is_err() {
+            // The zig wheel is the part that cannot be replaced; cargo-zigbuild can be built.
+            run_tool(
+                Command::new(&python)
+                    .args([
+                        "-m",
+                        "pip",
+                        "install",
+                        "--quiet",
+                        "--disable-pip-version-check",
+                    ])
+                    .arg(ZIG_PACKAGES[0]),
+                "pip install ziglang",
+            )?;
+        }
+    }
+    let zigbuild = if bin.join("cargo-zigbuild").exists() {
+        bin.join("cargo-zigbuild")
+    } else {
+        println!("portable build: cargo install cargo-zigbuild --locked (no wheel)");
+        run_tool(
+            Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+                .args(["install", "cargo-zigbuild", "--locked", "--root"])
+                .arg(&venv),
+            "cargo install cargo-zigbuild",
+        )?;
+        bin.join("cargo-zigbuild")
+    };
+    // zig comes from the venv (`python -m ziglang`, which cargo-zigbuild finds through PATH).
+    let path = std::env::join_paths(std::iter::once(bin.clone()).chain(std::env::split_paths(
+        &std::env::var_os("PATH").unwrap_or_default(),
+    )))
+    .map_err(|e| format!("PATH: {e}"))?;
+    println!(
+        "portable build: cargo zigbuild --release --target {PORTABLE_TARGET} (glibc 2.17 baseline)"
+    );
+    let mut build = Command::new(&zigbuild);
+    build
+        .current_dir(root)
+        .env("PATH", path)
+        .env("CARGO_TARGET_DIR", target_dir)
+        .args(["zigbuild", "--release", "--target", PORTABLE_TARGET]);
+    for p in packages {
+        build.args(["-p", p]);
+    }
+    run_tool(&mut build, "cargo zigbuild")?;
+    Ok(target_dir.join(TRIPLE).join("release"))
+}
+
+fn run_tool(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("{what}: could not start: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
 }
 
 #[cfg(test)]

@@ -9,7 +9,6 @@ use std::time::Instant;
 
 use super::{cargo, heading, root, run};
 
-
 /// `cargo xtask paper`.
 pub fn paper() -> Result<(), String> {
     let start = Instant::now();

@@ -16,7 +16,6 @@ use auv_fmu::current::{CurrentParams, OceanCurrent};
 use auv_fmu::guidance::PathFollower;
 use auv_fmu::kinematics::rotation_zyx;
 use auv_fmu::params::FIELDS;
-use auv_fmu::sim::check_state;
 use auv_fmu::{Controls, Method, Plant, Simulator, StepConfig, VehicleParams};
 use fmi2::{
     check_integer, check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
@@ -207,6 +206,16 @@ impl MissionRun {
     /// Advances by `h` > 0, taking every control instant on the way (one that coincides with
     /// the end, to a billionth of control_dt, included).
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
+        // The same bound as the plant's: a step needing more internal steps would hang the
+        // master instead of failing.
+        let steps = h / self.sim.config().h;
+        if steps > auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE {
+            return Err(format!(
+                "communicationStepSize {h} s is {steps:.3e} internal steps of h = {} s, more than {:e} per doStep: use shorter steps",
+                self.sim.config().h,
+                auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE
+            ));
+        }
         let t_end = self.sim.time() + h;
         let snap = 1e-9 * self.dt;
         loop {
@@ -494,7 +503,8 @@ impl Model for MissionModel {
             return Err(invalid(format!("control_dt = {}", s.control_dt)));
         }
         if let Some(r) = &restored.run {
-            check_state(r.sim.state())
+            r.sim
+                .validate()
                 .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
         }
         *self = restored;

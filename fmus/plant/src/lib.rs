@@ -10,7 +10,6 @@
 use auv_fmu::current::{CurrentParams, OceanCurrent};
 use auv_fmu::dynamics::ClampReport;
 use auv_fmu::params::FIELDS;
-use auv_fmu::sim::check_state;
 use auv_fmu::{
     Controls, InitialCondition, Method, Outputs, Plant, Simulator, State, StepConfig, Trim,
     VehicleParams,
@@ -570,8 +569,20 @@ impl Model for PlantModel {
                 ModelError::error(format!("serialized state holds invalid settings: {e}"))
             })?;
         if let Some(r) = &restored.running {
-            check_state(r.sim.state())
+            r.sim
+                .validate()
                 .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
+        }
+        let c = &restored.controls;
+        let inputs = [c.n_rpm, c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
+        let numbers = inputs
+            .iter()
+            .chain(&restored.current_input)
+            .chain([&restored.start_time]);
+        if let Some(v) = numbers.into_iter().find(|v| !v.is_finite()) {
+            return Err(ModelError::error(format!(
+                "serialized state holds a non-finite input or time ({v})"
+            )));
         }
         *self = restored;
         Ok(())

@@ -146,6 +146,12 @@ impl Model for TrivialModel {
             k: r.f64()?,
         };
         r.finish()?;
+        if !(m.u.is_finite() && m.x.is_finite() && m.k.is_finite() && m.k >= 0.0) {
+            return Err(ModelError::error(format!(
+                "serialized state holds invalid values (u {}, x {}, k {})",
+                m.u, m.x, m.k
+            )));
+        }
         *self = m;
         Ok(())
     }

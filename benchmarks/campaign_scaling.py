@@ -1,0 +1,139 @@
+"""Campaign throughput: runs per second with 1 and 2 Dask workers, and how the cost grows with the
+number of runs N and with the mission length.
+
+The runs: AUVMission's standard lawnmower (its defaults) if dist/AUVMission.fmu exists; else a
+stand-in, AUVPlant open loop from trim for 780 s (the nominal survey's duration, MODEL.md 10),
+with X_uu, buoyancy and x_g sampled and communication steps of 1 s (the plant's internal RK4
+grid of 0.01 s is the same whatever the step). Cluster start-up is timed apart from the runs
+(each measurement reuses one LocalCluster); the serial line is the same runs in-process.
+
+    python benchmarks/campaign_scaling.py [--runs 200] [--target 1000] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "python"))
+
+from auvfmu import campaign as cmp  # noqa: E402
+from auvfmu.spec import check  # noqa: E402
+
+NOMINAL_SURVEY_S = 780.0
+
+
+def dist_dir() -> Path:
+    return Path(os.environ.get("AUV_FMU_DIST", ROOT / "dist"))
+
+
+def spec(runs: int, length: float | None = None, legs: int | None = None) -> tuple[dict, str]:
+    """(spec dict, description). `length`: simulated seconds of the plant stand-in (None: the
+    nominal survey); `legs`: survey legs of AUVMission (None: its default, 6)."""
+    params = {
+        "X_uu": {"dist": "uniform", "percent": 25},
+        "buoyancy_excess_g": {"dist": "uniform", "low": 100, "high": 1000},
+        "x_g": {"dist": "uniform", "low": -8, "high": 8, "unit": "mm"},
+    }
+    mission = dist_dir() / "AUVMission.fmu"
+    if mission.exists():
+        scen = {"step": 1.0, "stop_time": 6000.0}
+        if legs is not None:
+            scen["lawnmower.legs"] = legs
+        return ({"fmu": str(mission), "runs": runs, "seed": 1, "parameters": params, "scenario": scen},
+                "AUVMission, standard lawnmower" + (f" with {legs} legs" if legs else ""))
+    length = length or NOMINAL_SURVEY_S
+    return ({"fmu": str(dist_dir() / "AUVPlant.fmu"), "runs": runs, "seed": 1, "parameters": params,
+             "scenario": {"stop_time": length, "step": 1.0}},
+            f"AUVPlant open loop {length:.0f} s (stand-in: AUVMission.fmu not in dist)")
+
+
+def timed(c, client=None, serial=False, batch=None) -> tuple[float, int]:
+    t0 = time.perf_counter()
+    df = cmp.run_campaign(c, serial=serial, client=client, batch=batch)
+    return time.perf_counter() - t0, int((df["status"] == "error").sum())
+
+
+def fit(xs, ys) -> tuple[float, float, float]:
+    """(slope, intercept, R^2) of a least-squares line."""
+    x, y = np.asarray(xs, float), np.asarray(ys, float)
+    a, b = np.polyfit(x, y, 1)
+    r2 = 1 - ((y - (a * x + b)) ** 2).sum() / ((y - y.mean()) ** 2).sum()
+    return a, b, r2
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--target", type=int, default=1000, help="also run this many on 2 workers (0: skip)")
+    ap.add_argument("--quick", action="store_true", help="smaller scaling sweeps")
+    a = ap.parse_args(argv)
+    print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
+
+    s, what = spec(a.runs)
+    c = check(s)
+    print(f"runs: {what}, {a.runs} runs")
+    wall, failed = timed(c, serial=True)
+    print(f"  serial (no Dask)  : {wall:6.2f} s  {a.runs / wall:6.1f} runs/s  ({failed} failed)")
+    rates = {}
+    for n in (1, 2):
+        t0 = time.perf_counter()
+        cluster, client = cmp.local_cluster(n)
+        client.wait_for_workers(n)
+        start = time.perf_counter() - t0
+        wall, failed = timed(c, client)
+        rates[n] = a.runs / wall
+        print(f"  {n} worker(s)       : {wall:6.2f} s  {rates[n]:6.1f} runs/s  ({failed} failed; "
+              f"cluster start {start:.1f} s, not included)")
+        if n == 1:
+            w1, _ = timed(c, client, batch=1)
+            print(f"  1 worker, 1 run/task: {w1:6.2f} s  {a.runs / w1:6.1f} runs/s  (Dask's per-task cost)")
+            client.close()
+            cluster.close()
+    print(f"  speed-up 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+
+    try:
+        ns = [25, 50, 100, 200] if a.quick else [50, 100, 200, 400]
+        walls = [timed(check(spec(n)[0]), client)[0] for n in ns]
+        slope, icpt, r2 = fit(ns, walls)
+        print("cost vs N (2 workers): " + ", ".join(f"N={n}: {w:.2f} s" for n, w in zip(ns, walls)))
+        print(f"  line: {slope * 1e3:.1f} ms/run + {icpt:.2f} s, R^2 = {r2:.4f}")
+
+        n_len = 50 if a.quick else 100
+        if (dist_dir() / "AUVMission.fmu").exists():
+            # Mission length through the number of legs; the simulated time is what the runs took.
+            lengths, lwalls = [], []
+            for legs in (1, 2, 4, 8, 12):
+                t0 = time.perf_counter()
+                df = cmp.run_campaign(check(spec(n_len, legs=legs)[0]), client=client)
+                lwalls.append(time.perf_counter() - t0)
+                lengths.append(float(df["time_to_complete"].mean()))
+        else:
+            base = NOMINAL_SURVEY_S
+            lengths = [base / 4, base / 2, base, 2 * base]
+            lwalls = [timed(check(spec(n_len, L)[0]), client)[0] for L in lengths]
+        lslope, licpt, lr2 = fit(lengths, lwalls)
+        print(f"cost vs mission length ({n_len} runs, 2 workers): "
+              + ", ".join(f"{L:.0f} s: {w:.2f} s" for L, w in zip(lengths, lwalls)))
+        print(f"  line: {lslope * 1e3 / n_len:.3f} ms per simulated second per run + {licpt:.2f} s, R^2 = {lr2:.4f}")
+
+        if a.target:
+            wall, failed = timed(check(spec(a.target)[0]), client)
+            verdict = "meets" if wall <= 60 else "misses"
+            print(f"{a.target} runs on 2 workers: {wall:.1f} s ({a.target / wall:.1f} runs/s, {failed} failed): "
+                  f"{verdict} the 60 s target")
+    finally:
+        client.close()
+        cluster.close()
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

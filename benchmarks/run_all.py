@@ -1,0 +1,121 @@
+"""Every benchmark of the project in one go, then one table: `python benchmarks/run_all.py`.
+
+1. `cargo bench --bench plant` and `cargo bench --bench mission` (criterion; native Rust);
+2. benchmarks/fmpy_dostep.py (doStep under fmpy, AUVPlant vs Trivial, and a 1-hour simulate_fmu);
+3. benchmarks/numpy_plant.py (the plant in numpy, checked against the CLI, vs native);
+4. benchmarks/campaign_scaling.py (Dask campaign throughput; --quick unless --full).
+
+Ratios are always against a baseline measured in the same run. The machine's load average is
+printed before and after: on the shared 2-core machine, numbers taken under load are slower
+and the 2-worker speed-up shrinks.
+
+    .venv/bin/python benchmarks/run_all.py [--full] [--skip-cargo] [--skip-campaign]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import fmpy_dostep  # noqa: E402
+import numpy_plant  # noqa: E402
+
+UNITS = {"ps": 1e-12, "ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+TIME = re.compile(r"time:\s+\[\S+ \S+ (\S+) (\S+) \S+ \S+\]")
+
+
+def criterion(bench: str) -> dict[str, float]:
+    """{benchmark name: median estimate in s} from `cargo bench --bench NAME` output."""
+    out = subprocess.run(["cargo", "bench", "--bench", bench], cwd=ROOT, check=True,
+                         capture_output=True, text=True).stdout
+    print(out)
+    res, name = {}, None
+    for line in out.splitlines():
+        m = TIME.search(line)
+        head = line.split("time:")[0].strip()
+        if head and not line.startswith(("Benchmarking", "Found", " ", "mission:")):
+            name = head
+        if m and name:
+            res[name] = float(m.group(1)) * UNITS[m.group(2)]
+            name = None
+    return res
+
+
+def fmt(t: float) -> str:
+    for unit, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("ns", 1e-9)):
+        if t >= f:
+            return f"{t / f:.3g} {unit}"
+    return f"{t:.3g} s"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="full campaign sweeps and the 1000-run target")
+    ap.add_argument("--skip-cargo", action="store_true")
+    ap.add_argument("--skip-campaign", action="store_true")
+    a = ap.parse_args(argv)
+    load0 = os.getloadavg()
+    print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} ({os.cpu_count()} cores)\n")
+
+    rows = []  # (benchmark, time, ratio, baseline)
+    if not a.skip_cargo:
+        plant = criterion("plant")
+        mission = criterion("mission")
+        base = plant.get("baseline rk4 step, linear 13-state")
+        rk4 = plant.get("plant rk4 step 0.01 s")
+        rows.append(("plant derivative (one evaluation)", plant.get("plant derivative"), None, ""))
+        rows.append(("plant RK4 step 0.01 s", rk4, rk4 / base if base and rk4 else None, "linear 13-state RK4"))
+        rows.append(("baseline: RK4 step, linear 13-state", base, 1.0, ""))
+        mb = mission.get("baseline: plant rk4 step 0.01 s")
+        for k in ("autopilot step (Conventional)", "autopilot step (Smc)"):
+            rows.append((k, mission.get(k), mission[k] / mb if mb and k in mission else None, "plant RK4 step"))
+        m = mission.get("mission/lawnmower 3600 s (Conventional)")
+        if m:
+            rows.append(("mission 3600 s in-process (72 000 control steps)", m, m / (360000 * mb) if mb else None,
+                         "360 000 plant RK4 steps"))
+            rows.append(("  per control step (5 RK4 + autopilot + guidance)", m / 72000, None, ""))
+        rows.append(("baseline (mission bench): plant RK4 step", mb, 1.0, ""))
+
+    fm = fmpy_dostep.measure(Path(os.environ.get("AUV_FMU_DIST", ROOT / "dist")))
+    fmpy_dostep.report(fm)
+    print()
+    for label, tp, tt, ratio in fm["table"]:
+        rows.append((f"fmpy {label}: AUVPlant", tp, ratio, f"Trivial {fmt(tt)}"))
+    what, wall = fm["mission"]
+    rows.append((f"simulate_fmu 3600 s, output 0.1 s ({what.split(',')[0]})", wall, None, ""))
+
+    npr = numpy_plant.measure()
+    numpy_plant.report(npr)
+    print()
+    rows.append(("numpy plant, per simulated second", npr["numpy_s_per_s"], npr["ratio"], "native CLI"))
+    rows.append(("native plant (CLI), per simulated second", npr["native_s_per_s"], 1.0, ""))
+    if not a.skip_cargo and rk4:
+        # The same work as numpy's loop: 100 bare RK4 steps of 0.01 s per simulated second.
+        rows.append(("numpy plant vs criterion's plant RK4 step x 100", npr["numpy_s_per_s"],
+                     npr["numpy_s_per_s"] / (100 * rk4), f"100 x {fmt(rk4)}"))
+
+    if not a.skip_campaign:
+        args = [] if a.full else ["--quick", "--runs", "100", "--target", "0"]
+        subprocess.run([sys.executable, str(ROOT / "benchmarks" / "campaign_scaling.py"), *args], cwd=ROOT,
+                       check=True)
+        print()
+
+    load1 = os.getloadavg()
+    print(f"{'benchmark':<58} {'time':>10} {'ratio':>8}  baseline")
+    for name, t, ratio, base in rows:
+        ts = fmt(t) if t else "-"
+        rs = f"{ratio:.2f}" if ratio is not None and ratio < 100 else (f"{ratio:.0f}" if ratio else "")
+        print(f"{name:<58} {ts:>10} {rs:>8}  {base}")
+    print(f"\nload average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

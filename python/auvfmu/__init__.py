@@ -1,0 +1,1 @@
+"""auvfmu: Python tools around the project's FMUs (Monte-Carlo campaigns: auvfmu.campaign)."""

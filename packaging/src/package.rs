@@ -93,7 +93,7 @@ pub fn build_portable(
         Err(why) => {
             let bar = "!".repeat(78);
             eprintln!("\n{bar}\n!! PORTABLE BUILD FAILED: {why}");
-            eprintln!("!! Falling back to a host build: these FMUs need this machine's glibc, NOT glibc {}.", "2.17");
+            eprintln!("!! Falling back to a host build: these FMUs need this machine's glibc, not {PORTABLE_TARGET}.");
             eprintln!("!! The glibc-2.17 test will fail.\n{bar}\n");
             let mut build =
                 Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));

@@ -168,6 +168,7 @@ mod instance;
 mod logger;
 mod macros;
 mod model;
+pub mod snapshot;
 pub mod state;
 mod typedata;
 pub mod types;

@@ -349,23 +349,11 @@ impl Model for AutopilotModel {
     }
 
     fn serialize(&self) -> Vec<u8> {
-        let mut bytes = STATE_FORMAT.to_le_bytes().to_vec();
-        bytes.extend(bincode::serialize(self).expect("plain data serialises"));
-        bytes
+        fmi2::snapshot::encode(STATE_FORMAT, self)
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        let (format, body) = bytes
-            .split_first_chunk::<4>()
-            .ok_or_else(|| ModelError::error("serialized state too short for its format tag"))?;
-        let format = u32::from_le_bytes(*format);
-        if format != STATE_FORMAT {
-            return Err(ModelError::error(format!(
-                "serialized state has format {format}, this AUVAutopilot reads format {STATE_FORMAT}"
-            )));
-        }
-        let restored: AutopilotModel = bincode::deserialize(body)
-            .map_err(|e| ModelError::error(format!("corrupt serialized state: {e}")))?;
+        let restored: AutopilotModel = fmi2::snapshot::decode(STATE_FORMAT, bytes, "AUVAutopilot")?;
         let invalid =
             |e: String| ModelError::error(format!("serialized state holds invalid settings: {e}"));
         restored.settings.controller.validate().map_err(invalid)?;

@@ -541,23 +541,11 @@ impl Model for PlantModel {
     }
 
     fn serialize(&self) -> Vec<u8> {
-        let mut bytes = STATE_FORMAT.to_le_bytes().to_vec();
-        bytes.extend(bincode::serialize(self).expect("plain data serialises"));
-        bytes
+        fmi2::snapshot::encode(STATE_FORMAT, self)
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
-        let (format, body) = bytes
-            .split_first_chunk::<4>()
-            .ok_or_else(|| ModelError::error("serialized state too short for its format tag"))?;
-        let format = u32::from_le_bytes(*format);
-        if format != STATE_FORMAT {
-            return Err(ModelError::error(format!(
-                "serialized state has format {format}, this AUVPlant reads format {STATE_FORMAT}"
-            )));
-        }
-        let restored: PlantModel = bincode::deserialize(body)
-            .map_err(|e| ModelError::error(format!("corrupt serialized state: {e}")))?;
+        let restored: PlantModel = fmi2::snapshot::decode(STATE_FORMAT, bytes, "AUVPlant")?;
         // The bytes decoded, but they must also describe a vehicle that makes sense.
         restored
             .settings

@@ -18,7 +18,7 @@ use model_description::{Causality, ModelTable};
 use nalgebra::{Vector2, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-pub use controller_settings::ControllerSettings;
+pub use fmu_settings::ControllerSettings;
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {

@@ -12,21 +12,18 @@
 //! last leg.
 
 use auv_fmu::control::{Autopilot, References};
-use auv_fmu::current::{CurrentParams, OceanCurrent};
+use auv_fmu::current::OceanCurrent;
 use auv_fmu::guidance::PathFollower;
 use auv_fmu::kinematics::rotation_zyx;
-use auv_fmu::params::FIELDS;
-use auv_fmu::{Controls, Method, Plant, Simulator, StepConfig, VehicleParams};
-use fmi2::{
-    check_integer, check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
-};
+use auv_fmu::{Controls, Plant, Simulator, VehicleParams};
+use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::tables::mission::{mission_table, vr};
-use model_description::tables::plant::{vr as plant_vr, CURRENT_PARAMS};
+use model_description::tables::plant::vr as plant_vr;
 use model_description::ModelTable;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-pub use controller_settings::ControllerSettings;
+pub use fmu_settings::{ControllerSettings, PlantParameters};
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {
@@ -36,9 +33,8 @@ pub fn model_table() -> &'static ModelTable {
 /// Everything a master sets before initialisation ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MissionSettings {
-    pub vehicle: VehicleParams,
-    pub current: CurrentParams,
-    pub step: StepConfig,
+    /// Vehicle, current and integrator (the plant's parameter variables).
+    pub plant: PlantParameters,
     pub controller: ControllerSettings,
     /// s
     pub control_dt: f64,
@@ -51,14 +47,7 @@ impl Default for MissionSettings {
             _ => 0.0,
         };
         MissionSettings {
-            vehicle: VehicleParams::default(),
-            current: CurrentParams::default(),
-            step: StepConfig {
-                method: Method::Rk4,
-                h: start(plant_vr::H),
-                rtol: start(plant_vr::RTOL),
-                atol: start(plant_vr::RTOL) * 1e-3,
-            },
+            plant: PlantParameters::default(),
             controller: ControllerSettings::default(),
             control_dt: start(vr::CONTROL_DT),
         }
@@ -101,7 +90,7 @@ impl MissionRun {
                 s.control_dt
             ));
         }
-        let plant = Plant::new(s.vehicle.clone()).map_err(e)?;
+        let plant = Plant::new(s.plant.vehicle.clone()).map_err(e)?;
         let design = Plant::new(VehicleParams::default()).map_err(e)?;
         let survey = s.controller.survey;
         let (speed, depth) = (survey.speed, survey.depth);
@@ -110,8 +99,8 @@ impl MissionRun {
             .or_else(|_| auv_fmu::trim(&design, speed))
             .map_err(e)?;
         let state = start_trim.state([0.0, 0.0, depth], 0.0);
-        let current = OceanCurrent::new(s.current.clone()).map_err(e)?;
-        let sim = Simulator::new(plant, current, s.step, state, t0).map_err(e)?;
+        let current = OceanCurrent::new(s.plant.current.clone()).map_err(e)?;
+        let sim = Simulator::new(plant, current, s.plant.step, state, t0).map_err(e)?;
         let mut ap =
             Autopilot::new(s.controller.kind, s.controller.gains(), &design, speed).map_err(e)?;
         ap.reset_depth_reference(depth);
@@ -122,7 +111,7 @@ impl MissionRun {
             psi_cmd: ap.psi_ref(),
             ap,
             follower,
-            vehicle: s.vehicle.clone(),
+            vehicle: s.plant.vehicle.clone(),
             depth,
             speed,
             dt: s.control_dt,
@@ -249,11 +238,6 @@ pub struct MissionModel {
 /// Bumped whenever the serialised layout of [`MissionModel`] changes.
 const STATE_FORMAT: u32 = 1;
 
-fn in_block(v: u32, start: u32, len: usize) -> Option<usize> {
-    let i = v.checked_sub(start)? as usize;
-    (i < len).then_some(i)
-}
-
 impl MissionModel {
     /// An instance at its start values (what fmi2Instantiate makes).
     pub fn with_defaults() -> MissionModel {
@@ -281,21 +265,6 @@ impl MissionModel {
         *r = next;
         Ok(())
     }
-
-    fn current_field(&mut self, i: usize) -> &mut f64 {
-        let c = &mut self.settings.current;
-        [
-            &mut c.U_c0,
-            &mut c.alpha_c,
-            &mut c.beta_c,
-            &mut c.zeta,
-            &mut c.mu_mean,
-            &mut c.sigma,
-        ]
-        .into_iter()
-        .nth(i)
-        .expect("in range")
-    }
 }
 
 impl Model for MissionModel {
@@ -312,21 +281,11 @@ impl Model for MissionModel {
         if let Some(x) = self.settings.controller.get_real(v) {
             return Ok(x);
         }
-        if let Some(i) = in_block(v, plant_vr::VEHICLE, FIELDS.len()) {
-            return Ok(self
-                .settings
-                .vehicle
-                .get(FIELDS[i].name)
-                .expect("FIELDS names are fields"));
+        if let Some(x) = self.settings.plant.get_real(v) {
+            return Ok(x);
         }
-        if let Some(i) = in_block(v, plant_vr::CURRENT, CURRENT_PARAMS.len()) {
-            return Ok(*self.current_field(i));
-        }
-        match v {
-            plant_vr::H => return Ok(self.settings.step.h),
-            plant_vr::RTOL => return Ok(self.settings.step.rtol),
-            vr::CONTROL_DT => return Ok(self.settings.control_dt),
-            _ => {}
+        if v == vr::CONTROL_DT {
+            return Ok(self.settings.control_dt);
         }
         let r = self.run()?;
         let s = r.sim.state();
@@ -366,71 +325,34 @@ impl Model for MissionModel {
         let v = var.vr;
         if let Some(result) = self.settings.controller.set_real(var, value) {
             result?;
-        } else {
+        } else if let Some(result) = self.settings.plant.set_real(var, value) {
+            result?;
+        } else if v == vr::CONTROL_DT {
             check_real(var, value)?;
-            if let Some(i) = in_block(v, plant_vr::VEHICLE, FIELDS.len()) {
-                let mut candidate = self.settings.vehicle.clone();
-                *candidate
-                    .get_mut(FIELDS[i].name)
-                    .expect("FIELDS names are fields") = value;
-                candidate
-                    .validate()
-                    .map_err(|e| ModelError::error(e.to_string()))?;
-                self.settings.vehicle = candidate;
-            } else if let Some(i) = in_block(v, plant_vr::CURRENT, CURRENT_PARAMS.len()) {
-                *self.current_field(i) = value;
-            } else if v == plant_vr::H {
-                self.settings.step.h = value;
-            } else if v == plant_vr::RTOL {
-                self.settings.step.rtol = value;
-                self.settings.step.atol = value * 1e-3;
-            } else if v == vr::CONTROL_DT {
-                self.settings.control_dt = value;
-            } else {
-                return Err(ModelError::error(format!(
-                    "{} (vr {v}) cannot be set",
-                    var.name()
-                )));
-            }
+            self.settings.control_dt = value;
+        } else {
+            return Err(ModelError::error(format!(
+                "{} (vr {v}) cannot be set",
+                var.name()
+            )));
         }
         self.run = None;
         Ok(())
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        match var.vr {
-            plant_vr::CURRENT_SEED => Ok(self.settings.current.seed as i32),
-            plant_vr::INTEGRATOR => Ok(match self.settings.step.method {
-                Method::Rk4 => 1,
-                Method::Dopri5 => 2,
-            }),
-            v => {
-                self.settings.controller.get_integer(v).ok_or_else(|| {
-                    ModelError::error(format!("{} has no Integer value", var.name()))
-                })
-            }
-        }
+        let s = &self.settings;
+        s.plant
+            .get_integer(var.vr)
+            .or_else(|| s.controller.get_integer(var.vr))
+            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        match var.vr {
-            plant_vr::CURRENT_SEED => {
-                check_integer(var, value)?;
-                self.settings.current.seed = value as u64;
-            }
-            plant_vr::INTEGRATOR => {
-                self.settings.step.method = match value {
-                    1 => Method::Rk4,
-                    2 => Method::Dopri5,
-                    other => {
-                        return Err(ModelError::error(format!(
-                            "integrator = {other}: not an item of Integrator (1 rk4, 2 dopri5)"
-                        )))
-                    }
-                }
-            }
-            _ => self
-                .settings
+        let s = &mut self.settings;
+        match s.plant.set_integer(var, value) {
+            Some(result) => result?,
+            None => s
                 .controller
                 .set_integer(var, value)
                 .ok_or_else(|| ModelError::error(format!("{} cannot be set", var.name())))??,
@@ -481,11 +403,7 @@ impl Model for MissionModel {
         let s = &restored.settings;
         let invalid =
             |e: String| ModelError::error(format!("serialized state holds invalid settings: {e}"));
-        s.vehicle
-            .validate()
-            .and(s.current.validate())
-            .and(s.step.validate())
-            .map_err(|e| invalid(e.to_string()))?;
+        s.plant.validate().map_err(invalid)?;
         s.controller.validate().map_err(invalid)?;
         if !(s.control_dt.is_finite() && s.control_dt > 0.0) {
             return Err(invalid(format!("control_dt = {}", s.control_dt)));

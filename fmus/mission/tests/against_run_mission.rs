@@ -91,8 +91,8 @@ fn combined_case_smc_with_irregular_steps_gives_run_missions_rmse() {
         m.set_real(var(name), value).unwrap();
     }
     m.set_integer(var("controller"), 2).unwrap();
-    assert_eq!(m.settings.vehicle, cfg.vehicle);
-    assert_eq!(m.settings.current, cfg.current);
+    assert_eq!(m.settings.plant.vehicle, cfg.vehicle);
+    assert_eq!(m.settings.plant.current, cfg.current);
     // Communication steps that are not multiples of control_dt: the control instants and the
     // plant's grid do not move, so only round-off separates the runs.
     let (t, rmse) = fmu_run(&mut m, &[0.37, 1.0, 0.05, 2.3]);

@@ -7,20 +7,14 @@
 //! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
 //! Everything physical lives in the library, so the FMU and the library give the same numbers.
 
-use auv_fmu::current::{CurrentParams, OceanCurrent};
+use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
-use auv_fmu::params::FIELDS;
-use auv_fmu::{
-    Controls, InitialCondition, Method, Outputs, Plant, Simulator, State, StepConfig, Trim,
-    VehicleParams,
-};
+use auv_fmu::{Controls, InitialCondition, Outputs, Plant, Simulator, State, Trim};
 use fmi2::{
-    check_integer, check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult,
-    Status, Var,
+    check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
 };
-use model_description::tables::plant::{
-    plant_table, vr, CURRENT_PARAMS, INITIAL_PARAMS, STATE_VRS,
-};
+use fmu_settings::PlantParameters;
+use model_description::tables::plant::{plant_table, vr, INITIAL_PARAMS, STATE_VRS};
 use model_description::ModelTable;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -33,14 +27,13 @@ pub fn model_table() -> &'static ModelTable {
 /// Everything a master sets before initialisation ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Settings {
-    vehicle: VehicleParams,
-    current: CurrentParams,
+    /// Vehicle, current and integrator.
+    plant: PlantParameters,
     /// x0 y0 z0 (m), phi0 theta0 psi0 (rad), u0 v0 w0 (m/s), p0 q0 r0 (rad/s).
     initial: [f64; 12],
     start_at_trim: bool,
     /// m/s
     trim_speed: f64,
-    step: StepConfig,
 }
 
 impl Default for Settings {
@@ -50,17 +43,10 @@ impl Default for Settings {
             _ => 0.0,
         };
         Settings {
-            vehicle: VehicleParams::default(),
-            current: CurrentParams::default(),
+            plant: PlantParameters::default(),
             initial: [0.0; 12],
             start_at_trim: true,
             trim_speed: start(vr::TRIM_SPEED),
-            step: StepConfig {
-                method: Method::Rk4,
-                h: start(vr::H),
-                rtol: start(vr::RTOL),
-                atol: start(vr::RTOL) * 1e-3,
-            },
         }
     }
 }
@@ -96,8 +82,8 @@ const STATE_FORMAT: u32 = 1;
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
         let s = &self.settings;
-        let plant = Plant::new(s.vehicle.clone()).map_err(|e| e.to_string())?;
-        let current = OceanCurrent::new(s.current.clone()).map_err(|e| e.to_string())?;
+        let plant = Plant::new(s.plant.vehicle.clone()).map_err(|e| e.to_string())?;
+        let current = OceanCurrent::new(s.plant.current.clone()).map_err(|e| e.to_string())?;
         let trim = auv_fmu::trim(&plant, s.trim_speed).map_err(|e| e.to_string());
         let i = &s.initial;
         let initial = if s.start_at_trim {
@@ -110,8 +96,14 @@ impl PlantModel {
                 nu_r: [i[6], i[7], i[8], i[9], i[10], i[11]],
             }
         };
-        let sim = Simulator::new(plant, current, s.step, initial.to_state(), self.start_time)
-            .map_err(|e| e.to_string())?;
+        let sim = Simulator::new(
+            plant,
+            current,
+            s.plant.step,
+            initial.to_state(),
+            self.start_time,
+        )
+        .map_err(|e| e.to_string())?;
         Ok(Running {
             sim,
             trim,
@@ -152,8 +144,9 @@ impl PlantModel {
 
     /// Reports a clamped command once per kind; returns whether it warned now.
     fn report_clamps(&mut self, log: &Logger) -> bool {
-        let (_, report): (Controls, ClampReport) = self.controls.clamped(&self.settings.vehicle);
-        let p = &self.settings.vehicle;
+        let (_, report): (Controls, ClampReport) =
+            self.controls.clamped(&self.settings.plant.vehicle);
+        let p = &self.settings.plant.vehicle;
         let mut warned = false;
         if report.fins && !self.warned.0 {
             let c = self.controls;
@@ -264,28 +257,19 @@ impl Model for PlantModel {
             d if (vr::DER..vr::DER + 13).contains(&d) => {
                 self.derivative_vector()?[(d - vr::DER) as usize]
             }
-            p if (vr::VEHICLE..vr::VEHICLE + FIELDS.len() as u32).contains(&p) => {
-                let name = FIELDS[(p - vr::VEHICLE) as usize].name;
-                s.vehicle.get(name).expect("FIELDS names are fields")
-            }
-            c if (vr::CURRENT..vr::CURRENT + CURRENT_PARAMS.len() as u32).contains(&c) => {
-                let cp = &s.current;
-                [
-                    cp.U_c0, cp.alpha_c, cp.beta_c, cp.zeta, cp.mu_mean, cp.sigma,
-                ][(c - vr::CURRENT) as usize]
-            }
             i if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&i) => {
                 s.initial[(i - vr::INITIAL) as usize]
             }
             vr::TRIM_SPEED => s.trim_speed,
-            vr::H => s.step.h,
-            vr::RTOL => s.step.rtol,
-            _ => {
-                return Err(ModelError::error(format!(
-                    "{} (vr {v}) has no value",
-                    var.name()
-                )))
-            }
+            other => match s.plant.get_real(other) {
+                Some(x) => x,
+                None => {
+                    return Err(ModelError::error(format!(
+                        "{} (vr {v}) has no value",
+                        var.name()
+                    )))
+                }
+            },
         };
         Ok(value)
     }
@@ -304,37 +288,12 @@ impl Model for PlantModel {
             }
             _ => {
                 let s = &mut self.settings;
-                if (vr::VEHICLE..vr::VEHICLE + FIELDS.len() as u32).contains(&v) {
-                    let name = FIELDS[(v - vr::VEHICLE) as usize].name;
-                    let mut candidate = s.vehicle.clone();
-                    *candidate.get_mut(name).expect("FIELDS names are fields") = value;
-                    candidate
-                        .validate()
-                        .map_err(|e| ModelError::error(e.to_string()))?;
-                    s.vehicle = candidate;
-                } else if (vr::CURRENT..vr::CURRENT + CURRENT_PARAMS.len() as u32).contains(&v) {
-                    let cp = &mut s.current;
-                    let field = [
-                        &mut cp.U_c0,
-                        &mut cp.alpha_c,
-                        &mut cp.beta_c,
-                        &mut cp.zeta,
-                        &mut cp.mu_mean,
-                        &mut cp.sigma,
-                    ];
-                    *field
-                        .into_iter()
-                        .nth((v - vr::CURRENT) as usize)
-                        .expect("in range") = value;
+                if let Some(result) = s.plant.set_real(var, value) {
+                    result?;
                 } else if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&v) {
                     s.initial[(v - vr::INITIAL) as usize] = value;
                 } else if v == vr::TRIM_SPEED {
                     s.trim_speed = value;
-                } else if v == vr::H {
-                    s.step.h = value;
-                } else if v == vr::RTOL {
-                    s.step.rtol = value;
-                    s.step.atol = value * 1e-3;
                 } else {
                     return Err(ModelError::error(format!(
                         "{} (vr {v}) cannot be set",
@@ -352,36 +311,17 @@ impl Model for PlantModel {
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        match var.vr {
-            vr::CURRENT_SEED => Ok(self.settings.current.seed as i32),
-            vr::INTEGRATOR => Ok(match self.settings.step.method {
-                Method::Rk4 => 1,
-                Method::Dopri5 => 2,
-            }),
-            _ => Err(ModelError::error(format!(
-                "{} has no Integer value",
-                var.name()
-            ))),
-        }
+        self.settings
+            .plant
+            .get_integer(var.vr)
+            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        check_integer(var, value)?;
-        match var.vr {
-            vr::CURRENT_SEED => self.settings.current.seed = value as u64,
-            vr::INTEGRATOR => {
-                self.settings.step.method = match value {
-                    1 => Method::Rk4,
-                    2 => Method::Dopri5,
-                    other => {
-                        return Err(ModelError::error(format!(
-                            "integrator = {other}: not an item of Integrator (1 rk4, 2 dopri5)"
-                        )))
-                    }
-                }
-            }
-            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
-        }
+        self.settings
+            .plant
+            .set_integer(var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))?;
         self.settings_changed();
         Ok(())
     }
@@ -420,7 +360,7 @@ impl Model for PlantModel {
 
     fn exit_initialization_mode(&mut self, log: &Logger) -> ModelResult {
         let model_exchange = self.model_exchange;
-        let sigma = self.settings.current.sigma;
+        let sigma = self.settings.plant.current.sigma;
         let r = self.running()?;
         let mut status = Status::Ok;
         if let Err(e) = &r.trim {
@@ -454,7 +394,7 @@ impl Model for PlantModel {
 
     fn set_time(&mut self, t: f64) {
         let start = self.start_time;
-        let speed = self.settings.current.mean_speed_at(t - start);
+        let speed = self.settings.plant.current.mean_speed_at(t - start);
         if let Ok(r) = self.running() {
             r.sim.set_model_current_speed(speed);
             r.outputs = None;
@@ -547,15 +487,9 @@ impl Model for PlantModel {
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let restored: PlantModel = fmi2::snapshot::decode(STATE_FORMAT, bytes, "AUVPlant")?;
         // The bytes decoded, but they must also describe a vehicle that makes sense.
-        restored
-            .settings
-            .vehicle
-            .validate()
-            .and(restored.settings.current.validate())
-            .and(restored.settings.step.validate())
-            .map_err(|e| {
-                ModelError::error(format!("serialized state holds invalid settings: {e}"))
-            })?;
+        restored.settings.plant.validate().map_err(|e| {
+            ModelError::error(format!("serialized state holds invalid settings: {e}"))
+        })?;
         if let Some(r) = &restored.running {
             r.sim
                 .validate()

@@ -1,7 +1,7 @@
 //! The controller parameters shared by `AUVAutopilot` and `AUVMission`: controller choice,
 //! lawnmower geometry, heading law and every gain, read and written through the lists of
 //! `model_description::tables::autopilot` (so names, value references and fields cannot
-//! drift). A plain library of its own, because the two FMU cdylibs cannot link each other.
+//! drift).
 
 use auv_fmu::control::{ControllerKind, Gains};
 use auv_fmu::guidance::{HeadingLaw, Lawnmower};

@@ -291,6 +291,11 @@ pub fn simulate(params: &VehicleParams, run: &OpenLoopRun) -> Result<String, Mod
     for k in 0..=samples {
         let t = k as f64 * run.output_dt;
         if k > 0 {
+            // A step between two samples starts at its own time, not at the next sample.
+            if sim.time() < run.step_at && run.step_at < t {
+                sim.advance(run.step_at - sim.time())?;
+                sim.set_controls(stepped);
+            }
             sim.advance(t - sim.time())?;
         }
         let c = if t >= run.step_at { stepped } else { base };

@@ -60,3 +60,39 @@ fn simulate_writes_a_header_with_units_and_one_row_per_sample() {
     // The rudder step applied from t = 1 s: delta_r1 is trim + 5 deg.
     assert!(last[19] > 4.9f64.to_radians());
 }
+
+#[test]
+fn a_step_between_samples_starts_at_its_own_time() {
+    let run = |step_at: f64, output_dt: f64| {
+        let r = OpenLoopRun {
+            from_trim: true,
+            speed: SpeedArg::Knots(4.0),
+            duration: 2.0,
+            stern_deg: 0.0,
+            rudder_deg: 5.0,
+            diff_stern_deg: 0.0,
+            rpm_step: 0.0,
+            step_at,
+            current: CurrentParams::default(),
+            output_dt,
+            h: 0.01,
+        };
+        let csv = simulate(&VehicleParams::default(), &r).unwrap();
+        let last: Vec<f64> = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        last[6] // psi at t = 2 s
+    };
+    // Sampled every 0.5 s or every 0.05 s, a step at 0.75 s gives the same heading at 2 s.
+    let coarse = run(0.75, 0.5);
+    let fine = run(0.75, 0.05);
+    assert!((coarse - fine).abs() < 1e-9, "{coarse} vs {fine}");
+    assert!(
+        (coarse - run(1.0, 0.5)).abs() > 1e-4,
+        "the step time matters"
+    );
+}

@@ -161,18 +161,20 @@ pub fn check_real(var: Var, value: f64) -> Result<(), ModelError> {
         if let Some(min) = min {
             if value < *min {
                 return Err(ModelError::Error(format!(
-                    "{} (vr {}) = {value} is below its minimum {min}",
+                    "{} (vr {}) = {value} is below its minimum {}",
                     var.name(),
-                    var.vr
+                    var.vr,
+                    model_description::format_f64(*min)
                 )));
             }
         }
         if let Some(max) = max {
             if value > *max {
                 return Err(ModelError::Error(format!(
-                    "{} (vr {}) = {value} is above its maximum {max}",
+                    "{} (vr {}) = {value} is above its maximum {}",
                     var.name(),
-                    var.vr
+                    var.vr,
+                    model_description::format_f64(*max)
                 )));
             }
         }

@@ -94,6 +94,19 @@ impl ModelTable {
         self.find(BaseType::Real, vr)
     }
 
+    /// The start value of the Real variable `vr`: the one place an FMU reads its defaults
+    /// from, so the XML's start values and the instance's initial values cannot differ.
+    /// Panics if there is no such variable with a Real start (a table bug, caught by tests).
+    pub fn real_start(&self, vr: u32) -> f64 {
+        match self.real(vr).map(|(_, v)| &v.start) {
+            Some(crate::table::Start::Real(x)) => *x,
+            _ => panic!(
+                "{}: no Real variable with a start value at vr {vr}",
+                self.model_identifier
+            ),
+        }
+    }
+
     /// The Integer or Enumeration variable with value reference `vr` (O(n)).
     pub fn integer(&self, vr: u32) -> Option<(usize, &Variable)> {
         self.find(BaseType::Integer, vr)

@@ -45,6 +45,15 @@ pub fn unit_of(text: &str) -> Option<([i32; 8], f64)> {
     Some((exps, factor))
 }
 
+/// The display unit of a unit text: angles and angular rates are shown in degrees.
+pub fn display_unit_of(text: &str) -> Option<&'static str> {
+    match text {
+        "rad" => Some("deg"),
+        "rad/s" => Some("deg/s"),
+        _ => None,
+    }
+}
+
 /// The units a table uses, collected once each, in name order.
 #[derive(Debug, Default)]
 pub struct UnitSet {
@@ -59,11 +68,9 @@ impl UnitSet {
             return;
         }
         let (base, factor) = unit_of(text).unwrap_or_else(|| panic!("unknown unit text {text:?}"));
-        let display_units = match text {
-            "rad" => vec![("deg", 180.0 / PI, 0.0)],
-            "rad/s" => vec![("deg/s", 180.0 / PI, 0.0)],
-            _ => vec![],
-        };
+        let display_units = display_unit_of(text)
+            .map(|d| vec![(d, 180.0 / PI, 0.0)])
+            .unwrap_or_default();
         self.units.insert(
             text,
             Unit {

@@ -74,10 +74,7 @@ const STATE_FORMAT: u32 = 1;
 const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF];
 
 fn start_of(v: u32) -> f64 {
-    match autopilot_table().real(v).map(|(_, v)| &v.start) {
-        Some(model_description::Start::Real(x)) => *x,
-        _ => 0.0,
-    }
+    autopilot_table().real_start(v)
 }
 
 fn measurement_index(var: Var) -> Option<usize> {

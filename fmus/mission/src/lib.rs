@@ -42,14 +42,10 @@ pub struct MissionSettings {
 
 impl Default for MissionSettings {
     fn default() -> Self {
-        let start = |v: u32| match mission_table().real(v).map(|(_, v)| &v.start) {
-            Some(model_description::Start::Real(x)) => *x,
-            _ => 0.0,
-        };
         MissionSettings {
             plant: PlantParameters::default(),
             controller: ControllerSettings::default(),
-            control_dt: start(vr::CONTROL_DT),
+            control_dt: mission_table().real_start(vr::CONTROL_DT),
         }
     }
 }

@@ -38,15 +38,11 @@ struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        let start = |vr: u32| match plant_table().real(vr).map(|(_, v)| &v.start) {
-            Some(model_description::Start::Real(x)) => *x,
-            _ => 0.0,
-        };
         Settings {
             plant: PlantParameters::default(),
             initial: [0.0; 12],
             start_at_trim: true,
-            trim_speed: start(vr::TRIM_SPEED),
+            trim_speed: plant_table().real_start(vr::TRIM_SPEED),
         }
     }
 }

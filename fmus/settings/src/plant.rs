@@ -19,10 +19,7 @@ pub struct PlantParameters {
 
 /// The start value of a Real variable of the plant table.
 fn start(v: u32) -> f64 {
-    match plant_table().real(v).map(|(_, var)| &var.start) {
-        Some(model_description::Start::Real(x)) => *x,
-        _ => 0.0,
-    }
+    plant_table().real_start(v)
 }
 
 /// The absolute tolerance that goes with a relative one (the FMUs expose rtol only).

@@ -370,33 +370,17 @@ pub(crate) fn real(
     start: Start,
     description: &'static str,
 ) -> Variable {
-    let (variability, initial) = match causality {
-        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
-        Causality::Input => (Variability::Continuous, None),
-        _ => (Variability::Discrete, Some(Initial::Calculated)),
-    };
-    let display_unit = match unit {
-        "rad" => Some("deg"),
-        "rad/s" => Some("deg/s"),
-        _ => None,
-    };
     Variable {
-        name,
-        vr,
-        causality,
-        variability,
-        initial,
-        kind: Kind::Real {
-            unit: if unit.is_empty() { None } else { Some(unit) },
-            display_unit,
-            min: None,
-            max: None,
-            nominal: None,
-            derivative_of: None,
-        },
-        start,
-        description,
         source: SOURCE,
+        ..super::real_variable(
+            name,
+            vr,
+            causality,
+            Variability::Discrete,
+            unit,
+            start,
+            description,
+        )
     }
 }
 

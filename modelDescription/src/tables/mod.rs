@@ -1,6 +1,47 @@
-//! The variable tables of the project's FMUs, one module each.
+//! The variable tables of the project's FMUs, one module each, and the conventions they share.
 
 pub mod autopilot;
 pub mod mission;
 pub mod plant;
 pub mod trivial;
+
+use crate::table::{Causality, Initial, Kind, Start, Variability, Variable};
+use crate::units::display_unit_of;
+
+/// A Real variable by the tables' conventions: parameters fixed with initial exact, inputs
+/// continuous with no `initial`, everything else calculated with the variability `computed`
+/// (continuous for a plant, discrete for a sampled controller); angles displayed in degrees.
+/// The caller sets `source`.
+pub(crate) fn real_variable(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    computed: Variability,
+    unit: &'static str,
+    start: Start,
+    description: &'static str,
+) -> Variable {
+    let (variability, initial) = match causality {
+        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+        Causality::Input => (Variability::Continuous, None),
+        _ => (computed, Some(Initial::Calculated)),
+    };
+    Variable {
+        name,
+        vr,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real {
+            unit: (!unit.is_empty()).then_some(unit),
+            display_unit: display_unit_of(unit),
+            min: None,
+            max: None,
+            nominal: None,
+            derivative_of: None,
+        },
+        start,
+        description,
+        source: "",
+    }
+}

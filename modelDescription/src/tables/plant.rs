@@ -145,35 +145,9 @@ fn real(
     start: Start,
     desc: &'static str,
 ) -> Variable {
-    let (variability, initial) = match c {
-        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
-        Causality::Input => (Variability::Continuous, None),
-        _ => (Variability::Continuous, Some(Initial::Calculated)),
-    };
-    let display_unit = if unit == "rad" {
-        Some("deg")
-    } else if unit == "rad/s" {
-        Some("deg/s")
-    } else {
-        None
-    };
     Variable {
-        name,
-        vr,
-        causality: c,
-        variability,
-        initial,
-        kind: Kind::Real {
-            unit: if unit.is_empty() { None } else { Some(unit) },
-            display_unit,
-            min: None,
-            max: None,
-            nominal: None,
-            derivative_of: None,
-        },
-        start,
-        description: desc,
         source: SOURCE_MODEL,
+        ..super::real_variable(name, vr, c, Variability::Continuous, unit, start, desc)
     }
 }
 

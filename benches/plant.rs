@@ -31,6 +31,17 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // What Simulator does: the commands clamped once per step, not in every stage.
+    let (within, _) = controls.clamped(plant.params());
+    c.bench_function("plant rk4 step 0.01 s, commands clamped once", |b| {
+        b.iter(|| {
+            rk4_step(
+                |s: &State| plant.derivative_within_limits(s, &within, &current),
+                black_box(&x),
+                0.01,
+            )
+        })
+    });
     let a = SMatrix::<f64, 13, 13>::from_fn(|i, j| {
         if i == j {
             -1.0

@@ -276,6 +276,18 @@ impl Plant {
         controls: &Controls,
         current_ned: &Vector3<f64>,
     ) -> State {
+        let (within, _) = controls.clamped(&self.params);
+        self.derivative_within_limits(state, &within, current_ned)
+    }
+
+    /// [`Plant::derivative`] for commands already inside the limits: an integrator clamps
+    /// once per step instead of once per stage.
+    pub fn derivative_within_limits(
+        &self,
+        state: &State,
+        controls: &Controls,
+        current_ned: &Vector3<f64>,
+    ) -> State {
         let quat = Vector4::new(state[3], state[4], state[5], state[6]);
         let rot = rotation_from_quaternion(&quat);
         let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
@@ -283,7 +295,7 @@ impl Plant {
         let omega = nu_r.fixed_rows::<3>(3).into_owned();
         let quat_rate = quaternion_rate(&quat, &omega);
         let down = down_in_body(&rot);
-        let acc = self.acceleration(&nu_r, &down, controls);
+        let acc = self.acceleration_unclamped(&nu_r, &down, controls);
         let mut d = State::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
         d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);

@@ -290,9 +290,9 @@ impl Simulator {
             return Ok(());
         }
         let plant = &self.plant;
-        let controls = self.controls;
+        let (controls, _) = self.controls.clamped(plant.params());
         let current = self.current_ned();
-        let f = |x: &State| plant.derivative(x, &controls, &current);
+        let f = |x: &State| plant.derivative_within_limits(x, &controls, &current);
         let next = match self.config.method {
             Method::Rk4 => rk4_step(f, &self.state, dt),
             Method::Dopri5 => self

@@ -48,6 +48,12 @@ def test_coverage_guided_fuzz_short_run(fuzz_bins, target, tmp_path):
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=SECONDS + 120, errors="replace")
     done = [line for line in p.stderr.splitlines() if "DONE" in line]
     print(f"{target}: {done[-1] if done else '(no DONE line)'}")
+    if p.returncode == 0:
+        # A clean exit proves nothing unless the fuzzer really ran: libFuzzer's last line is
+        # "#<executions> DONE cov: ...".
+        assert done, f"{target}: libFuzzer ended without its DONE line:\n{p.stderr[-2000:]}"
+        executions = int(done[-1].split()[0].lstrip("#"))
+        assert executions >= 1000, f"{target}: only {executions} inputs executed in {SECONDS} s"
     if p.returncode != 0:
         crashes = sorted(artifacts.iterdir())
         keep = REPO / "target" / "fuzz-artifacts"

@@ -25,7 +25,6 @@ from fmpy.fmi2 import calloc, free  # the C allocator fmpy itself hands to FMUs
 from fmpy.logging import addLoggerProxy
 from ctypes import byref
 
-INPUTS = ["n_prop", "delta_s1", "delta_s2", "delta_r1", "delta_r2", "current_north", "current_east", "current_down"]
 
 
 @dataclass

@@ -10,7 +10,6 @@ first (northbound) lawnmower leg.
 
 from __future__ import annotations
 
-import io
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile

@@ -34,7 +34,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from hardening.fmi2c import (CS, DISCARD, ERROR, FATAL, ME, OK, STATUS_NAMES, WARNING,  # noqa: E402
-                             CallbackFunctions, EventInfo, Fmu, Recorder)
+                             EventInfo, Fmu, Recorder)
 
 REALS = [0.0, -0.0, 1.0, -1.0, 0.5, 0.01, 2.0, 100.0, 1500.0, -1500.0, 1e-300, 5e-324, 1e300, -1e300,
          1.7976931348623157e308, float("nan"), float("inf"), float("-inf"), 0.3, -0.3, 3.14159]

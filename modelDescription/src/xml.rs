@@ -37,6 +37,27 @@ fn b(x: bool) -> String {
 
 type Attrs<'a> = Vec<(&'a str, String)>;
 
+/// The capability attributes that `<ModelExchange>` and `<CoSimulation>` both carry, in the
+/// schema's order (they close both elements).
+fn shared_capabilities(c: &crate::table::Capabilities) -> Attrs<'static> {
+    vec![
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            b(c.can_be_instantiated_only_once_per_process),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            b(c.can_not_use_memory_management_functions),
+        ),
+        ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
+        ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
+        (
+            "providesDirectionalDerivative",
+            b(c.provides_directional_derivative),
+        ),
+    ]
+}
+
 struct Xml {
     w: Writer<Vec<u8>>,
 }
@@ -123,21 +144,10 @@ pub fn model_description_xml(table: &ModelTable) -> String {
                     "completedIntegratorStepNotNeeded",
                     b(c.completed_integrator_step_not_needed),
                 ),
-                (
-                    "canBeInstantiatedOnlyOncePerProcess",
-                    b(c.can_be_instantiated_only_once_per_process),
-                ),
-                (
-                    "canNotUseMemoryManagementFunctions",
-                    b(c.can_not_use_memory_management_functions),
-                ),
-                ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
-                ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
-                (
-                    "providesDirectionalDerivative",
-                    b(c.provides_directional_derivative),
-                ),
-            ],
+            ]
+            .into_iter()
+            .chain(shared_capabilities(c))
+            .collect(),
         );
     }
     if c.co_simulation {
@@ -153,21 +163,10 @@ pub fn model_description_xml(table: &ModelTable) -> String {
                 ("canInterpolateInputs", b(false)),
                 ("maxOutputDerivativeOrder", "0".into()),
                 ("canRunAsynchronuously", b(false)),
-                (
-                    "canBeInstantiatedOnlyOncePerProcess",
-                    b(c.can_be_instantiated_only_once_per_process),
-                ),
-                (
-                    "canNotUseMemoryManagementFunctions",
-                    b(c.can_not_use_memory_management_functions),
-                ),
-                ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
-                ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
-                (
-                    "providesDirectionalDerivative",
-                    b(c.provides_directional_derivative),
-                ),
-            ],
+            ]
+            .into_iter()
+            .chain(shared_capabilities(c))
+            .collect(),
         );
     }
 

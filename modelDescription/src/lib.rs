@@ -12,6 +12,7 @@ pub mod check;
 pub mod docs;
 pub mod guid;
 pub mod lookup;
+pub mod refs;
 pub mod sample;
 pub mod structure;
 pub mod table;

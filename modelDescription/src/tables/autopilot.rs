@@ -228,7 +228,7 @@ pub const GAINS: [GainParam; 29] = [
         "kappa",
         "",
         NONNEG,
-        "Share of the roll command given to the stern planes (paper eq. erollcontrol)",
+        "Share of the roll command given to the stern planes (paper eq. (71))",
         kappa
     ),
     gain!(
@@ -360,7 +360,7 @@ pub const LAWNMOWER: [LawnmowerField; 4] = [
     ),
 ];
 
-const SOURCE: &str = "MODEL.md 9-10; docs/autopilot-design.md";
+const SOURCE: &str = "model notes 9, 10";
 
 pub(crate) fn real(
     name: &'static str,
@@ -529,7 +529,7 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
             type_name: "HeadingLaw",
         },
         Start::Integer(1),
-        "Outer heading law: cross-track PD (paper eq. eyacl) or line of sight",
+        "Outer heading law: cross-track PD (paper eq. (67)) or line of sight",
     ));
     v.push(with_min(
         real(
@@ -564,11 +564,11 @@ pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
         Enumeration {
             name: "Controller",
             items: vec![
-                ("conventional", 1, "PD inner loops (paper eqs. epcl, eycl)"),
+                ("conventional", 1, "PD inner loops (paper eqs. (64), (66))"),
                 (
                     "smc",
                     2,
-                    "Sliding-mode inner loops (paper eqs. eslidsurp-esliduy)",
+                    "Sliding-mode inner loops (paper eqs. (72)-(77))",
                 ),
             ],
         },
@@ -578,7 +578,7 @@ pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
                 (
                     "cross_track_pd",
                     1,
-                    "PD on the cross-track error (paper eq. eyacl)",
+                    "PD on the cross-track error (paper eq. (67))",
                 ),
                 ("los", 2, "Line of sight, lookahead gains.los_lookahead"),
             ],
@@ -608,7 +608,7 @@ pub(crate) fn mission_complete(description: &'static str) -> Variable {
         kind: Kind::Boolean,
         start: Start::None,
         description,
-        source: "MODEL.md 10",
+        source: "model note 10",
     }
 }
 

@@ -135,7 +135,7 @@ pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
     ("r0", "rad/s", "Initial yaw rate"),
 ];
 
-const SOURCE_MODEL: &str = "MODEL.md 1, 7";
+const SOURCE_MODEL: &str = "model notes 1, 7";
 
 fn real(
     name: &'static str,
@@ -183,6 +183,31 @@ const POSITIVE: [&str; 8] = [
     "rpm_limit",
 ];
 
+/// Where a vehicle parameter's default comes from, as a reference a reader can follow (the
+/// paper's printed table and equation numbers, Prestero 2001, the page's modelling notes).
+fn vehicle_source(name: &str) -> &'static str {
+    match name {
+        "m" | "rho" | "Ixx" | "Izz" | "x_g" | "y_g" | "z_g" => "paper Table 2",
+        "B" => "model note 2 (paper Table 2 prints 306 N)",
+        "Iyy" => "Prestero 2001 (model note 2)",
+        "g" | "x_b" | "y_b" | "z_b" => "model note 2",
+        "K_uudroll" => "model note 6",
+        "X_qq" | "X_rr" => "paper Table 7; model note 3",
+        "a1" | "a2" | "a3" => "paper eq. (30); model note 6",
+        "b1" | "b2" | "b3" => "paper eq. (31); model note 6",
+        "fin_limit" | "rpm_limit" => "model note 6",
+        _ => "paper Table 7 (Prestero 2001)",
+    }
+}
+
+/// The user-facing text of a library parameter's documentation: its first sentence, with the
+/// internal citations rewritten ([`crate::refs::readable`]); built once per process.
+fn vehicle_description(info: &ParamInfo) -> &'static str {
+    let text = crate::refs::readable(info.doc.trim());
+    let text = text.trim_end_matches('.').to_string();
+    Box::leak(text.into_boxed_str())
+}
+
 fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParams) -> Variable {
     let default = defaults.get(info.name).expect("FIELDS names are fields");
     let v = real(
@@ -191,9 +216,9 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
         Causality::Parameter,
         info.unit,
         Start::Real(default),
-        info.doc.trim(),
+        vehicle_description(info),
     );
-    let v = sourced(v, "paper tables tmodpara, tfc; MODEL.md 2-6");
+    let v = sourced(v, vehicle_source(info.name));
     if POSITIVE.contains(&info.name) {
         with_min(v, f64::MIN_POSITIVE)
     } else {
@@ -213,7 +238,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(0.0),
                 "Propeller speed command (clamped to rpm_limit)",
             ),
-            "MODEL.md 6",
+            "model note 6",
         ),
         sourced(
             real(
@@ -224,7 +249,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(0.0),
                 "Port stern plane (clamped to fin_limit)",
             ),
-            "MODEL.md 6",
+            "model note 6",
         ),
         sourced(
             real(
@@ -235,7 +260,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(0.0),
                 "Starboard stern plane (clamped to fin_limit)",
             ),
-            "MODEL.md 6",
+            "model note 6",
         ),
         sourced(
             real(
@@ -246,7 +271,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(0.0),
                 "Upper rudder (clamped to fin_limit)",
             ),
-            "MODEL.md 6",
+            "model note 6",
         ),
         sourced(
             real(
@@ -257,7 +282,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(0.0),
                 "Lower rudder (clamped to fin_limit)",
             ),
-            "MODEL.md 6",
+            "model note 6",
         ),
         real(
             "current_north",
@@ -437,7 +462,7 @@ fn variables() -> Vec<Variable> {
                 Start::None,
                 "Level-flight propeller speed at trim_speed",
             ),
-            "MODEL.md 8",
+            "model note 8",
         ),
         sourced(
             real(
@@ -448,7 +473,7 @@ fn variables() -> Vec<Variable> {
                 Start::None,
                 "Level-flight stern angle (each plane) at trim_speed",
             ),
-            "MODEL.md 8",
+            "model note 8",
         ),
         sourced(
             real(
@@ -459,7 +484,7 @@ fn variables() -> Vec<Variable> {
                 Start::None,
                 "Level-flight rudder angle (each rudder) at trim_speed",
             ),
-            "MODEL.md 8",
+            "model note 8",
         ),
     ];
     for (i, name) in ["quat.w", "quat.x", "quat.y", "quat.z"]
@@ -528,7 +553,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(start),
                 desc,
             ),
-            "MODEL.md 7",
+            "model note 7",
         );
         v.push(if name == "current.zeta" || name == "current.sigma" {
             with_min(p, 0.0)
@@ -558,7 +583,7 @@ fn variables() -> Vec<Variable> {
             ),
             f64::MIN_POSITIVE,
         ),
-        "MODEL.md 8",
+        "model note 8",
     ));
     v.push(with_min(
         real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid"),
@@ -589,7 +614,7 @@ fn variables() -> Vec<Variable> {
         },
         start: Start::Integer(0),
         description: "Seed of the current's noise stream (same seed, same run, on every machine)",
-        source: "MODEL.md 7",
+        source: "model note 7",
     });
     v.push(Variable {
         name: "integrator",
@@ -602,7 +627,7 @@ fn variables() -> Vec<Variable> {
         },
         start: Start::Integer(1),
         description: "Co-Simulation integrator",
-        source: "auv-fmu",
+        source: "see Interfaces and step sizes",
     });
     v.push(Variable {
         name: "start_at_trim",
@@ -613,7 +638,7 @@ fn variables() -> Vec<Variable> {
         kind: Kind::Boolean,
         start: Start::Boolean(true),
         description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0)",
-        source: "MODEL.md 8",
+        source: "model note 8",
     });
     v
 }

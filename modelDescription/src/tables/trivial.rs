@@ -1,4 +1,4 @@
-//! The variable table of `Trivial`: the benchmark-floor FMU (see `fmus/trivial`).
+//! The variable table of `Trivial`: the benchmark-floor FMU (crate `fmus/trivial`).
 
 use std::sync::OnceLock;
 
@@ -32,7 +32,7 @@ fn real(
         kind: real_kind(None, None),
         start,
         description,
-        source: "fmus/trivial",
+        source: "benchmark floor (no physical model)",
     }
 }
 
@@ -62,7 +62,11 @@ pub fn trivial_table() -> &'static ModelTable {
             copyright: "auv-fmu contributors",
             license: "MIT OR Apache-2.0",
             capabilities: Capabilities::FULL,
-            units: vec![],
+            units: {
+                let mut units = crate::units::UnitSet::default();
+                units.add("1/s");
+                units.into_units()
+            },
             enumerations: vec![],
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
@@ -77,7 +81,7 @@ pub fn trivial_table() -> &'static ModelTable {
                     C::Input,
                     V::Continuous,
                     Start::Real(0.0),
-                    "input",
+                    "Input u",
                 ),
                 Variable {
                     initial: Some(Initial::Exact),
@@ -87,7 +91,7 @@ pub fn trivial_table() -> &'static ModelTable {
                         C::Local,
                         V::Continuous,
                         Start::Real(0.0),
-                        "state",
+                        "State x",
                     )
                 },
                 real(
@@ -96,7 +100,7 @@ pub fn trivial_table() -> &'static ModelTable {
                     C::Output,
                     V::Continuous,
                     Start::None,
-                    "output, y = x",
+                    "Output y = x",
                 ),
                 Variable {
                     kind: real_kind(None, Some(VR_X)),
@@ -106,18 +110,25 @@ pub fn trivial_table() -> &'static ModelTable {
                         C::Local,
                         V::Continuous,
                         Start::None,
-                        "derivative of x, k (u - x)",
+                        "Derivative of x: k (u - x)",
                     )
                 },
                 Variable {
-                    kind: real_kind(Some(0.0), None),
+                    kind: Kind::Real {
+                        unit: Some("1/s"),
+                        display_unit: None,
+                        min: Some(0.0),
+                        max: None,
+                        nominal: None,
+                        derivative_of: None,
+                    },
                     ..real(
                         "k",
                         VR_K,
                         C::Parameter,
                         V::Tunable,
                         Start::Real(1.0),
-                        "rate [1/s]",
+                        "Rate k of x' = k (u - x)",
                     )
                 },
             ],

@@ -10,8 +10,14 @@
 pub mod attrs;
 pub mod check;
 pub mod docs;
+pub mod figures;
+pub mod generation;
 pub mod guid;
+pub mod hull;
+pub mod icon;
 pub mod lookup;
+pub mod mathml;
+pub mod pages;
 pub mod refs;
 pub mod sample;
 pub mod structure;
@@ -28,7 +34,7 @@ pub use lookup::VrIndex;
 pub use sample::sample_table;
 pub use structure::ResolvedUnknown;
 pub use table::*;
-pub use xml::model_description_xml;
+pub use xml::{model_description_xml, model_description_xml_dated, GENERATION_TOOL};
 
 #[cfg(test)]
 mod tests;

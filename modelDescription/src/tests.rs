@@ -98,7 +98,13 @@ fn xml_is_well_formed_and_in_schema_order() {
     assert_eq!(root.attr("guid"), Some(guid(&table).as_str()));
     assert_eq!(root.attr("variableNamingConvention"), Some("structured"));
     assert_eq!(root.attr("numberOfEventIndicators"), Some("0"));
-    assert_eq!(root.attr("generationTool"), Some("auv-fmu"));
+    assert_eq!(
+        root.attr("generationTool"),
+        Some(concat!("auv-fmu ", env!("CARGO_PKG_VERSION")))
+    );
+    assert_eq!(root.attr("generationDateAndTime"), None);
+    let dated = parse(&crate::model_description_xml_dated(&table, Some("2026-01-02T03:04:05Z")));
+    assert_eq!(dated.attr("generationDateAndTime"), Some("2026-01-02T03:04:05Z"));
     assert_eq!(
         root.child_names(),
         [

@@ -106,11 +106,22 @@ fn unknowns(x: &mut Xml, name: &str, list: &[ResolvedUnknown]) {
     x.end(name);
 }
 
-/// Generates the FMI 2.0 `modelDescription.xml` of `table`.
+/// The `generationTool` attribute: the project and the version of the generator.
+pub const GENERATION_TOOL: &str = concat!("auv-fmu ", env!("CARGO_PKG_VERSION"));
+
+/// Generates the FMI 2.0 `modelDescription.xml` of `table`, without `generationDateAndTime`.
 ///
 /// The table should pass [`crate::check_table`] first: references that do not resolve (an
 /// unknown output vr, a missing state) are left out here rather than reported.
 pub fn model_description_xml(table: &ModelTable) -> String {
+    model_description_xml_dated(table, None)
+}
+
+/// [`model_description_xml`] with `generationDateAndTime` = `generated` (xs:dateTime, e.g.
+/// "2026-01-02T03:04:05Z"). The packager passes the commit's time (see
+/// [`crate::generation::source_date`]), so two builds of one commit give the same bytes.
+/// The date is not part of the table, so it does not change the GUID.
+pub fn model_description_xml_dated(table: &ModelTable, generated: Option<&str>) -> String {
     let mut x = Xml {
         w: Writer::new_with_indent(Vec::new(), b' ', 2),
     };
@@ -127,10 +138,15 @@ pub fn model_description_xml(table: &ModelTable) -> String {
             ("version", table.version.into()),
             ("copyright", table.copyright.into()),
             ("license", table.license.into()),
-            ("generationTool", "auv-fmu".into()),
+            ("generationTool", GENERATION_TOOL.into()),
+        ]
+        .into_iter()
+        .chain(generated.map(|d| ("generationDateAndTime", d.to_string())))
+        .chain([
             ("variableNamingConvention", "structured".into()),
             ("numberOfEventIndicators", "0".into()),
-        ],
+        ])
+        .collect(),
     );
 
     let c = &table.capabilities;

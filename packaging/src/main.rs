@@ -7,6 +7,7 @@
 
 mod fmi_import;
 mod fmus;
+mod icon;
 mod package;
 mod paper;
 mod smoke;

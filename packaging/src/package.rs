@@ -4,7 +4,7 @@ use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use model_description::{check_table, documentation_html, model_description_xml, ModelTable};
+use model_description::{check_table, documentation_html, model_description_xml_dated, ModelTable};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
@@ -35,10 +35,12 @@ pub fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>, String> {
 /// The entries of the FMU of `table` with the shared library `so` (the built cdylib), in
 /// archive order.
 pub fn fmu_entries(table: &ModelTable, so: Vec<u8>) -> Vec<(String, Vec<u8>)> {
-    vec![
+    // The commit's time, not the build's: two builds of one commit stay byte-identical.
+    let date = model_description::generation::source_date(&crate::root());
+    let mut entries = vec![
         (
             "modelDescription.xml".to_string(),
-            model_description_xml(table).into_bytes(),
+            model_description_xml_dated(table, date.as_deref()).into_bytes(),
         ),
         (
             format!("binaries/{PLATFORM}/{}.so", table.model_identifier),
@@ -48,7 +50,13 @@ pub fn fmu_entries(table: &ModelTable, so: Vec<u8>) -> Vec<(String, Vec<u8>)> {
             "documentation/index.html".to_string(),
             documentation_html(table).into_bytes(),
         ),
-    ]
+    ];
+    match crate::icon::model_png(table.model_identifier) {
+        Ok(Some(png)) => entries.push(("model.png".to_string(), png)),
+        Ok(None) => {}
+        Err(e) => eprintln!("warning: no model.png: {e}"),
+    }
+    entries
 }
 
 /// Checks `table`, then writes `<dist>/<modelIdentifier>.fmu` from it and the cdylib at

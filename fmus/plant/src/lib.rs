@@ -170,10 +170,26 @@ impl PlantModel {
 
     fn derivative_vector(&mut self) -> Result<State, ModelError> {
         self.apply_inputs()?;
-        let d = self.running()?.sim.derivative();
+        let r = self.running()?;
+        let d = r.sim.derivative();
         if let Some(i) = d.iter().position(|v| !v.is_finite()) {
+            // Name the derivative and the wildest velocity or rate the solver set, and say
+            // how to get back into range (documentation: Model Exchange solver advice).
+            let x = r.sim.state();
+            let (k, _) = (7..13)
+                .map(|k| (k, x[k].abs()))
+                .fold((7, -1.0), |a, b| if b.1 > a.1 || b.1.is_nan() { b } else { a });
+            let unit = if k < 10 { "m/s" } else { "rad/s" };
             return Err(ModelError::error(format!(
-                "der state {i} is not finite: the state is outside the model's range"
+                "der({}) = {} is not finite at the state the solver set (largest: {} = {:.4e} {unit}): \
+                 the state left the model's range, usually because an explicit fixed-step solver's \
+                 step is too long for the vehicle's fast modes; use a variable-step \
+                 solver (CVODE, dopri5) or a fixed step of at most 0.01 s \
+                 (see the documentation, Model Exchange solver advice)",
+                auv_fmu::sim::STATE_NAMES[i],
+                d[i],
+                auv_fmu::sim::STATE_NAMES[k],
+                x[k]
             )));
         }
         Ok(d)

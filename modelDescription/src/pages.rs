@@ -1,0 +1,284 @@
+//! What each FMU's documentation page says beyond its variable table: what it models (with the
+//! equations), how to run it, the solver advice and the known limitations. Keyed by model
+//! identifier; an FMU without an entry gets the generic page.
+
+/// A displayed equation: a caption (where it comes from) and the math in [`crate::mathml`]'s
+/// notation.
+pub struct Equation {
+    pub caption: &'static str,
+    pub math: &'static str,
+}
+
+/// The hand-written parts of one FMU's page (HTML fragments, written in this file only).
+pub struct Page {
+    /// What the FMU is, for whom, in a paragraph or two.
+    pub overview: &'static str,
+    /// Equations with an HTML paragraph before them (None: no section).
+    pub model: Option<(&'static str, &'static [Equation])>,
+    /// Whether the frames and sign-conventions drawing belongs on the page.
+    pub frames: bool,
+    /// Interfaces and step sizes, as HTML.
+    pub stepping: &'static str,
+    /// Model Exchange solver advice, as HTML (None when there is no Model Exchange).
+    pub solver_advice: Option<&'static str>,
+    /// The fmpy example (Python source).
+    pub example: &'static str,
+    /// Known limitations, one HTML item each.
+    pub limitations: &'static [&'static str],
+    /// Model notes (numbers in [`crate::refs::MODEL_NOTES`]) the page carries.
+    pub notes: &'static [u32],
+}
+
+const PLANT_EQUATIONS: &[Equation] = &[
+    Equation {
+        caption: "Kinematics (paper eq. (7), attitude as a unit quaternion q; model note 1): position rate in NED from the velocity through water and the current",
+        math: r"\dot{\bm{p}}^n = \bm{R}(\bm{q}) \mat{u_r \\ v_r \\ w_r} + \bm{v}_c^n , \quad \dot{\bm{q}} = \frac{1}{2} \bm{q} \otimes \mat{0 \\ p \\ q \\ r} + k_q (1 - |\bm{q}|^2) \bm{q}",
+    },
+    Equation {
+        caption: "Kinetics in the velocity relative to the water (paper eq. (32)), added mass on the left (eq. (14))",
+        math: r"\bm{M} \dot{\bm{\nu}}_r + \bm{C}(\bm{\nu}_r) \bm{\nu}_r + \bm{D}(\bm{\nu}_r) \bm{\nu}_r + \bm{g}(\bm{\eta}) = \bm{\tau} , \quad \bm{\nu}_r = \mat{u_r & v_r & w_r & p & q & r}^T",
+    },
+    Equation {
+        caption: "Rigid body, surge and pitch rows (Newton-Euler form, model note 4; the other four rows likewise)",
+        math: r"m[\dot{u} - v r + w q - x_g(q^2 + r^2) + y_g(p q - \dot{r}) + z_g(p r + \dot{q})] = X",
+    },
+    Equation {
+        caption: "",
+        math: r"I_{yy} \dot{q} + (I_{xx} - I_{zz}) r p + m[z_g(\dot{u} - v r + w q) - x_g(\dot{w} - u q + v p)] = M",
+    },
+    Equation {
+        caption: "Hydrodynamic forces, heave and pitch (paper eqs. (12), (13) with the FMU's parameter names; every u, v, w relative to the water; model note 3)",
+        math: r"Z = Z_{HS} + Z_{ww} w|w| + Z_{qq} q|q| + Z_{wdot} \dot{w} + Z_{qdot} \dot{q} + Z_{uq} u q + Z_{vp} v p + Z_{rp} r p + Z_{uw} u w + Z_{uuds} u|u| (\delta_{s1} + \delta_{s2})",
+    },
+    Equation {
+        caption: "",
+        math: r"M = M_{HS} + M_{ww} w|w| + M_{qq} q|q| + M_{wdot} \dot{w} + M_{qdot} \dot{q} + M_{uq} u q + M_{vp} v p + M_{rp} r p + M_{uw} u w + M_{uuds} u|u| (\delta_{s1} + \delta_{s2})",
+    },
+    Equation {
+        caption: "Surge with propeller thrust (paper eq. (30), n in rev/s; model note 6), and roll with propeller torque (eq. (31)) and differential fins",
+        math: r"X = X_{HS} + X_{uu} u|u| + X_{udot} \dot{u} + X_{wq} w q + X_{qq} q^2 + X_{vr} v r + X_{rr} r^2 + a_1 n|n| + a_2 n + a_3",
+    },
+    Equation {
+        caption: "",
+        math: r"K = K_{HS} + K_{pp} p|p| + K_{pdot} \dot{p} + b_1 n|n| + b_2 n + b_3 + K_{uudroll} u|u| \delta_{roll} , \quad \delta_{roll} = (\delta_{s1} - \delta_{s2}) + (\delta_{r1} - \delta_{r2})",
+    },
+    Equation {
+        caption: "Hydrostatics, W = m g at the centre of gravity, B at the centre of buoyancy (derived from first principles, model note 5)",
+        math: r"X_{HS} = -(W - B) \rm{sin} \theta , \quad Z_{HS} = (W - B) \rm{cos} \theta \, \rm{cos} \phi , \quad M_{HS} = -(z_g W - z_b B) \rm{sin} \theta - (x_g W - x_b B) \rm{cos} \theta \, \rm{cos} \phi",
+    },
+    Equation {
+        caption: "Ocean current, Earth-fixed (paper eqs. (33), (34) as Fossen 2011 section 8.3; model note 7), plus the inputs current_north, current_east, current_down",
+        math: r"\bm{v}_c^n = U_c \mat{\rm{cos} \alpha_c \, \rm{cos} \beta_c \\ \rm{sin} \beta_c \\ \rm{sin} \alpha_c \, \rm{cos} \beta_c} , \quad \dot{U}_c + \zeta U_c = \mu , \quad \mu = \mu_{mean} + \sigma \, \rm{white noise}",
+    },
+];
+
+const PLANT_MODEL_TEXT: &str = "<p>The vehicle is a rigid body of mass <code>m</code> with \
+    added mass, quadratic cross-flow drag, body lift and Munk moments, four tail fins and a \
+    propeller, in an ocean current. The state is the position in NED, the attitude as a unit \
+    quaternion and the six body velocities <em>relative to the water</em> (13 continuous \
+    states); a constraint term with k<sub>q</sub> = 1 1/s pulls |q| back to 1, so no solver \
+    needs to renormalise it. Sway, yaw and roll rows follow the same pattern as the rows shown; every \
+    coefficient is a parameter of the FMU under the name used here.</p>";
+
+const PLANT_EXAMPLE: &str = r#"from fmpy import simulate_fmu
+import numpy as np
+
+# 60 s from the 4 kn level-flight trim, a 5 deg stern-plane step at 5 s on top of the
+# trim deflection (the plant alone is open-loop unstable: model note 8).
+t = np.array([0.0, 5.0])
+trim_ds = -0.0221     # rad, the trim.delta_s output at 4 kn
+trim_n = 1413.07      # rpm, the trim.n_prop output at 4 kn
+steps = np.array([(0.0, trim_n, trim_ds, trim_ds),
+                  (5.0, trim_n, trim_ds + np.radians(5), trim_ds + np.radians(5))],
+                 dtype=[('time', float), ('n_prop', float),
+                        ('delta_s1', float), ('delta_s2', float)])
+res = simulate_fmu('AUVPlant.fmu', stop_time=60.0, output_interval=0.1,
+                   input=steps, output=['x', 'y', 'z', 'theta', 'u_r'])
+print(res['z'][-1], np.degrees(res['theta'][-1]))
+
+# Model Exchange with a variable-step solver (see the solver advice):
+res = simulate_fmu('AUVPlant.fmu', fmi_type='ModelExchange', solver='CVode',
+                   relative_tolerance=1e-6, stop_time=20.0, output=['z', 'theta'])"#;
+
+const PLANT_STEPPING: &str = "<p><b>Co-Simulation</b>: internal steps lie on a fixed grid of \
+    <code>h</code> (default 0.01 s) from the start time, whatever the communication steps: \
+    steps of 0.01, 0.1, 1 s or an irregular sequence give the same trajectory (to 1e-9). \
+    <code>integrator</code> chooses classical RK4 with step <code>h</code> (default) or \
+    Dormand-Prince 5(4) with tolerance <code>rtol</code> and steps of at most <code>h</code>. \
+    Any communication step is accepted; inputs are held constant over a communication \
+    step.</p><p><b>Model Exchange</b>: 13 continuous states (x, y, z, quat.w .. quat.z, u_r, \
+    v_r, w_r, p, q, r), no event indicators, no time events; directional derivatives are \
+    provided. The stochastic part of the current (<code>current.sigma</code>) exists in \
+    Co-Simulation only.</p>";
+
+const PLANT_SOLVER: &str = "<p>The model is smooth, with no events, but it has fast, lightly \
+    damped modes (roll, and the added-mass heave and sway responses) next to slow ones: its \
+    linearisation at 4 kn has eigenvalues of a few rad/s. Use a <b>variable-step solver</b> \
+    (CVODE/BDF or Dormand-Prince, relative tolerance 1e-6, as the default experiment says), or a \
+    fixed-step explicit solver with a <b>step of at most 0.01 s</b> (RK4; explicit Euler needs a \
+    shorter step still). With explicit Euler at 0.05 s or longer (a common default of fixed-step \
+    checkers) the solution grows without bound within seconds and the FMU stops the run with \
+    an error naming the derivative, for example <code>der(quat.w) ... is not finite</code>; the \
+    instance stays usable. The quaternion needs no renormalisation by the solver (the \
+    constraint term above keeps its length at 1).</p>";
+
+const PLANT_LIMITATIONS: &[&str] = &[
+    "The trim is an exact equilibrium but open-loop unstable (model note 8): without an \
+     autopilot the vehicle leaves level flight after some 20 s, so long open-loop runs show the \
+     departure, not a manoeuvre. Couple AUVAutopilot (or use AUVMission) for runs longer than a \
+     minute.",
+    "No free surface and no seabed: depth z may become negative (above the surface) in an \
+     uncontrolled run; nothing in the model stops it.",
+    "No thruster dynamics: the propeller speed is set directly (the paper's two-state thruster \
+     model, eq. (28), is not built); fins move instantly within their limits.",
+    "Hydrodynamic coefficients are the constant derivatives of the paper's Table 7, fitted near \
+     4 kn: large angles of attack, reverse motion and hovering are outside their validity.",
+    "The current's variation inside one internal step is neglected in the dynamics; its noise \
+     (current.sigma) is Co-Simulation only.",
+    "Outputs are zyx Euler angles: near theta = ±90 deg roll and heading are ill-defined (the \
+     state itself, a quaternion, stays regular).",
+];
+
+const AUTOPILOT_EQUATIONS: &[Equation] = &[
+    Equation {
+        caption: "Depth cascade: outer PD to a pitch reference (paper eq. (63)), inner PD to the stern planes (eq. (64)); e_z = z - z_ref",
+        math: r"\theta_{ref} = \theta_{trim} - (K_{pd} e_z + K_{dd} \dot{e}_z) , \quad \delta_s = \delta_{s,trim} - (K_{pp} e_\theta + K_{dp} \dot{e}_\theta)",
+    },
+    Equation {
+        caption: "Heading cascade: cross-track PD to a heading (eq. (67)), heading PD to the rudders (eq. (66))",
+        math: r"\psi_{cmd} = \chi_{path} - (K_{py} e_y + K_{dy} \dot{e}_y) , \quad \delta_r = \delta_{r,trim} - (K_{p\psi} e_\psi + K_{d\psi} \dot{e}_\psi)",
+    },
+    Equation {
+        caption: "Speed PD to the propeller (eq. (69)) and roll through differential fins (eq. (71), share kappa to the stern planes)",
+        math: r"n = n_{trim} + K_{ps} e_u + K_{ds} \dot{e}_u , \quad \delta_{s1,2} = \delta_s \pm \kappa \frac{\delta_a}{2} , \quad \delta_{r1,2} = \delta_r \pm (1 - \kappa) \frac{\delta_a}{2}",
+    },
+    Equation {
+        caption: "Sliding-mode inner loops instead of the PDs (eqs. (72)-(77)), with a boundary layer against chattering",
+        math: r"s = \gamma_1 \dot{e} + \gamma_2 e , \quad \delta = \gamma_3 \rm{sat}(s / \Phi)",
+    },
+];
+
+const AUTOPILOT_EXAMPLE: &str = r#"# AUVAutopilot and AUVPlant connected port to port: dist/AUVSystem.ssp
+from fmpy import simulate_fmu
+from fmpy.ssp.simulation import simulate_ssp
+
+res = simulate_ssp('AUVSystem.ssp', stop_time=300.0, step_size=0.05)
+
+# The autopilot alone, fed constant plant outputs, shows its first commands:
+res = simulate_fmu('AUVAutopilot.fmu', stop_time=1.0, output_interval=0.05,
+                   start_values={'guidance': 1, 'u_ref': 2.0577, 'z_ref': 10.0})
+print(res['delta_s1'][-1], res['n_prop'][-1])"#;
+
+const AUTOPILOT_STEPPING: &str = "<p>Co-Simulation only. One <code>doStep</code> is one \
+    controller sample: the command computed from the inputs set before the step is the output \
+    after it, held for the next interval. The default experiment samples at 0.05 s; any step \
+    size is accepted, and the derivative terms are filtered (gains.t_f, gains.t_f_outer).</p>";
+
+const AUTOPILOT_LIMITATIONS: &[&str] = &[
+    "Gains are placed on the plant linearised at 4 kn (model note 9): far from that speed the \
+     loops are slower or less damped.",
+    "The lawnmower starts at the origin heading north (model note 10); there are no waypoints \
+     beyond its legs.",
+    "The sliding-mode loops chatter with a zero boundary layer; the default layer removes the \
+     chattering at the cost of a small steady error.",
+];
+
+const MISSION_EXAMPLE: &str = r#"from fmpy import simulate_fmu
+
+res = simulate_fmu('AUVMission.fmu', stop_time=800.0, output_interval=1.0,
+                   output=['x', 'y', 'z', 'cross_track_rmse', 'mission_complete'])
+print('RMSE', res['cross_track_rmse'][-1], 'm')"#;
+
+const MISSION_STEPPING: &str = "<p>Co-Simulation only. Plant, autopilot and guidance are \
+    stepped internally at the controller period <code>control_dt</code>, whatever the \
+    communication step, so any step size gives the same run.</p>";
+
+const MISSION_LIMITATIONS: &[&str] = &[
+    "The mission always starts at the level trim of the survey speed, at the origin and the \
+     survey depth, heading north.",
+    "The same model limits as AUVPlant (no free surface, no seabed, no thruster dynamics).",
+];
+
+const TRIVIAL_EQUATIONS: &[Equation] = &[Equation {
+    caption: "The whole model",
+    math: r"\dot{x} = k (u - x) , \quad y = x",
+}];
+
+const TRIVIAL_EXAMPLE: &str = r#"from fmpy import simulate_fmu
+
+res = simulate_fmu('Trivial.fmu', stop_time=10.0, start_values={'k': 2.0})
+print(res['y'][-1])"#;
+
+/// The page of `model_identifier`.
+pub fn page(model_identifier: &str) -> Page {
+    match model_identifier {
+        "AUVPlant" => Page {
+            overview: "<p>The six-degree-of-freedom motion of a REMUS-class autonomous \
+                underwater vehicle: propeller speed, four fin deflections and an optional \
+                current in; position, attitude and velocities out. It is the model of the paper \
+                by Makam, Mane, Sundaram and Sujit (after Prestero 2001), with the paper's gaps \
+                and typos settled in the model notes below. Start it at the level-flight trim of \
+                <code>trim_speed</code> (the default) and feed it the <code>trim.*</code> \
+                outputs, or connect AUVAutopilot.</p>",
+            model: Some((PLANT_MODEL_TEXT, PLANT_EQUATIONS)),
+            frames: true,
+            stepping: PLANT_STEPPING,
+            solver_advice: Some(PLANT_SOLVER),
+            example: PLANT_EXAMPLE,
+            limitations: PLANT_LIMITATIONS,
+            notes: &[1, 2, 3, 4, 5, 6, 7, 8],
+        },
+        "AUVAutopilot" => Page {
+            overview: "<p>The autopilot of the REMUS-class vehicle: it takes AUVPlant's \
+                outputs under the same names and gives AUVPlant's inputs under theirs, so the \
+                two connect port to port. Depth-pitch and track-heading cascades, speed and \
+                roll loops; PD or sliding-mode inner loops; references from its inputs or the \
+                built-in lawnmower survey.</p>",
+            model: Some(("<p>Control laws (model note 9); e is the error measured minus \
+                reference, the trim terms are feed-forwards at the design speed.</p>", AUTOPILOT_EQUATIONS)),
+            frames: true,
+            stepping: AUTOPILOT_STEPPING,
+            solver_advice: None,
+            example: AUTOPILOT_EXAMPLE,
+            limitations: AUTOPILOT_LIMITATIONS,
+            notes: &[9, 10],
+        },
+        "AUVMission" => Page {
+            overview: "<p>A closed-loop lawnmower survey in one FMU: AUVPlant, AUVAutopilot and \
+                the guidance stepped together, with the mission metrics (cross-track RMSE, \
+                energy, depth error). For campaigns over parameters: every vehicle parameter \
+                of AUVPlant and every gain of AUVAutopilot is a parameter here.</p>",
+            model: Some(("<p>The plant's equations (see AUVPlant) closed by the autopilot's \
+                laws (see AUVAutopilot).</p>", AUTOPILOT_EQUATIONS)),
+            frames: true,
+            stepping: MISSION_STEPPING,
+            solver_advice: None,
+            example: MISSION_EXAMPLE,
+            limitations: MISSION_LIMITATIONS,
+            notes: &[1, 2, 6, 7, 8, 9, 10],
+        },
+        "Trivial" => Page {
+            overview: "<p>A do-nothing FMU on the same FMI layer as the vehicle's: one \
+                first-order state. It is the floor the benchmarks measure the FMI overhead \
+                against.</p>",
+            model: Some(("", TRIVIAL_EQUATIONS)),
+            frames: false,
+            stepping: "<p>Co-Simulation with the exact solution over each communication step \
+                (inputs held); Model Exchange with one continuous state, no events.</p>",
+            solver_advice: Some("<p>Any solver; the state's time constant is 1/k.</p>"),
+            example: TRIVIAL_EXAMPLE,
+            limitations: &["None beyond its purpose: it models nothing physical."],
+            notes: &[],
+        },
+        _ => Page {
+            overview: "",
+            model: None,
+            frames: false,
+            stepping: "",
+            solver_advice: None,
+            example: "",
+            limitations: &[],
+            notes: &[],
+        },
+    }
+}

@@ -4,7 +4,8 @@
 use model_description::tables::{autopilot, mission, plant, trivial};
 
 fn main() -> std::io::Result<()> {
-    let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "docs-out".into()));
+    let dir =
+        std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "docs-out".into()));
     for t in [
         plant::plant_table(),
         autopilot::autopilot_table(),
@@ -13,7 +14,10 @@ fn main() -> std::io::Result<()> {
     ] {
         let d = dir.join(t.model_identifier);
         std::fs::create_dir_all(&d)?;
-        std::fs::write(d.join("index.html"), model_description::documentation_html(t))?;
+        std::fs::write(
+            d.join("index.html"),
+            model_description::documentation_html(t),
+        )?;
         println!("{}", d.join("index.html").display());
     }
     Ok(())

@@ -118,9 +118,9 @@ fn link_notes(text: &str) -> String {
             }
             let _ = write!(out, "<a href=\"#note-{digits}\">{digits}</a>");
             tail = &tail[digits.len()..];
-            let sep = [", ", "-", " and "]
-                .into_iter()
-                .find(|s| tail.starts_with(s) && tail[s.len()..].starts_with(|c: char| c.is_ascii_digit()));
+            let sep = [", ", "-", " and "].into_iter().find(|s| {
+                tail.starts_with(s) && tail[s.len()..].starts_with(|c: char| c.is_ascii_digit())
+            });
             match sep {
                 Some(sep) => {
                     out.push_str(sep);
@@ -140,14 +140,26 @@ fn math(text: &str) -> String {
 }
 
 fn is_angle(v: &Variable) -> bool {
-    matches!(&v.kind, Kind::Real { unit: Some("rad"), .. })
+    matches!(
+        &v.kind,
+        Kind::Real {
+            unit: Some("rad"),
+            ..
+        }
+    )
 }
 
 /// A value with its degrees when the unit is rad.
 fn value_text(table: &ModelTable, v: &Variable) -> String {
-    let base = start_text(table, v);
+    let base = match v.start {
+        Start::Real(x) => pretty(x),
+        _ => start_text(table, v),
+    };
     match (&v.start, is_angle(v)) {
-        (Start::Real(x), true) if *x != 0.0 => format!("{base} ({} deg)", format_f64((x.to_degrees() * 1e6).round() / 1e6)),
+        (Start::Real(x), true) if *x != 0.0 => format!(
+            "{base} ({} deg)",
+            format_f64((x.to_degrees() * 1e6).round() / 1e6)
+        ),
         _ => base,
     }
 }
@@ -160,15 +172,40 @@ fn plain_unit(v: &Variable) -> String {
     }
 }
 
+/// `x` to 10 significant digits, shortest form (302.54116600000003 -> 302.541166).
+fn pretty(x: f64) -> String {
+    let rounded: f64 = format!("{x:.9e}").parse().unwrap_or(x);
+    format_f64(rounded)
+}
+
+/// The values a variable accepts, in words a reader parses at a glance.
 fn valid_range(v: &Variable) -> String {
-    let r = range_text(v);
-    if !r.is_empty() {
-        return r;
-    }
-    match &v.kind {
-        Kind::Real { .. } => "any finite value".into(),
-        Kind::Enumeration { .. } => "the items below".into(),
-        _ => String::new(),
+    let bound = |x: f64| {
+        if x == f64::MIN_POSITIVE {
+            "0".to_string()
+        } else {
+            pretty(x)
+        }
+    };
+    let (min, max) = match &v.kind {
+        Kind::Real { min, max, .. } => (*min, *max),
+        Kind::Integer { min, max } => (min.map(f64::from), max.map(f64::from)),
+        Kind::Enumeration { .. } => return "an item below".into(),
+        Kind::Boolean => return "true, false".into(),
+        Kind::String => return String::new(),
+    };
+    let open = min == Some(f64::MIN_POSITIVE);
+    match (min, max) {
+        (None, None) if v.causality == Causality::Output => String::new(),
+        (None, None) => "any finite value".into(),
+        (Some(lo), None) => format!("{} {}", if open { ">" } else { "≥" }, bound(lo)),
+        (None, Some(hi)) => format!("≤ {}", bound(hi)),
+        (Some(lo), Some(hi)) => format!(
+            "{}{}, {}]",
+            if open { "(" } else { "[" },
+            bound(lo),
+            bound(hi)
+        ),
     }
 }
 
@@ -178,14 +215,17 @@ fn section(h: &mut String, id: &str, title: &str) {
 
 fn io_table(h: &mut String, table: &ModelTable) {
     let e = html_escape;
-    h.push_str("<table>\n<tr><th>Name</th><th>Direction</th><th>Unit</th><th>Valid range</th>\
-        <th>Start</th><th>Description</th></tr>\n");
+    h.push_str(
+        "<table>\n<tr><th>Name</th><th>Direction</th><th>Unit</th><th>Valid range</th>\
+        <th>Start</th><th>Description</th></tr>\n",
+    );
     for v in table
         .variables
         .iter()
         .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
     {
-        let _ = writeln!(
+        let _ =
+            writeln!(
             h,
             "<tr><td><a href=\"#{id}\"><code>{name}</code></a></td><td>{dir}</td><td>{unit}</td>\
              <td class=\"num\">{range}</td><td class=\"num\">{start}</td><td>{desc}</td></tr>",
@@ -203,8 +243,10 @@ fn io_table(h: &mut String, table: &ModelTable) {
 
 fn parameter_table(h: &mut String, table: &ModelTable) {
     let e = html_escape;
-    h.push_str("<table>\n<tr><th>Name</th><th>Value</th><th>Unit</th><th>Valid range</th>\
-        <th>Description</th><th>Source</th></tr>\n");
+    h.push_str(
+        "<table>\n<tr><th>Name</th><th>Value</th><th>Unit</th><th>Valid range</th>\
+        <th>Description</th><th>Source</th></tr>\n",
+    );
     for v in table
         .variables
         .iter()
@@ -259,7 +301,10 @@ fn capabilities_list(h: &mut String, table: &ModelTable) {
         ),
         ("Get and set FMU state", yes(c.can_get_and_set_fmu_state)),
         ("Serialize FMU state", yes(c.can_serialize_fmu_state)),
-        ("Directional derivatives", yes(c.provides_directional_derivative)),
+        (
+            "Directional derivatives",
+            yes(c.provides_directional_derivative),
+        ),
         (
             "Several instances per process",
             yes(!c.can_be_instantiated_only_once_per_process),
@@ -281,8 +326,10 @@ fn capabilities_list(h: &mut String, table: &ModelTable) {
 }
 
 fn notes(h: &mut String, numbers: &[u32]) {
-    h.push_str("<p>Where the paper is silent, inconsistent or has a typo, the project decided; \
-        the decisions that this FMU depends on:</p>\n");
+    h.push_str(
+        "<p>Where the paper is silent, inconsistent or has a typo, the project decided; \
+        the decisions that this FMU depends on:</p>\n",
+    );
     for (n, title, text) in MODEL_NOTES.iter().filter(|(n, _, _)| numbers.contains(n)) {
         let _ = writeln!(
             h,
@@ -361,14 +408,31 @@ fn units_and_enumerations(h: &mut String, table: &ModelTable) {
                 .iter()
                 .zip(u.base)
                 .filter(|(_, p)| *p != 0)
-                .map(|(n, p)| if p == 1 { n.to_string() } else { format!("{n}^{p}") })
+                .map(|(n, p)| {
+                    if p == 1 {
+                        n.to_string()
+                    } else {
+                        format!("{n}^{p}")
+                    }
+                })
                 .collect();
-            let factor = if u.factor == 1.0 { String::new() } else { format!("{} ", format_f64(u.factor)) };
+            let factor = if u.factor == 1.0 {
+                String::new()
+            } else {
+                format!("{} ", format_f64(u.factor))
+            };
             let _ = writeln!(
                 h,
                 "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
                 e(u.name),
-                e(&format!("{factor}{}", if base.is_empty() { "1".into() } else { base.join("·") })),
+                e(&format!(
+                    "{factor}{}",
+                    if base.is_empty() {
+                        "1".into()
+                    } else {
+                        base.join("·")
+                    }
+                )),
                 e(&du.join("; "))
             );
         }
@@ -428,7 +492,11 @@ pub fn documentation_html(table: &ModelTable) -> String {
     if !p.notes.is_empty() {
         contents.push(("notes", "Model notes"));
     }
-    contents.extend([("references", "References"), ("variables", "All variables"), ("about", "About")]);
+    contents.extend([
+        ("references", "References"),
+        ("variables", "All variables"),
+        ("about", "About"),
+    ]);
     h.push_str("<nav>");
     for (id, title) in &contents {
         let _ = write!(h, "<a href=\"#{id}\">{}</a>", e(title));
@@ -455,8 +523,10 @@ pub fn documentation_html(table: &ModelTable) -> String {
     section(&mut h, "io", "Inputs and outputs");
     io_table(&mut h, table);
     section(&mut h, "parameters", "Parameters");
-    h.push_str("<p>Every parameter with its default value, unit, the values it accepts (others \
-        are refused with an error naming the parameter) and where the value comes from.</p>\n");
+    h.push_str(
+        "<p>Every parameter with its default value, unit, the values it accepts (others \
+        are refused with an error naming the parameter) and where the value comes from.</p>\n",
+    );
     parameter_table(&mut h, table);
     section(&mut h, "interfaces", "Interfaces and step sizes");
     capabilities_list(&mut h, table);

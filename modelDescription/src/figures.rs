@@ -19,7 +19,14 @@ fn defs() -> String {
     )
 }
 
-fn arrow(s: &mut String, (x1, y1): (f64, f64), (x2, y2): (f64, f64), colour: &str, label: &str, (lx, ly): (f64, f64)) {
+fn arrow(
+    s: &mut String,
+    (x1, y1): (f64, f64),
+    (x2, y2): (f64, f64),
+    colour: &str,
+    label: &str,
+    (lx, ly): (f64, f64),
+) {
     let marker = if colour == AXIS { "ax" } else { "pos" };
     let _ = write!(
         s,
@@ -29,7 +36,15 @@ fn arrow(s: &mut String, (x1, y1): (f64, f64), (x2, y2): (f64, f64), colour: &st
 }
 
 /// A circular arc arrow around (cx, cy) from angle a0 to a1 (degrees, SVG screen angles).
-fn arc(s: &mut String, (cx, cy): (f64, f64), r: f64, a0: f64, a1: f64, label: &str, (lx, ly): (f64, f64)) {
+fn arc(
+    s: &mut String,
+    (cx, cy): (f64, f64),
+    r: f64,
+    a0: f64,
+    a1: f64,
+    label: &str,
+    (lx, ly): (f64, f64),
+) {
     let p = |a: f64| (cx + r * a.to_radians().cos(), cy + r * a.to_radians().sin());
     let (x0, y0) = p(a0);
     let (x1, y1) = p(a1);
@@ -94,26 +109,81 @@ pub fn frames_svg() -> String {
     let nose_x = 560.0;
     let cy = 150.0;
     s.push_str("<text x=\"20\" y=\"28\" font-weight=\"bold\">Side view (from starboard)</text>");
-    let _ = write!(s, "<path d=\"{}\" fill=\"{FIN_FILL}\"/>", fin_path(&h, scale, nose_x, cy, false, false));
-    let _ = write!(s, "<path d=\"{}\" fill=\"{FIN_FILL}\"/>", fin_path(&h, scale, nose_x, cy, true, false));
-    let _ = write!(s, "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>", hull_path(&h, scale, nose_x, cy, false));
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
+        fin_path(&h, scale, nose_x, cy, false, false)
+    );
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
+        fin_path(&h, scale, nose_x, cy, true, false)
+    );
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>",
+        hull_path(&h, scale, nose_x, cy, false)
+    );
     let cb = nose_x - CB_FROM_NOSE * scale;
     let _ = write!(s, "<circle cx=\"{cb:.1}\" cy=\"{cy}\" r=\"4\" fill=\"#000\"/><text x=\"{:.1}\" y=\"{:.1}\">CB (origin)</text>", cb - 40.0, cy - 40.0);
-    arrow(&mut s, (cb, cy), (cb + 220.0, cy), AXIS, "x_b (forward, u, X)", (cb + 140.0, cy - 12.0));
-    arrow(&mut s, (cb, cy), (cb, cy + 110.0), AXIS, "z_b (down, w, Z)", (cb + 8.0, cy + 125.0));
-    arc(&mut s, (cb, cy), 60.0, 40.0, -40.0, "θ, q &gt; 0: nose up", (cb + 50.0, cy - 55.0));
+    arrow(
+        &mut s,
+        (cb, cy),
+        (cb + 220.0, cy),
+        AXIS,
+        "x_b (forward, u, X)",
+        (cb + 140.0, cy - 12.0),
+    );
+    arrow(
+        &mut s,
+        (cb, cy),
+        (cb, cy + 110.0),
+        AXIS,
+        "z_b (down, w, Z)",
+        (cb + 8.0, cy + 125.0),
+    );
+    arc(
+        &mut s,
+        (cb, cy),
+        60.0,
+        40.0,
+        -40.0,
+        "θ, q &gt; 0: nose up",
+        (cb + 50.0, cy - 55.0),
+    );
     // Stern plane: positive deflection = trailing edge down, force up at the tail, nose down.
     let fin_x = nose_x - (CB_FROM_NOSE + 0.638) * scale;
     let _ = write!(s, "<line x1=\"{:.1}\" y1=\"{cy}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{POSITIVE}\" stroke-width=\"4\"/>", fin_x + 18.0, fin_x - 18.0, cy + 10.0);
-    arrow(&mut s, (fin_x, cy - 20.0), (fin_x, cy - 75.0), POSITIVE, "δs &gt; 0: trailing edge down,", (fin_x - 60.0, cy - 105.0));
+    arrow(
+        &mut s,
+        (fin_x, cy - 20.0),
+        (fin_x, cy - 75.0),
+        POSITIVE,
+        "δs &gt; 0: trailing edge down,",
+        (fin_x - 60.0, cy - 105.0),
+    );
     let _ = write!(s, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{POSITIVE}\">lift up at the tail: nose down, dives</text>", fin_x - 60.0, cy - 88.0);
 
     // --- Plan view: north up, east right; heading psi from north, clockwise.
     let px = 140.0;
     let py = 380.0;
     s.push_str("<text x=\"20\" y=\"330\" font-weight=\"bold\">Earth frame NED (plan view)</text>");
-    arrow(&mut s, (px, py + 200.0), (px, py + 30.0), AXIS, "x: north", (px - 30.0, py + 20.0));
-    arrow(&mut s, (px, py + 200.0), (px + 170.0, py + 200.0), AXIS, "y: east", (px + 150.0, py + 190.0));
+    arrow(
+        &mut s,
+        (px, py + 200.0),
+        (px, py + 30.0),
+        AXIS,
+        "x: north",
+        (px - 30.0, py + 20.0),
+    );
+    arrow(
+        &mut s,
+        (px, py + 200.0),
+        (px + 170.0, py + 200.0),
+        AXIS,
+        "y: east",
+        (px + 150.0, py + 190.0),
+    );
     let _ = write!(s, "<circle cx=\"{px}\" cy=\"{:.1}\" r=\"9\" fill=\"none\" stroke=\"{AXIS}\" stroke-width=\"2\"/><path d=\"M{:.1},{:.1} l12,12 m0,-12 l-12,12\" stroke=\"{AXIS}\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"{AXIS}\">z: down (into the page, depth)</text>", py + 200.0, px - 6.0, py + 194.0, px - 60.0, py + 228.0);
 
     // Plan view of the vehicle heading psi = 30 deg.
@@ -124,14 +194,48 @@ pub fn frames_svg() -> String {
     let _ = write!(s, "<g transform=\"rotate({psi} {vx} {vy})\">");
     // Vertical hull: nose up (north) means xi grows downwards from the nose at the top.
     let top = vy - CB_FROM_NOSE * ps;
-    let _ = write!(s, "<path d=\"{}\" fill=\"{FIN_FILL}\"/>", fin_path(&h, ps, vx, top, false, true));
-    let _ = write!(s, "<path d=\"{}\" fill=\"{FIN_FILL}\"/>", fin_path(&h, ps, vx, top, true, true));
-    let _ = write!(s, "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>", hull_path(&h, ps, vx, top, true));
-    arrow(&mut s, (vx, vy), (vx, vy - 130.0), AXIS, "x_b", (vx + 6.0, vy - 120.0));
-    arrow(&mut s, (vx, vy), (vx + 90.0, vy), AXIS, "y_b (starboard, v, Y)", (vx + 30.0, vy + 18.0));
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
+        fin_path(&h, ps, vx, top, false, true)
+    );
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
+        fin_path(&h, ps, vx, top, true, true)
+    );
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>",
+        hull_path(&h, ps, vx, top, true)
+    );
+    arrow(
+        &mut s,
+        (vx, vy),
+        (vx, vy - 130.0),
+        AXIS,
+        "x_b",
+        (vx + 6.0, vy - 120.0),
+    );
+    arrow(
+        &mut s,
+        (vx, vy),
+        (vx + 90.0, vy),
+        AXIS,
+        "y_b (starboard, v, Y)",
+        (vx + 30.0, vy + 18.0),
+    );
     s.push_str("</g>");
     let _ = write!(s, "<line x1=\"{vx}\" y1=\"{vy}\" x2=\"{vx}\" y2=\"{:.1}\" stroke=\"#888\" stroke-dasharray=\"4 3\"/>", vy - 140.0);
-    arc(&mut s, (vx, vy), 100.0, -90.0, -90.0 + psi, "ψ, r &gt; 0: clockwise from north", (vx - 40.0, vy - 150.0));
+    arc(
+        &mut s,
+        (vx, vy),
+        100.0,
+        -90.0,
+        -90.0 + psi,
+        "ψ, r &gt; 0: clockwise from north",
+        (vx - 40.0, vy - 150.0),
+    );
     let _ = write!(s, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{POSITIVE}\">δr &gt; 0: trailing edge to port,</text><text x=\"{:.1}\" y=\"{:.1}\" fill=\"{POSITIVE}\">lift to starboard at the tail: turns to port</text>", vx - 120.0, vy + 120.0, vx - 120.0, vy + 137.0);
 
     // --- Rear view (looking forward from behind): starboard right, down below.
@@ -140,7 +244,10 @@ pub fn frames_svg() -> String {
     s.push_str("<text x=\"690\" y=\"290\" font-weight=\"bold\">Rear view (looking forward)</text>");
     let rr = 0.5 * h.d * 420.0;
     let fin = 0.09 * 420.0;
-    let _ = write!(s, "<circle cx=\"{rx}\" cy=\"{ry}\" r=\"{rr:.1}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>");
+    let _ = write!(
+        s,
+        "<circle cx=\"{rx}\" cy=\"{ry}\" r=\"{rr:.1}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>"
+    );
     for (dx, dy, label, lx, ly) in [
         (-1.0, 0.0, "δs1 (port)", -135.0, -14.0),
         (1.0, 0.0, "δs2 (starboard)", 40.0, -14.0),
@@ -151,10 +258,37 @@ pub fn frames_svg() -> String {
         let (x2, y2) = (rx + dx * (rr + fin), ry + dy * (rr + fin));
         let _ = write!(s, "<line x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"{FIN_FILL}\" stroke-width=\"7\"/><text x=\"{:.1}\" y=\"{:.1}\">{label}</text>", rx + lx, ry + ly);
     }
-    arrow(&mut s, (rx, ry), (rx + 120.0, ry + 0.0), AXIS, "", (0.0, 0.0));
-    let _ = write!(s, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{AXIS}\">y_b</text>", rx + 110.0, ry + 20.0);
-    arrow(&mut s, (rx, ry), (rx, ry + 130.0), AXIS, "z_b", (rx + 8.0, ry + 140.0));
-    arc(&mut s, (rx, ry), rr + 55.0, -150.0, -110.0, "φ, p &gt; 0: starboard down", (rx - 150.0, ry - 105.0));
+    arrow(
+        &mut s,
+        (rx, ry),
+        (rx + 120.0, ry + 0.0),
+        AXIS,
+        "",
+        (0.0, 0.0),
+    );
+    let _ = write!(
+        s,
+        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{AXIS}\">y_b</text>",
+        rx + 110.0,
+        ry + 20.0
+    );
+    arrow(
+        &mut s,
+        (rx, ry),
+        (rx, ry + 130.0),
+        AXIS,
+        "z_b",
+        (rx + 8.0, ry + 140.0),
+    );
+    arc(
+        &mut s,
+        (rx, ry),
+        rr + 55.0,
+        -150.0,
+        -110.0,
+        "φ, p &gt; 0: starboard down",
+        (rx - 150.0, ry - 105.0),
+    );
     let _ = write!(s, "<text x=\"690\" y=\"{:.1}\" fill=\"{POSITIVE}\">(δs1 − δs2) + (δr1 − δr2) &gt; 0</text><text x=\"690\" y=\"{:.1}\" fill=\"{POSITIVE}\">rolls starboard down</text>", ry + 170.0, ry + 188.0);
     s.push_str("</svg>");
     s

@@ -43,7 +43,11 @@ pub fn source_date(root: &Path) -> Option<String> {
             if !out.status.success() {
                 return None;
             }
-            String::from_utf8(out.stdout).ok()?.trim().parse::<i64>().ok()?
+            String::from_utf8(out.stdout)
+                .ok()?
+                .trim()
+                .parse::<i64>()
+                .ok()?
         }
     };
     Some(utc_date_time(epoch))

@@ -70,7 +70,8 @@ impl Myring {
         } else {
             let s = xi - lf;
             let (c, tan) = (self.c, self.theta.tan());
-            0.5 * d - (3.0 * d / (2.0 * c * c) - tan / c) * s * s + (d / c.powi(3) - tan / (c * c)) * s.powi(3)
+            0.5 * d - (3.0 * d / (2.0 * c * c) - tan / c) * s * s
+                + (d / c.powi(3) - tan / (c * c)) * s.powi(3)
         }
     }
 

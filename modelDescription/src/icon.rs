@@ -52,9 +52,21 @@ fn vehicle(h: &Myring, x0: f64, yc: f64, width: f64) -> Vec<Shape> {
         map((tip, prop_r)),
     ];
     vec![
-        Shape::Polygon { points: upper, fill: FIN, outline: None },
-        Shape::Polygon { points: lower, fill: FIN, outline: None },
-        Shape::Polygon { points: prop, fill: DARK, outline: None },
+        Shape::Polygon {
+            points: upper,
+            fill: FIN,
+            outline: None,
+        },
+        Shape::Polygon {
+            points: lower,
+            fill: FIN,
+            outline: None,
+        },
+        Shape::Polygon {
+            points: prop,
+            fill: DARK,
+            outline: None,
+        },
         Shape::Polygon {
             points,
             fill: HULL,
@@ -76,7 +88,11 @@ fn arrow(x0: f64, x1: f64, y: f64) -> Vec<Shape> {
             width: 0.018,
         },
         Shape::Polygon {
-            points: vec![(x1 - head, y - head * 0.7), (x1, y), (x1 - head, y + head * 0.7)],
+            points: vec![
+                (x1 - head, y - head * 0.7),
+                (x1, y),
+                (x1 - head, y + head * 0.7),
+            ],
             fill: BLUE,
             outline: None,
         },

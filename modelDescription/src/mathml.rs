@@ -124,12 +124,15 @@ impl<'a> Parser<'a> {
                 // only with a MATH font, the combining mark with any font.
                 let save = self.i;
                 let raw = self.raw_group()?;
-                let (bold, inner) = match raw.strip_prefix("\\bm{").and_then(|r| r.strip_suffix('}')) {
-                    Some(inner) => (true, inner),
-                    None => (false, raw),
-                };
+                let (bold, inner) =
+                    match raw.strip_prefix("\\bm{").and_then(|r| r.strip_suffix('}')) {
+                        Some(inner) => (true, inner),
+                        None => (false, raw),
+                    };
                 let letter = match inner.strip_prefix('\\') {
-                    Some(name) => symbol(name).filter(|(_, op)| !op).map(|(t, _)| t.to_string()),
+                    Some(name) => symbol(name)
+                        .filter(|(_, op)| !op)
+                        .map(|(t, _)| t.to_string()),
                     None if inner.chars().count() == 1 => Some(inner.to_string()),
                     None => None,
                 };
@@ -197,7 +200,9 @@ impl<'a> Parser<'a> {
         if c == b'{' {
             return self.argument().map(Some);
         }
-        if c.is_ascii_digit() || (c == b'.' && self.s.get(self.i + 1).is_some_and(u8::is_ascii_digit)) {
+        if c.is_ascii_digit()
+            || (c == b'.' && self.s.get(self.i + 1).is_some_and(u8::is_ascii_digit))
+        {
             let start = self.i;
             while self.peek().is_some_and(|c| c.is_ascii_digit() || c == b'.') {
                 self.i += 1;
@@ -214,18 +219,17 @@ impl<'a> Parser<'a> {
         }
         if b"+-=()[]|,;:<>/!".contains(&c) {
             self.i += 1;
-            let t = match c {
-                b'-' => "−".to_string(),
-                b'<' => "&lt;".to_string(),
-                b'>' => "&gt;".to_string(),
-                b'|' => {
-                    return Ok(Some(
+            let t =
+                match c {
+                    b'-' => "−".to_string(),
+                    b'<' => "&lt;".to_string(),
+                    b'>' => "&gt;".to_string(),
+                    b'|' => return Ok(Some(
                         "<mo fence=\"false\" stretchy=\"false\" lspace=\"0\" rspace=\"0\">|</mo>"
                             .into(),
-                    ))
-                }
-                c => (c as char).to_string(),
-            };
+                    )),
+                    c => (c as char).to_string(),
+                };
             return Ok(Some(format!("<mo>{t}</mo>")));
         }
         // Multi-byte UTF-8 text passes as an identifier.
@@ -297,7 +301,10 @@ pub fn to_mathml(text: &str) -> Result<String, String> {
 
 /// `text` as an inline `<math>` element.
 pub fn inline(text: &str) -> Result<String, String> {
-    Ok(format!("<math><mrow>{}</mrow></math>", to_mathml_inner(text)?))
+    Ok(format!(
+        "<math><mrow>{}</mrow></math>",
+        to_mathml_inner(text)?
+    ))
 }
 
 #[cfg(test)]
@@ -311,8 +318,12 @@ mod tests {
             "<math display=\"block\"><mrow><msubsup><mi>x</mi><mrow><mi>g</mi></mrow><mn>2</mn>\
              </msubsup><mo>+</mo><mi class=\"dotted\">u\u{307}</mi></mrow></math>"
         );
-        assert!(to_mathml("\\frac{1}{2} \\phi").unwrap().contains("<mfrac><mrow><mn>1</mn></mrow><mrow><mn>2</mn></mrow></mfrac><mi>φ</mi>"));
-        assert!(to_mathml("\\mat{a & b \\\\ c & d}").unwrap().contains("<mtable class=\"bmat\"><mtr><mtd><mi>a</mi></mtd><mtd><mi>b</mi></mtd></mtr>"));
+        assert!(to_mathml("\\frac{1}{2} \\phi")
+            .unwrap()
+            .contains("<mfrac><mrow><mn>1</mn></mrow><mrow><mn>2</mn></mrow></mfrac><mi>φ</mi>"));
+        assert!(to_mathml("\\mat{a & b \\\\ c & d}").unwrap().contains(
+            "<mtable class=\"bmat\"><mtr><mtd><mi>a</mi></mtd><mtd><mi>b</mi></mtd></mtr>"
+        ));
         assert!(to_mathml("\\nosuch").is_err());
         assert!(to_mathml("x_{g").is_err());
     }

@@ -234,8 +234,11 @@ pub fn page(model_identifier: &str) -> Page {
                 two connect port to port. Depth-pitch and track-heading cascades, speed and \
                 roll loops; PD or sliding-mode inner loops; references from its inputs or the \
                 built-in lawnmower survey.</p>",
-            model: Some(("<p>Control laws (model note 9); e is the error measured minus \
-                reference, the trim terms are feed-forwards at the design speed.</p>", AUTOPILOT_EQUATIONS)),
+            model: Some((
+                "<p>Control laws (model note 9); e is the error measured minus \
+                reference, the trim terms are feed-forwards at the design speed.</p>",
+                AUTOPILOT_EQUATIONS,
+            )),
             frames: true,
             stepping: AUTOPILOT_STEPPING,
             solver_advice: None,
@@ -248,8 +251,11 @@ pub fn page(model_identifier: &str) -> Page {
                 the guidance stepped together, with the mission metrics (cross-track RMSE, \
                 energy, depth error). For campaigns over parameters: every vehicle parameter \
                 of AUVPlant and every gain of AUVAutopilot is a parameter here.</p>",
-            model: Some(("<p>The plant's equations (see AUVPlant) closed by the autopilot's \
-                laws (see AUVAutopilot).</p>", AUTOPILOT_EQUATIONS)),
+            model: Some((
+                "<p>The plant's equations (see AUVPlant) closed by the autopilot's \
+                laws (see AUVAutopilot).</p>",
+                AUTOPILOT_EQUATIONS,
+            )),
             frames: true,
             stepping: MISSION_STEPPING,
             solver_advice: None,

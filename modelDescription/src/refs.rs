@@ -12,7 +12,8 @@ pub const PAPER: &str = "R. Makam, P. Mane, S. Sundaram, P. B. Sujit, \"A Compre
 Modelling and Control of Autonomous Underwater Vehicle\"";
 
 /// The vehicle's source: Prestero's thesis (hull, coefficient table, Iyy).
-pub const PRESTERO: &str = "T. Prestero, \"Verification of a Six-Degree of Freedom Simulation Model \
+pub const PRESTERO: &str =
+    "T. Prestero, \"Verification of a Six-Degree of Freedom Simulation Model \
 for the REMUS Autonomous Underwater Vehicle\", MIT/WHOI, 2001";
 
 /// Every LaTeX label of the paper that the project cites, with its printed reference.
@@ -246,12 +247,15 @@ mod tests {
             readable("Vehicle mass, kg (paper table tmodpara)."),
             "Vehicle mass, kg (paper Table 2)."
         );
+        assert_eq!(readable("paper tables tmodpara, tfc"), "paper Tables 2, 7");
         assert_eq!(
-            readable("paper tables tmodpara, tfc"),
-            "paper Tables 2, 7"
+            readable("Axial drag X_{u|u|}, kg/m."),
+            "Axial drag X_u|u|, kg/m."
         );
-        assert_eq!(readable("Axial drag X_{u|u|}, kg/m."), "Axial drag X_u|u|, kg/m.");
-        assert_eq!(readable("Added mass X_{u dot}, kg."), "Added mass X_udot, kg.");
+        assert_eq!(
+            readable("Added mass X_{u dot}, kg."),
+            "Added mass X_udot, kg."
+        );
         // A label inside a longer word is left alone.
         assert_eq!(readable("tfcx"), "tfcx");
     }

@@ -103,8 +103,14 @@ fn xml_is_well_formed_and_in_schema_order() {
         Some(concat!("auv-fmu ", env!("CARGO_PKG_VERSION")))
     );
     assert_eq!(root.attr("generationDateAndTime"), None);
-    let dated = parse(&crate::model_description_xml_dated(&table, Some("2026-01-02T03:04:05Z")));
-    assert_eq!(dated.attr("generationDateAndTime"), Some("2026-01-02T03:04:05Z"));
+    let dated = parse(&crate::model_description_xml_dated(
+        &table,
+        Some("2026-01-02T03:04:05Z"),
+    ));
+    assert_eq!(
+        dated.attr("generationDateAndTime"),
+        Some("2026-01-02T03:04:05Z")
+    );
     assert_eq!(
         root.child_names(),
         [

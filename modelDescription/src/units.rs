@@ -1,29 +1,102 @@
-//! Unit texts ("kg.m^2/rad", "rpm") to FMI 2.0 unit definitions.
+//! Unit texts to FMI 2.0 unit definitions, written in the unit syntax of Modelica.
 //!
-//! A unit text is a product of tokens joined by '.', each with an optional power '^k'; every
-//! '/' divides by what follows (so "kg/m/rad" is kg/(m rad)). Tokens: kg, m, s, rad, N, rev
-//! (one revolution, 2 pi rad), min (60 s), 1; "rpm" is rev/min. FMI 2.0 section 2.2.2:
-//! value in base units = factor * value + offset.
+//! The tables and the library write units as `kg.m^2/rad`, `m/s^2`, `kg/m/rad`, `rpm`: tokens
+//! joined by '.', powers by '^k', every '/' dividing by what follows. FMI 2.0 leaves the unit
+//! name free, but Modelica-based importers (OpenModelica, Dymola) turn it into a Modelica
+//! `unit` attribute and parse it with the Modelica unit grammar (Modelica Language
+//! Specification, chapter "Unit Expressions"): the exponent is an integer written directly
+//! after the symbol (`m/s2`, `kg.m2`), and one '/' takes a single factor or a parenthesised
+//! expression (`kg/(m.rad)`). OpenModelica's parser (`unitparser.cpp` of its compiler
+//! runtime) reads `^` only in a scale `10^k`, so `m/s^2` fails there, and it knows `rev`,
+//! `min` and `rpm`; the Modelica Standard Library writes rpm as `rev/min`. So the FMUs carry
+//! [`modelica_unit`] of the table's text: same base units, same factor.
+//!
+//! Tokens: kg, m, s, rad, N, rev (one revolution, 2 pi rad), min (60 s), 1. FMI 2.0 section
+//! 2.2.2: value in base units = factor * value + offset.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
+use std::sync::{Mutex, OnceLock};
 
 use crate::table::Unit;
 
-/// Exponents in FMI's order kg, m, s, A, K, mol, cd, rad, and the factor to the base units.
-pub fn unit_of(text: &str) -> Option<([i32; 8], f64)> {
+/// The table's unit text in Modelica's unit syntax: `m/s^2` -> `m/s2`, `kg/m/rad` ->
+/// `kg/(m.rad)`, `rpm` -> `rev/min`. A text already in that form is returned unchanged.
+pub fn modelica_unit(text: &str) -> String {
     if text == "rpm" {
-        return unit_of("rev/min");
+        return "rev/min".into();
     }
+    let factor = |t: &str| t.replace('^', "");
+    let plain = text.replace(['(', ')'], "");
+    let mut parts = plain.split('/');
+    let numerator: Vec<String> = parts.next().unwrap_or("").split('.').map(factor).collect();
+    let denominator: Vec<String> = parts.flat_map(|p| p.split('.')).map(factor).collect();
+    let mut out = numerator.join(".");
+    match denominator.len() {
+        0 => {}
+        1 => out = format!("{out}/{}", denominator[0]),
+        _ => out = format!("{out}/({})", denominator.join(".")),
+    }
+    out
+}
+
+/// [`modelica_unit`] as a `&'static str` (each distinct text allocated once per process),
+/// for the tables' `&'static` unit fields.
+pub fn modelica_unit_static(text: &'static str) -> &'static str {
+    let converted = modelica_unit(text);
+    if converted == text {
+        return text;
+    }
+    static SEEN: OnceLock<Mutex<BTreeSet<&'static str>>> = OnceLock::new();
+    let mut seen = SEEN
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = seen.get(converted.as_str()) {
+        return s;
+    }
+    let leaked: &'static str = Box::leak(converted.into_boxed_str());
+    seen.insert(leaked);
+    leaked
+}
+
+/// A token `s2`, `rad-1` or `s^2` as (symbol, power).
+fn factor_of(token: &str) -> Option<(&str, i32)> {
+    if let Some((n, p)) = token.split_once('^') {
+        return Some((n, p.parse().ok()?));
+    }
+    let split = token
+        .find(|c: char| c.is_ascii_digit() || c == '-' || c == '+')
+        .unwrap_or(token.len());
+    let (name, power) = token.split_at(split);
+    if name.is_empty() {
+        // "1" (dimensionless)
+        return Some((token, 1));
+    }
+    Some((
+        name,
+        if power.is_empty() {
+            1
+        } else {
+            power.parse().ok()?
+        },
+    ))
+}
+
+/// Exponents in FMI's order kg, m, s, A, K, mol, cd, rad, and the factor to the base units,
+/// of a unit text in the tables' form or in Modelica's.
+pub fn unit_of(text: &str) -> Option<([i32; 8], f64)> {
+    let text = modelica_unit(text);
+    let (num, den) = match text.split_once('/') {
+        Some((n, d)) => (n, Some(d.trim_start_matches('(').trim_end_matches(')'))),
+        None => (text.as_str(), None),
+    };
     let mut exps = [0i32; 8];
     let mut factor = 1.0;
-    for (k, part) in text.split('/').enumerate() {
+    for (k, part) in std::iter::once(num).chain(den).enumerate() {
         let sign = if k == 0 { 1 } else { -1 };
         for token in part.split('.') {
-            let (name, power) = match token.split_once('^') {
-                Some((n, p)) => (n, p.parse::<i32>().ok()?),
-                None => (token, 1),
-            };
+            let (name, power) = factor_of(token)?;
             let power = sign * power;
             let (base, f): ([i32; 8], f64) = match name {
                 "1" => ([0; 8], 1.0),
@@ -105,5 +178,29 @@ mod tests {
         assert!((f - 2.0 * PI / 60.0).abs() < 1e-15);
         assert_eq!(unit_of("1/s").unwrap().0, [0, 0, -1, 0, 0, 0, 0, 0]);
         assert_eq!(unit_of("furlong"), None);
+    }
+
+    #[test]
+    fn modelica_form_has_the_same_base_units_and_factor() {
+        for (table, modelica) in [
+            ("m/s^2", "m/s2"),
+            ("kg.m^2/rad^2", "kg.m2/rad2"),
+            ("kg/m/rad", "kg/(m.rad)"),
+            ("N.m.s^2/rev^2", "N.m.s2/rev2"),
+            ("rev.s^2/min/m", "rev.s2/(min.m)"),
+            ("rpm", "rev/min"),
+            ("1/s", "1/s"),
+            ("kg/m^3", "kg/m3"),
+            ("m", "m"),
+        ] {
+            assert_eq!(modelica_unit(table), modelica);
+            assert_eq!(modelica_unit(modelica), modelica, "idempotent");
+            let (a, fa) = unit_of(table).unwrap();
+            let (b, fb) = unit_of(modelica).unwrap();
+            assert_eq!(a, b, "{table}");
+            assert!((fa - fb).abs() <= 1e-15 * fa.abs(), "{table}");
+        }
+        assert_eq!(unit_of("kg/(m.rad)").unwrap().0, [1, -1, 0, 0, 0, 0, 0, -1]);
+        assert_eq!(unit_of("m.s-2").unwrap().0, [0, 1, -2, 0, 0, 0, 0, 0]);
     }
 }

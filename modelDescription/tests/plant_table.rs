@@ -43,5 +43,10 @@ fn xml_and_guid_are_reproducible() {
     let b = model_description_xml(plant_table());
     assert_eq!(a, b);
     assert!(a.contains(&guid(plant_table())));
-    assert!(a.contains("name=\"rpm\""));
+    // Units in Modelica syntax (see units.rs): rpm as rev/min, exponents without a caret.
+    assert!(a.contains("name=\"rev/min\""));
+    assert!(a.contains("name=\"m/s2\""));
+    for u in &plant_table().units {
+        assert!(!u.name.contains('^'), "{}", u.name);
+    }
 }

@@ -39,7 +39,9 @@ fn internal_label(text: &str) -> Option<String> {
             return Some(format!("paper label {label}"));
         }
     }
-    for bad in ["MODEL.md", "docs/", "fmus/", "src/", ".rs", "{", "}", "\\", "$"] {
+    for bad in [
+        "MODEL.md", "docs/", "fmus/", "src/", ".rs", "{", "}", "\\", "$",
+    ] {
         if text.contains(bad) {
             return Some(format!("{bad:?}"));
         }
@@ -57,16 +59,31 @@ fn no_internal_labels_reach_the_user() {
             }
         }
     }
-    assert!(found.is_empty(), "{} texts:\n{}", found.len(), found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "{} texts:\n{}",
+        found.len(),
+        found.join("\n")
+    );
 }
 
 #[test]
 fn every_parameter_has_a_description_and_a_source() {
     for t in tables() {
         for v in &t.variables {
-            assert!(!v.description.trim().is_empty(), "{}: {}", t.model_name, v.name);
+            assert!(
+                !v.description.trim().is_empty(),
+                "{}: {}",
+                t.model_name,
+                v.name
+            );
             if v.causality == model_description::Causality::Parameter {
-                assert!(!v.source.trim().is_empty(), "{}: {} has no source", t.model_name, v.name);
+                assert!(
+                    !v.source.trim().is_empty(),
+                    "{}: {} has no source",
+                    t.model_name,
+                    v.name
+                );
             }
         }
     }

@@ -2,7 +2,9 @@
 //! `model_description::icon` with tiny-skia, so the build needs no Python or system library.
 
 use model_description::icon::{icon_shapes, Rgba, Shape};
-use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use tiny_skia::{
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
+};
 
 /// Side of the square icon, px.
 pub const ICON_PX: u32 = 256;
@@ -44,8 +46,16 @@ pub fn model_png(model_identifier: &str) -> Result<Option<Vec<u8>>, String> {
                 fill,
                 outline,
             } => {
-                let Some(p) = path(points, true) else { continue };
-                pixmap.fill_path(&p, &paint(*fill), FillRule::Winding, Transform::identity(), None);
+                let Some(p) = path(points, true) else {
+                    continue;
+                };
+                pixmap.fill_path(
+                    &p,
+                    &paint(*fill),
+                    FillRule::Winding,
+                    Transform::identity(),
+                    None,
+                );
                 if let Some((colour, width)) = outline {
                     let stroke = Stroke {
                         width: *width as f32 * scale,
@@ -60,7 +70,9 @@ pub fn model_png(model_identifier: &str) -> Result<Option<Vec<u8>>, String> {
                 colour,
                 width,
             } => {
-                let Some(p) = path(points, false) else { continue };
+                let Some(p) = path(points, false) else {
+                    continue;
+                };
                 let stroke = Stroke {
                     width: *width as f32 * scale,
                     line_cap: LineCap::Round,

@@ -21,4 +21,9 @@ def test_every_fmu_validates(dist_dir):
         assert identifiers == {fmu.stem}, (fmu.name, identifiers)
         files = fmu_files(fmu)
         assert files == ["modelDescription.xml", f"binaries/linux64/{fmu.stem}.so",
-                         "documentation/index.html"], files
+                         "documentation/index.html", "model.png"], files
+        # generationTool names the version; generationDateAndTime is the commit's time
+        # (reproducible), in UTC.
+        assert md.generationTool.startswith("auv-fmu "), md.generationTool
+        assert md.generationDateAndTime and md.generationDateAndTime.endswith("Z"), \
+            md.generationDateAndTime

@@ -176,9 +176,13 @@ impl PlantModel {
             // Name the derivative and the wildest velocity or rate the solver set, and say
             // how to get back into range (documentation: Model Exchange solver advice).
             let x = r.sim.state();
-            let (k, _) = (7..13)
-                .map(|k| (k, x[k].abs()))
-                .fold((7, -1.0), |a, b| if b.1 > a.1 || b.1.is_nan() { b } else { a });
+            let (k, _) = (7..13).map(|k| (k, x[k].abs())).fold((7, -1.0), |a, b| {
+                if b.1 > a.1 || b.1.is_nan() {
+                    b
+                } else {
+                    a
+                }
+            });
             let unit = if k < 10 { "m/s" } else { "rad/s" };
             return Err(ModelError::error(format!(
                 "der({}) = {} is not finite at the state the solver set (largest: {} = {:.4e} {unit}): \

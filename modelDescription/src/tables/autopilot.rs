@@ -565,11 +565,7 @@ pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
             name: "Controller",
             items: vec![
                 ("conventional", 1, "PD inner loops (paper eqs. (64), (66))"),
-                (
-                    "smc",
-                    2,
-                    "Sliding-mode inner loops (paper eqs. (72)-(77))",
-                ),
+                ("smc", 2, "Sliding-mode inner loops (paper eqs. (72)-(77))"),
             ],
         },
         Enumeration {

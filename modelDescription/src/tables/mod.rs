@@ -6,7 +6,7 @@ pub mod plant;
 pub mod trivial;
 
 use crate::table::{Causality, Initial, Kind, Start, Variability, Variable};
-use crate::units::display_unit_of;
+use crate::units::{display_unit_of, modelica_unit_static};
 
 /// A Real variable by the tables' conventions: parameters fixed with initial exact, inputs
 /// continuous with no `initial`, everything else calculated with the variability `computed`
@@ -33,7 +33,8 @@ pub(crate) fn real_variable(
         variability,
         initial,
         kind: Kind::Real {
-            unit: (!unit.is_empty()).then_some(unit),
+            // Modelica's unit syntax (m/s2, kg/(m.rad)): what Modelica-based importers parse.
+            unit: (!unit.is_empty()).then(|| modelica_unit_static(unit)),
             display_unit: display_unit_of(unit),
             min: None,
             max: None,

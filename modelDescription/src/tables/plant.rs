@@ -135,7 +135,7 @@ pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
     ("r0", "rad/s", "Initial yaw rate"),
 ];
 
-const SOURCE_MODEL: &str = "model notes 1, 7";
+const SOURCE_MODEL: &str = "model note 1";
 
 fn real(
     name: &'static str,
@@ -164,6 +164,11 @@ fn with_range(mut v: Variable, lo: f64, hi: f64) -> Variable {
         *max = Some(hi);
     }
     v
+}
+
+/// The integrator settings: documented on the page, not in the model notes.
+fn sourced_step(v: Variable) -> Variable {
+    sourced(v, "see Interfaces and step sizes")
 }
 
 fn sourced(mut v: Variable, source: &'static str) -> Variable {
@@ -203,8 +208,22 @@ fn vehicle_source(name: &str) -> &'static str {
 /// The user-facing text of a library parameter's documentation: its first sentence, with the
 /// internal citations rewritten ([`crate::refs::readable`]); built once per process.
 fn vehicle_description(info: &ParamInfo) -> &'static str {
-    let text = crate::refs::readable(info.doc.trim());
-    let text = text.trim_end_matches('.').to_string();
+    let mut text = crate::refs::readable(info.doc.trim());
+    // The unit is the variable's own attribute and the table reference its source: drop
+    // them from the text ("Vehicle mass, kg (paper Table 2)." -> "Vehicle mass").
+    for cite in [" (paper Table 2)", " (paper Table 7)", " (model note 2)"] {
+        text = text.replace(cite, "");
+    }
+    let spoken = info.unit.replace('.', " ");
+    for unit in [format!(", {}", info.unit), format!(", {spoken}")] {
+        if let Some(i) = text.find(&unit) {
+            let end = i + unit.len();
+            if text[end..].is_empty() || text[end..].starts_with(['.', ',', ' ', ';', '(']) {
+                text.replace_range(i..end, "");
+            }
+        }
+    }
+    let text = text.trim_end_matches('.').trim().to_string();
     Box::leak(text.into_boxed_str())
 }
 
@@ -284,29 +303,38 @@ fn variables() -> Vec<Variable> {
             ),
             "model note 6",
         ),
-        real(
-            "current_north",
-            vr::CURRENT_NORTH,
-            Input,
-            "m/s",
-            Start::Real(0.0),
-            "Current north, added to the internal current model",
+        sourced(
+            real(
+                "current_north",
+                vr::CURRENT_NORTH,
+                Input,
+                "m/s",
+                Start::Real(0.0),
+                "Current north, added to the internal current model",
+            ),
+            "model note 7",
         ),
-        real(
-            "current_east",
-            vr::CURRENT_EAST,
-            Input,
-            "m/s",
-            Start::Real(0.0),
-            "Current east, added to the internal current model",
+        sourced(
+            real(
+                "current_east",
+                vr::CURRENT_EAST,
+                Input,
+                "m/s",
+                Start::Real(0.0),
+                "Current east, added to the internal current model",
+            ),
+            "model note 7",
         ),
-        real(
-            "current_down",
-            vr::CURRENT_DOWN,
-            Input,
-            "m/s",
-            Start::Real(0.0),
-            "Current down, added to the internal current model",
+        sourced(
+            real(
+                "current_down",
+                vr::CURRENT_DOWN,
+                Input,
+                "m/s",
+                Start::Real(0.0),
+                "Current down, added to the internal current model",
+            ),
+            "model note 7",
         ),
         real(
             "x",
@@ -586,19 +614,19 @@ fn variables() -> Vec<Variable> {
         "model note 8",
     ));
     v.push(with_min(
-        real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid"),
+        sourced_step(real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid")),
         // Below a microsecond a step is round-off, and a doStep would need absurd step counts.
         1e-6,
     ));
     v.push(with_range(
-        real(
+        sourced_step(real(
             "rtol",
             vr::RTOL,
             Parameter,
             "",
             Start::Real(1e-6),
             "Relative tolerance of dopri5 (absolute tolerance rtol * 1e-3)",
-        ),
+        )),
         f64::MIN_POSITIVE,
         0.5,
     ));

@@ -70,6 +70,15 @@ impl<'a> Parser<'a> {
     fn argument(&mut self) -> Result<String, String> {
         self.skip_spaces();
         if self.peek() == Some(b'{') {
+            // A word as subscript (ref, trim, path) is a label: one upright identifier.
+            let word: String = self.text[self.i + 1..]
+                .chars()
+                .take_while(|c| c.is_ascii_alphabetic())
+                .collect();
+            if word.len() >= 3 && self.text[self.i + 1 + word.len()..].starts_with('}') {
+                self.i += word.len() + 2;
+                return Ok(format!("<mi>{word}</mi>"));
+            }
             self.i += 1;
             let inner = self.sequence(Some(b'}'))?;
             self.i += 1;
@@ -109,9 +118,13 @@ impl<'a> Parser<'a> {
 
     fn command(&mut self) -> Result<String, String> {
         // after the backslash
-        if self.peek() == Some(b',') {
+        if let Some(width) = match self.peek() {
+            Some(b',') => Some("0.17em"),
+            Some(b';') => Some("0.28em"),
+            _ => None,
+        } {
             self.i += 1;
-            return Ok("<mspace width=\"0.17em\"></mspace>".into());
+            return Ok(format!("<mspace width=\"{width}\"></mspace>"));
         }
         let start = self.i;
         while self.peek().is_some_and(|c| c.is_ascii_alphabetic()) {

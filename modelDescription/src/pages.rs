@@ -141,20 +141,20 @@ const PLANT_LIMITATIONS: &[&str] = &[
 
 const AUTOPILOT_EQUATIONS: &[Equation] = &[
     Equation {
-        caption: "Depth cascade: outer PD to a pitch reference (paper eq. (63)), inner PD to the stern planes (eq. (64)); e_z = z - z_ref",
-        math: r"\theta_{ref} = \theta_{trim} - (K_{pd} e_z + K_{dd} \dot{e}_z) , \quad \delta_s = \delta_{s,trim} - (K_{pp} e_\theta + K_{dp} \dot{e}_\theta)",
+        caption: "Depth cascade: outer PD to a pitch reference (paper eq. (63)), inner PD to the stern planes (eq. (64)); z_ref low-pass filtered, theta_ref limited",
+        math: r"\theta_{ref} = \theta_{trim} - (K_{pd} e_z + K_{dd} \dot{e}_z) , \quad \delta_s = \delta_{s,trim} - (K_{pp} e_\theta + K_{dp} \dot{e}_\theta) , \quad e_z = z_{ref} - z , \; e_\theta = \theta_{ref} - \theta",
     },
     Equation {
-        caption: "Heading cascade: cross-track PD to a heading (eq. (67)), heading PD to the rudders (eq. (66))",
-        math: r"\psi_{cmd} = \chi_{path} - (K_{py} e_y + K_{dy} \dot{e}_y) , \quad \delta_r = \delta_{r,trim} - (K_{p\psi} e_\psi + K_{d\psi} \dot{e}_\psi)",
+        caption: "Track-heading cascade: cross-track PD to a heading (eq. (67), e_ct positive to starboard of the path) or line of sight, heading PD to the rudders (eq. (66)) with a turn feed-forward",
+        math: r"\psi_{ref} = \chi_{path} - (K_{py} e_{ct} + K_{dy} \dot{e}_{ct}) , \quad \delta_r = \delta_{r,trim} + K_{rff} r_{ref} - (K_{p\psi} e_\psi + K_{d\psi} \dot{e}_\psi) , \quad e_\psi = \psi_{ref} - \psi",
     },
     Equation {
-        caption: "Speed PD to the propeller (eq. (69)) and roll through differential fins (eq. (71), share kappa to the stern planes)",
-        math: r"n = n_{trim} + K_{ps} e_u + K_{ds} \dot{e}_u , \quad \delta_{s1,2} = \delta_s \pm \kappa \frac{\delta_a}{2} , \quad \delta_{r1,2} = \delta_r \pm (1 - \kappa) \frac{\delta_a}{2}",
+        caption: "Speed PD to the propeller with the trim feed-forward (eq. (69)); roll PD mixed into the four fins (eq. (71), share kappa to the stern planes)",
+        math: r"n = n_{trim}(u_{ref}) + K_{ps} e_u + K_{ds} \dot{e}_u , \quad \delta_{s1,2} = \delta_s \pm \kappa \frac{\delta_a}{2} , \quad \delta_{r1,2} = \delta_r \pm (1 - \kappa) \frac{\delta_a}{2}",
     },
     Equation {
-        caption: "Sliding-mode inner loops instead of the PDs (eqs. (72)-(77)), with a boundary layer against chattering",
-        math: r"s = \gamma_1 \dot{e} + \gamma_2 e , \quad \delta = \gamma_3 \rm{sat}(s / \Phi)",
+        caption: "Sliding-mode inner loops instead of the PDs (eqs. (72)-(77)), with a boundary layer Phi against chattering (Phi = 0: the paper's sign function)",
+        math: r"s = \gamma_1 \dot{e} + \gamma_2 e , \quad \delta = \delta_{trim} \pm \gamma_3 \rm{sat}(s / \Phi)",
     },
 ];
 
@@ -235,8 +235,9 @@ pub fn page(model_identifier: &str) -> Page {
                 roll loops; PD or sliding-mode inner loops; references from its inputs or the \
                 built-in lawnmower survey.</p>",
             model: Some((
-                "<p>Control laws (model note 9); e is the error measured minus \
-                reference, the trim terms are feed-forwards at the design speed.</p>",
+                "<p>Control laws (model note 9); every error is reference minus \
+                measured; the trim terms are feed-forwards from the autopilot's design model at \
+                the reference speed (it never reads the simulated plant's parameters).</p>",
                 AUTOPILOT_EQUATIONS,
             )),
             frames: true,

@@ -103,10 +103,11 @@ fn dist(smoke_check: bool) -> Result<Vec<PathBuf>, String> {
     }
     println!("wrote {}", ssp::write_ssp(&dist)?.display());
     if smoke_check {
+        heading("demo: each FMU's default experiment, what it shows, and its plot");
         for (f, fmu) in fmus::FMUS.iter().zip(&written) {
             let table = (f.table)();
             let summary = smoke::smoke_check(&root, table, fmu)?;
-            println!("smoke {}: {summary}", table.model_identifier);
+            println!("\n{}: {summary}", table.model_identifier);
         }
     }
     Ok(written)

@@ -1,9 +1,12 @@
-//! Smoke check of a packaged FMU: load it and run its default experiment.
+//! Smoke check and demo of a packaged FMU: load it, run its default experiment, say what the
+//! run shows and plot it.
 //!
-//! Two masters: fmpy from the workspace's `.venv` if it is already set up, else a minimal
-//! FMI 2.0 master in Rust that `dlopen`s the FMU's shared library (extracted from the `.fmu`)
-//! and calls the C `fmi2*` functions: Co-Simulation with fixed communication steps, and Model
-//! Exchange with Heun's method, each over the default experiment.
+//! Two masters: fmpy from the workspace's `.venv` (created from requirements-test.txt if
+//! missing), which runs `demo/demo.py`: the run in words and a PNG per FMU in `dist/demo/`
+//! (track, depth, attitude, fins); or, when Python cannot be had, a minimal FMI 2.0 master in
+//! Rust that `dlopen`s the FMU's shared library (extracted from the `.fmu`) and calls the C
+//! `fmi2*` functions: Co-Simulation with fixed communication steps, and Model Exchange with
+//! Heun's method, each over the default experiment (no plot).
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::io::Read;
@@ -14,57 +17,70 @@ use model_description::{Causality, Kind, ModelTable};
 
 use crate::package::PLATFORM;
 
-/// Runs the default experiment of `fmu` (built from `table`) and returns a one-line summary.
+/// Runs the default experiment of `fmu` (built from `table`) and returns what it showed: a
+/// paragraph and the path of its plot (fmpy), or a one-line summary (native master).
 pub fn smoke_check(root: &Path, table: &ModelTable, fmu: &Path) -> Result<String, String> {
-    let python = root.join(".venv/bin/python");
-    if python.exists() && fmpy_available(&python) {
-        smoke_fmpy(&python, table, fmu)
-    } else {
-        smoke_native(root, table, fmu)
+    match demo_python(root) {
+        Some(python) => smoke_fmpy(&python, table, fmu),
+        None => smoke_native(root, table, fmu),
     }
+}
+
+/// The venv's python with fmpy and matplotlib, setting the venv up once if needed.
+fn demo_python(root: &Path) -> Option<PathBuf> {
+    static PYTHON: std::sync::OnceLock<Option<PathBuf>> = std::sync::OnceLock::new();
+    PYTHON
+        .get_or_init(|| {
+            let python = root.join(".venv/bin/python");
+            if python.exists() && fmpy_available(&python) {
+                return Some(python);
+            }
+            println!("demo: setting up .venv (fmpy, matplotlib) from requirements-test.txt");
+            match crate::venv::ensure_venv(root) {
+                Ok(p) if fmpy_available(&p) => Some(p),
+                Ok(_) | Err(_) => {
+                    println!("demo: no fmpy; the native master runs the FMUs, without plots");
+                    None
+                }
+            }
+        })
+        .clone()
 }
 
 fn fmpy_available(python: &Path) -> bool {
     Command::new(python)
-        .args(["-c", "import fmpy"])
+        .args(["-c", "import fmpy, matplotlib"])
         .output()
         .is_ok_and(|o| o.status.success())
 }
 
-const FMPY_SCRIPT: &str = r#"
-import sys
-from fmpy import read_model_description, simulate_fmu
-path = sys.argv[1]
-md = read_model_description(path)
-outputs = [v.name for v in md.modelVariables if v.causality == 'output' and v.type == 'Real'][:4]
-parts = []
-for kind, present in (('CoSimulation', md.coSimulation), ('ModelExchange', md.modelExchange)):
-    if present is None:
-        continue
-    res = simulate_fmu(path, fmi_type=kind, output=outputs or None,
-                       solver='CVode')
-    last = res[-1]
-    values = ' '.join('%s=%.6g' % (n, last[n]) for n in outputs)
-    parts.append('%s t=%.6g rows=%d %s' % ('CS' if kind == 'CoSimulation' else 'ME', last['time'], len(res), values))
-print('fmpy: ' + '; '.join(parts))
-"#;
+const DEMO_SCRIPT: &str = include_str!("demo/demo.py");
 
 fn smoke_fmpy(python: &Path, table: &ModelTable, fmu: &Path) -> Result<String, String> {
+    let dist = fmu.parent().unwrap_or(Path::new("."));
+    let plots = dist.join("demo");
+    std::fs::create_dir_all(&plots).map_err(|e| format!("creating {}: {e}", plots.display()))?;
+    let png = plots.join(format!("{}.png", table.model_identifier));
     let out = Command::new(python)
         .arg("-c")
-        .arg(FMPY_SCRIPT)
+        .arg(DEMO_SCRIPT)
         .arg(fmu)
+        .arg(&png)
+        .arg(dist.join("AUVSystem.ssp"))
         .output()
         .map_err(|e| format!("running {}: {e}", python.display()))?;
     if !out.status.success() {
         return Err(format!(
-            "fmpy smoke check of {} failed:\n{}{}",
+            "fmpy demo of {} failed:\n{}{}",
             table.model_identifier,
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr)
         ));
     }
-    Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines: Vec<&str> = text.trim().lines().collect();
+    let path = lines.pop().unwrap_or_default();
+    Ok(format!("{}\n  plot: {path}", lines.join(" ")))
 }
 
 // ---- the native master -------------------------------------------------------------------

@@ -118,23 +118,24 @@ pub fn icon_shapes(model_identifier: &str) -> Vec<Shape> {
         }
         "AUVMission" => {
             // Two lawnmower legs with their turn, and the vehicle on the first leg.
-            let mut path = vec![(0.1, 0.2), (0.9, 0.2)];
+            let (left, right, r) = (0.2, 0.78, 0.14);
+            let mut path = vec![(left, 0.2), (right, 0.2)];
             for k in 0..=16 {
                 let a = std::f64::consts::PI * (k as f64 / 16.0 - 0.5);
-                path.push((0.9 + 0.15 * a.cos(), 0.35 + 0.15 * a.sin()));
+                path.push((right + r * a.cos(), 0.2 + r + r * a.sin()));
             }
-            path.push((0.1, 0.5));
+            path.push((left, 0.2 + 2.0 * r));
             for k in 0..=16 {
                 let a = std::f64::consts::PI * (k as f64 / 16.0 - 0.5);
-                path.push((0.1 - 0.15 * a.cos(), 0.65 + 0.15 * a.sin()));
+                path.push((left - r * a.cos(), 0.2 + 3.0 * r + r * a.sin()));
             }
-            path.push((0.9, 0.8));
+            path.push((right, 0.2 + 4.0 * r));
             let mut s = vec![Shape::Line {
                 points: path,
                 colour: PATH,
                 width: 0.02,
             }];
-            s.extend(vehicle(&REMUS, 0.3, 0.8, 0.42));
+            s.extend(vehicle(&REMUS, 0.3, 0.2 + 4.0 * r, 0.42));
             s
         }
         "Trivial" => {

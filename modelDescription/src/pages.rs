@@ -85,7 +85,6 @@ import numpy as np
 
 # 60 s from the 4 kn level-flight trim, a 5 deg stern-plane step at 5 s on top of the
 # trim deflection (the plant alone is open-loop unstable: model note 8).
-t = np.array([0.0, 5.0])
 trim_ds = -0.0221     # rad, the trim.delta_s output at 4 kn
 trim_n = 1413.07      # rpm, the trim.n_prop output at 4 kn
 steps = np.array([(0.0, trim_n, trim_ds, trim_ds),
@@ -109,18 +108,30 @@ const PLANT_STEPPING: &str = "<p><b>Co-Simulation</b>: internal steps lie on a f
     step.</p><p><b>Model Exchange</b>: 13 continuous states (x, y, z, quat.w .. quat.z, u_r, \
     v_r, w_r, p, q, r), no event indicators, no time events; directional derivatives are \
     provided. The stochastic part of the current (<code>current.sigma</code>) exists in \
-    Co-Simulation only.</p>";
+    Co-Simulation only.</p><p><b>Default experiment</b> (10 s): the vehicle starts at the 4 kn \
+    level-flight trim with its inputs at their start values 0, i.e. the propeller stopped and \
+    the fins neutral. It departs from level flight within seconds: it pitches nose down to \
+    some -75 deg and loses its speed. That is the open-loop instability of the model (model \
+    note 8), shown on purpose; even with the <code>trim.*</code> outputs fed to the inputs it \
+    leaves level flight after some 20 s. For a controlled run couple AUVAutopilot (or use \
+    AUVMission).</p>";
 
-const PLANT_SOLVER: &str = "<p>The model is smooth, with no events, but it has fast, lightly \
-    damped modes (roll, and the added-mass heave and sway responses) next to slow ones: its \
-    linearisation at 4 kn has eigenvalues of a few rad/s. Use a <b>variable-step solver</b> \
-    (CVODE/BDF or Dormand-Prince, relative tolerance 1e-6, as the default experiment says), or a \
-    fixed-step explicit solver with a <b>step of at most 0.01 s</b> (RK4; explicit Euler needs a \
-    shorter step still). With explicit Euler at 0.05 s or longer (a common default of fixed-step \
-    checkers) the solution grows without bound within seconds and the FMU stops the run with \
-    an error naming the derivative, for example <code>der(quat.w) ... is not finite</code>; the \
-    instance stays usable. The quaternion needs no renormalisation by the solver (the \
-    constraint term above keeps its length at 1).</p>";
+const PLANT_SOLVER: &str = "<p>The model is smooth, with no events, but stiff enough to \
+    matter for fixed-step solvers. Its linearisation at the 4 kn trim has a lightly damped roll \
+    mode (eigenvalues -0.023 ± 5.58i 1/s: period 1.1 s, damping ratio 0.004), fast heave and \
+    sway modes (-3.1 1/s) and the two unstable modes of model note 8 (+1.38 and +1.01 1/s). \
+    Use a <b>variable-step solver</b> (CVODE/BDF or Dormand-Prince, relative tolerance 1e-6, as \
+    the default experiment says), or a fixed-step <b>RK4 with a step of at most 0.01 s</b> \
+    (the Co-Simulation default; RK4 stays stable up to some 0.5 s, accuracy needs the short \
+    step). <b>Explicit Euler</b> is unstable on the roll mode for any step above 1.5 ms: it \
+    multiplies the roll amplitude by about exp((5.58<sup>2</sup> h / 2 - 0.023) t), so at \
+    h = 0.01 s by e<sup>0.13 t</sup>. Measured with fmpy on the default experiment: Euler at \
+    0.05 s gives a wrong run (the roll swings through 180 deg), and at 0.1 s (a common default \
+    of fixed-step checkers) the solution grows without bound and the FMU stops the run with an \
+    error naming the derivative and the largest rate, for example <code>der(quat.w) = NaN is \
+    not finite ... (largest: q = 1.38e89 rad/s)</code>; the instance stays usable. The \
+    quaternion needs no renormalisation by the solver (the constraint term above keeps its \
+    length at 1).</p>";
 
 const PLANT_LIMITATIONS: &[&str] = &[
     "The trim is an exact equilibrium but open-loop unstable (model note 8): without an \
@@ -164,10 +175,12 @@ from fmpy.ssp.simulation import simulate_ssp
 
 res = simulate_ssp('AUVSystem.ssp', stop_time=300.0, step_size=0.05)
 
-# The autopilot alone, fed constant plant outputs, shows its first commands:
+# The autopilot alone, fed constant plant outputs (level at 4 kn, at the surface) and
+# asked for 10 m depth (guidance 1: the reference inputs), gives its first commands:
+level = {'u': 2.0577, 'u_r': 2.0577, 'speed': 2.0577}
 res = simulate_fmu('AUVAutopilot.fmu', stop_time=1.0, output_interval=0.05,
-                   start_values={'guidance': 1, 'u_ref': 2.0577, 'z_ref': 10.0})
-print(res['delta_s1'][-1], res['n_prop'][-1])"#;
+                   start_values={'guidance': 1, 'u_ref': 2.0577, 'z_ref': 10.0, **level})
+print(res['theta_ref'][-1], res['delta_s1'][-1], res['n_prop'][-1])"#;
 
 const AUTOPILOT_STEPPING: &str = "<p>Co-Simulation only. One <code>doStep</code> is one \
     controller sample: the command computed from the inputs set before the step is the output \
@@ -206,7 +219,8 @@ const TRIVIAL_EQUATIONS: &[Equation] = &[Equation {
 
 const TRIVIAL_EXAMPLE: &str = r#"from fmpy import simulate_fmu
 
-res = simulate_fmu('Trivial.fmu', stop_time=10.0, start_values={'k': 2.0})
+# A unit step on u: y = 1 - exp(-k t).
+res = simulate_fmu('Trivial.fmu', stop_time=10.0, start_values={'k': 2.0, 'u': 1.0})
 print(res['y'][-1])"#;
 
 /// The page of `model_identifier`.

@@ -152,5 +152,22 @@ def test_model_png_is_a_picture(dist_dir):
         lo, hi = grey.getextrema()
         assert hi - lo > 100, f"{fmu.name}: model.png is one colour"
         # A drawing, not a speck: at least 5 % of the pixels are not background white.
-        inked = sum(1 for p in grey.getdata() if p < 230)
+        inked = sum(grey.histogram()[:230])
         assert inked > 0.05 * 256 * 256, f"{fmu.name}: model.png is nearly empty ({inked} px)"
+
+
+def test_the_pages_fmpy_examples_run(dist_dir):
+    """The example on each page is real code: it runs against the FMUs of dist/."""
+    import html as html_module
+    import sys
+
+    for fmu in _fmus(dist_dir):
+        with zipfile.ZipFile(fmu) as z:
+            page = z.read("documentation/index.html").decode("utf-8")
+        m = re.search(r'<h2 id="example">.*?<pre><code>(.*?)</code></pre>', page, re.S)
+        assert m, f"{fmu.name}: no example"
+        code = html_module.unescape(m.group(1))
+        out = subprocess.run([sys.executable, "-c", code], cwd=dist_dir, capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, f"{fmu.name}'s example failed:\n{out.stderr[-3000:]}"
+        assert out.stdout.strip(), f"{fmu.name}'s example printed nothing"

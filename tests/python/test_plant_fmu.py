@@ -49,12 +49,14 @@ def test_validates_clean(plant_fmu):
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
 def test_default_experiment_simulates(plant_fmu, fmi_type):
     result = simulate_fmu(str(plant_fmu), fmi_type=fmi_type)
-    assert result["time"][-1] == pytest.approx(60.0)
+    assert result["time"][-1] == pytest.approx(10.0)
     for name in ALL_OUT:
         assert np.all(np.isfinite(result[name])), name
-    # Default: released at the 4 kn trim with the propeller stopped: the vehicle slows down.
+    # Default: released at the 4 kn trim with the propeller stopped and the fins neutral: the
+    # vehicle slows down and departs from level flight (open-loop unstable, model note 8).
     assert result["u_r"][0] == pytest.approx(2.0576, abs=1e-3)
     assert result["u_r"][-1] < 0.5 * result["u_r"][0]
+    assert np.degrees(np.abs(result["theta"]).max()) > 10.0
 
 
 def test_stern_step_equals_the_library_run(plant, cli, tmp_path):

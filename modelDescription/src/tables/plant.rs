@@ -751,9 +751,12 @@ pub fn plant_table() -> &'static ModelTable {
                     ("dopri5", 2, "Dormand-Prince 5(4), adaptive (rtol), steps <= h"),
                 ],
             }],
+            // 10 s: long enough to show what the uncontrolled vehicle does from the trim with
+            // its inputs at their start values (it departs: model note 8; the page says so),
+            // short enough to stay meaningful open loop.
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
-                stop_time: 60.0,
+                stop_time: 10.0,
                 tolerance: 1e-6,
                 step_size: 0.01,
             },

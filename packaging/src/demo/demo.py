@@ -18,6 +18,18 @@ FINS = ["delta_s1", "delta_s2", "delta_r1", "delta_r2"]
 VEHICLE = ["x", "y", "z", "phi", "theta", "psi", "u_r", "n_prop"] + FINS
 
 
+class Experiment:
+    def __init__(self, md):
+        d = md.defaultExperiment
+        self.stopTime = float(d.stopTime)
+        self.stepSize = float(d.stepSize)
+
+
+def experiment(md):
+    """The default experiment with numbers (fmpy keeps the XML's strings)."""
+    return Experiment(md)
+
+
 def vehicle_plot(res, prefix, title, out, fin_prefix=None):
     """Four panels of a vehicle run; `prefix` is the result's name prefix of the motion."""
     fin_prefix = prefix if fin_prefix is None else fin_prefix
@@ -32,9 +44,11 @@ def vehicle_plot(res, prefix, title, out, fin_prefix=None):
     ax[0, 0].legend()
     ax[0, 1].plot(t, col("z"))
     ax[0, 1].invert_yaxis()
+    ax[0, 1].ticklabel_format(useOffset=False)
     ax[0, 1].set(xlabel="time [s]", ylabel="depth z [m] (down)", title="depth")
     for n in ("phi", "theta", "psi"):
-        ax[1, 0].plot(t, np.degrees(col(n)), label=n)
+        angle = np.unwrap(col(n)) if n == "psi" else col(n)
+        ax[1, 0].plot(t, np.degrees(angle), label=n)
     ax[1, 0].set(xlabel="time [s]", ylabel="[deg]", title="attitude (roll, pitch, heading)")
     ax[1, 0].legend()
     for n in FINS:
@@ -50,50 +64,74 @@ def vehicle_plot(res, prefix, title, out, fin_prefix=None):
 
 
 def plant(path, md, out):
+    e = experiment(md)
     res = simulate_fmu(path, output=VEHICLE + ["speed"])
     me = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", output=["z", "speed"])
-    t, z, speed = res["time"], res["z"], res["speed"]
-    e = md.defaultExperiment
+    t, z, speed, theta = res["time"], res["z"], res["speed"], np.degrees(res["theta"])
+    k = int(np.argmin(theta))
     vehicle_plot(res, "", f"AUVPlant default experiment: {e.stopTime:g} s from the 4 kn trim, "
-                 "inputs at their defaults (propeller stopped, fins 0)", out)
-    return (f"AUVPlant (Co-Simulation, {e.stopTime:g} s, step {e.stepSize:g} s): released at the "
-            f"4 kn level-flight trim with the inputs at their defaults (propeller stopped, fins "
-            f"at 0), the vehicle coasts: its speed through the water falls from {speed[0]:.2f} to "
-            f"{speed[-1]:.2f} m/s over {t[-1] - t[0]:.0f} s, and being 340 g positively buoyant it "
-            f"rises {z[0] - z[-1]:.2f} m and pitches to {np.degrees(res['theta'][-1]):.1f} deg. "
-            f"Model Exchange with CVode ends {abs(me['z'][-1] - z[-1]):.1e} m from the "
-            f"Co-Simulation depth. Feed the trim.* outputs to the inputs to hold level flight "
-            f"(it departs after some 20 s: open-loop unstable), or connect AUVAutopilot.")
+                 "inputs at their start values (propeller stopped, fins 0)", out)
+    # The same start with the trim.* outputs fed to the inputs: level flight, until the
+    # open-loop instability (model note 8) takes over.
+    trim = simulate_fmu(path, stop_time=0.0, output=["trim.n_prop", "trim.delta_s", "trim.delta_r"])
+    n, ds, dr = (float(trim[c][0]) for c in ("trim.n_prop", "trim.delta_s", "trim.delta_r"))
+    held = np.array([(0.0, n, ds, ds, dr, dr, 0, 0, 0), (60.0, n, ds, ds, dr, dr, 0, 0, 0)],
+                    dtype=[(c, float) for c in ("time", "n_prop", "delta_s1", "delta_s2",
+                                                "delta_r1", "delta_r2", "current_north",
+                                                "current_east", "current_down")])
+    h = simulate_fmu(path, stop_time=60.0, input=held, output=["theta", "u_r"])
+    off = np.abs(h["theta"] - h["theta"][0]) > np.radians(1.0)
+    departs = h["time"][np.argmax(off)] if off.any() else None
+    held_text = (f"with the trim.* outputs fed to its inputs ({n:.0f} rpm, stern planes "
+                 f"{np.degrees(ds):.2f} deg) it holds level flight until t = {departs:.1f} s, "
+                 "then departs too" if departs is not None else
+                 "with the trim.* outputs fed to its inputs it holds level flight for 60 s")
+    return (f"AUVPlant (default experiment, Co-Simulation, {e.stopTime:g} s, step {e.stepSize:g} s): "
+            f"released at the 4 kn level-flight trim with its inputs at their start values "
+            f"(propeller stopped, fins at 0), the uncontrolled vehicle departs: it pitches nose "
+            f"down to {theta[k]:.0f} deg at t = {t[k]:.1f} s, its speed through the water falls "
+            f"from {speed[0]:.2f} to {speed[-1]:.2f} m/s and it ends {z[-1]:.2f} m deep, "
+            f"{res['x'][-1]:.1f} m north. That is the open-loop instability of the model (model "
+            f"note 8): {held_text}. Model Exchange with CVode ends {abs(me['z'][-1] - z[-1]):.1e} m "
+            f"from the Co-Simulation depth. Connect AUVAutopilot for controlled runs.")
 
 
 def autopilot(path, md, out, ssp):
     from fmpy.ssp.simulation import simulate_ssp
-    stop = 120.0
+    stop = 90.0
     res = simulate_ssp(ssp, stop_time=stop, step_size=0.05)
-    z, x, y = res["plant.z"], res["plant.x"], res["plant.y"]
+    t, z, x, y = res["time"], res["plant.z"], res["plant.x"], res["plant.y"]
     fins = np.degrees(np.array([res["autopilot." + f] for f in FINS]))
     vehicle_plot(res, "plant.", f"AUVAutopilot with AUVPlant (AUVSystem.ssp), {stop:g} s of its "
-                 "lawnmower: dive to 60 m up the first leg", out, fin_prefix="autopilot.")
-    return (f"AUVAutopilot, run in closed loop with AUVPlant through AUVSystem.ssp ({stop:g} s, "
-            f"step 0.05 s): starting at the surface on its built-in lawnmower survey, the vehicle "
-            f"dives to {z[-1]:.1f} m (reference 60 m) while going {x[-1]:.0f} m north up the first "
-            f"leg, at most {np.abs(y).max():.2f} m off it; the fins stay within "
-            f"{np.abs(fins).max():.1f} deg of 0 (limit 15 deg).")
+                 "lawnmower: the dive to 60 m up the first leg", out, fin_prefix="autopilot.")
+    late = t > t[-1] - 20.0
+    swing = np.ptp(fins[:, late], axis=1).max()
+    roll = np.degrees(np.ptp(res["plant.phi"][late]))
+    text = (f"AUVAutopilot, in closed loop with AUVPlant through AUVSystem.ssp ({stop:g} s, step "
+            f"0.05 s): from the surface, on its built-in lawnmower survey, the vehicle dives to "
+            f"{z[-1]:.1f} m (reference 60 m) while going {x[-1]:.0f} m north up the first leg, "
+            f"at most {np.abs(y).max():.2f} m off it.")
+    if swing > 2.0:
+        text += (f" WARNING: over the last 20 s the fins swing through {swing:.1f} deg and the roll "
+                 f"through {roll:.1f} deg peak to peak: a limit cycle, not a settled loop.")
+    else:
+        text += f" Over the last 20 s the fins move within {swing:.2f} deg: the loops have settled."
+    return text
 
 
 def mission(path, md, out):
     names = [v.name for v in md.modelVariables]
     extra = [n for n in ("cross_track_rmse", "mission_complete") if n in names]
     res = simulate_fmu(path, output=VEHICLE + extra)
-    e = md.defaultExperiment
+    e = experiment(md)
     vehicle_plot(res, "", f"AUVMission default experiment: the lawnmower survey, {e.stopTime:g} s", out)
     done = "complete" if res["mission_complete"][-1] else "not yet complete"
     fins = np.degrees(np.array([res[f] for f in FINS]))
     return (f"AUVMission ({e.stopTime:g} s): the whole lawnmower survey closed-loop at 60 m depth; "
             f"the track covers {np.ptp(res['y']):.0f} m east by {np.ptp(res['x']):.0f} m north, "
             f"the cross-track RMSE is {res['cross_track_rmse'][-1]:.2f} m, the mission is {done}; "
-            f"depth stays within {np.abs(res['z'][len(res) // 4:] - 60.0).max():.2f} m of 60 m after "
-            f"the dive, fins within {np.abs(fins).max():.1f} deg.")
+            f"depth stays within {1000 * np.abs(res['z'] - 60.0).max():.1f} mm of 60 m, the fins "
+            f"within {np.abs(fins).max():.1f} deg (turns included).")
 
 
 def trivial(path, md, out):

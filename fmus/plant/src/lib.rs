@@ -390,7 +390,7 @@ impl Model for PlantModel {
         Ok(status)
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, log: &Logger) -> ModelResult {
+    fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> ModelResult {
         let warned = self.report_clamps(log);
         self.apply_inputs()?;
         let r = self.running()?;
@@ -398,7 +398,11 @@ impl Model for PlantModel {
         if let Err(e) = r.sim.advance(h) {
             // Roll back: the instance stays at the communication point, usable.
             r.sim = before;
-            return Err(ModelError::error(e.to_string()));
+            return Err(ModelError::error(format!(
+                "{e}: the instance stays at t = {t:.6} s, usable. A blow-up comes from \
+                 parameters or inputs far outside the vehicle's range (see the ranges and \
+                 sources on the documentation page): check them, or try a shorter h"
+            )));
         }
         r.outputs = None;
         Ok(if warned { Status::Warning } else { Status::Ok })

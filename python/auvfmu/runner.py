@@ -1,8 +1,13 @@
 """One campaign run: an FMU instance under fmpy's FMU2Slave, from instantiation to metrics.
 
 This is what a Dask task executes (and what the serial path calls in-process). A run is a
-pure function of its :class:`RunTask`: no global state other than a per-process cache of the
-extracted FMU, so results do not depend on which worker runs which task, or in what order.
+pure function of its :class:`RunTask`; the only state is per process: the FMU's binary is
+loaded ONCE per process (worker) and every run instantiates and frees its own instance of it
+(fmi2Instantiate .. fmi2FreeInstance, never a library unload: each load/unload cycle of a shared
+library costs memory, about 80 KB a run when fmpy's freeInstance() unloaded it after every run).
+The FMU is extracted into a temporary folder that is removed as soon as the library is loaded
+(the project's FMUs read no resources; an FMU with resources keeps its folder until the process
+exits or clear_cache() runs).
 
 Metrics:
 - mission FMUs (outputs `cross_track_rmse` / `mission_complete` / `cross_track_error`): the
@@ -18,10 +23,13 @@ Metrics:
 
 from __future__ import annotations
 
+import atexit
 import math
+import os
 import shutil
 import tempfile
 import threading
+import zipfile
 from ctypes import byref
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +52,10 @@ INJECTED_VR = 999_999
 
 METRICS = ["cross_track_rmse", "max_depth_error", "time_to_complete", "energy"]
 
+# Outputs a trajectory (RunTask.trajectory) records when the FMU has them.
+TRAJECTORY = ["x", "y", "z", "psi", "theta", "u_r", "cross_track_error", "depth_error", "n_prop",
+              "delta_s1", "delta_r1"]
+
 
 @dataclass
 class RunTask:
@@ -57,21 +69,47 @@ class RunTask:
     values: dict  # FMU variable -> value, set in initialisation mode (scenario, controller, sample)
     inject_failure: bool = False
     record: dict = field(default_factory=dict)  # columns of the row: the sampled values
+    trajectory: bool = False  # also return the outputs at every communication point
 
 
 class _Fmu:
-    """The extracted FMU and its modelDescription, cached per process."""
+    """The FMU loaded once in this process: modelDescription, the binary, one logger."""
 
     def __init__(self, path: str):
         self.path = path
         self.md = read_model_description(path)
-        self.unzip = extract(path, unzipdir=tempfile.mkdtemp(prefix="auvfmu-"))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.outputs = {n for n, v in self.vars.items() if v.causality == "output"}
+        self.unzip = extract(path, unzipdir=tempfile.mkdtemp(prefix="auvfmu-"))
+        self.messages: list[str] = []
+
+        def log(env, instance, status, category, message):
+            self.messages.append(message.decode(errors="replace"))
+
+        self._logger = fmi2CallbackLoggerTYPE(log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))
+        # The constructor loads the shared library; it stays loaded for the process's life.
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="run")
+        with zipfile.ZipFile(path) as z:
+            has_resources = any(n.startswith("resources/") and not n.endswith("/") for n in z.namelist())
+        if not has_resources:
+            # dlopen keeps the mapped library; nothing else reads the folder.
+            shutil.rmtree(self.unzip, ignore_errors=True)
+
+    def close(self) -> None:
+        shutil.rmtree(self.unzip, ignore_errors=True)
 
 
 _CACHE: dict = {}
 _LOCK = threading.Lock()
+# Runs in one process share the one loaded library, so they go one at a time (a Dask worker
+# has one thread; this guards a threaded worker all the same).
+_RUN_LOCK = threading.Lock()
 
 
 def _fmu(path: str) -> _Fmu:
@@ -86,32 +124,32 @@ def _fmu(path: str) -> _Fmu:
 
 
 def clear_cache() -> None:
+    """Unloads nothing (see above) but forgets the FMUs and removes their folders."""
     with _LOCK:
         for f in _CACHE.values():
-            shutil.rmtree(f.unzip, ignore_errors=True)
+            f.close()
         _CACHE.clear()
 
 
+atexit.register(clear_cache)
+
+
+def loaded() -> dict:
+    """What this process has loaded (pid and FMU paths): for the tests and the probe."""
+    return {"pid": os.getpid(), "fmus": sorted(k[0] for k in _CACHE)}
+
+
 class _Instance:
-    """An FMU2Slave with a logger that keeps the FMU's messages (for the row's message)."""
+    """One run's instance of the process's loaded FMU."""
 
     def __init__(self, f: _Fmu, name: str):
         self.f = f
-        self.messages: list[str] = []
-
-        def log(env, instance, status, category, message):
-            self.messages.append(message.decode(errors="replace"))
-
-        self._logger = fmi2CallbackLoggerTYPE(log)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
-        self.fmu = FMU2Slave(guid=f.md.guid, unzipDirectory=f.unzip,
-                             modelIdentifier=f.md.coSimulation.modelIdentifier, instanceName=name)
+        f.messages.clear()
+        self.messages = f.messages
+        self.fmu = f.slave
+        self.fmu.instanceName = name
         self.instantiated = False
-        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
+        self.fmu.instantiate(callbacks=f.callbacks, loggingOn=False)
         self.instantiated = True
 
     def vr(self, name: str) -> int:
@@ -138,7 +176,9 @@ class _Instance:
                 self.fmu.terminate()
             except Exception:
                 pass
-            self.fmu.freeInstance()
+            # fmi2FreeInstance only: fmpy's freeInstance() would also unload the library.
+            self.fmu.fmi2FreeInstance(self.fmu.component)
+            self.fmu.component = None
             self.instantiated = False
 
 
@@ -160,7 +200,13 @@ def run(task: RunTask) -> dict:
            **task.record}
     row.update({m: math.nan for m in METRICS})
     row.update({"completed": False, "status": "error", "message": ""})
+    with _RUN_LOCK:
+        return _run(task, row)
+
+
+def _run(task: RunTask, row: dict) -> dict:
     inst = None
+    traj: list | None = [] if task.trajectory else None
     try:
         f = _fmu(task.fmu)
         inst = _Instance(f, f"run{task.run_id}")
@@ -172,7 +218,7 @@ def run(task: RunTask) -> dict:
         if task.inject_failure:
             fmu.setReal([INJECTED_VR], [0.0])  # the FMU answers fmi2Error
         fmu.exitInitializationMode()
-        metrics = _mission(inst, task) if task.mode == "mission" else _plant(inst, task)
+        metrics = (_mission(inst, task, traj) if task.mode == "mission" else _plant(inst, task, traj))
         row.update(metrics)
         row["status"] = "ok" if (task.mode == "plant" or row["completed"]) else "incomplete"
         if row["status"] == "incomplete":
@@ -191,6 +237,8 @@ def run(task: RunTask) -> dict:
                 inst.close()
             except Exception:
                 pass
+    if traj is not None:
+        row["trajectory"] = traj
     return row
 
 
@@ -198,7 +246,21 @@ def _steps(task: RunTask) -> int:
     return max(1, int(round(task.stop_time / task.step)))
 
 
-def _mission(inst: _Instance, task: RunTask) -> dict:
+def _recorder(inst: _Instance, traj: list | None):
+    """f(t): appends {t, outputs of TRAJECTORY} to traj (None: records nothing)."""
+    if traj is None:
+        return None
+    names = [n for n in TRAJECTORY if n in inst.f.outputs]
+    vrs = [inst.vr(n) for n in names]
+
+    def rec(t: float) -> None:
+        traj.append({"t": t, **dict(zip(names, inst.fmu.getReal(vrs)))})
+
+    rec(0.0)
+    return rec
+
+
+def _mission(inst: _Instance, task: RunTask, traj: list | None = None) -> dict:
     f = inst.f
     outs = f.outputs
     fmu = inst.fmu
@@ -209,6 +271,7 @@ def _mission(inst: _Instance, task: RunTask) -> dict:
                if name in outs and not (name == "cross_track_error" and "cross_track_rmse" in outs)]
     sampled_vr = [inst.vr(s) for s in sampled]
     thrust_params = _params(inst, task)
+    rec = _recorder(inst, traj)
     sum_sq = 0.0
     depth_max = 0.0
     energy = 0.0
@@ -218,6 +281,8 @@ def _mission(inst: _Instance, task: RunTask) -> dict:
     for k in range(n):
         t = k * h
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        if rec:
+            rec((k + 1) * h)
         if sampled_vr:
             vals = dict(zip(sampled, fmu.getReal(sampled_vr)))
             e = vals.get("cross_track_error")
@@ -253,7 +318,7 @@ def _params(inst: _Instance, task: RunTask) -> dict:
     return {k: _param(inst.f, task.values, k) for k in ("a1", "a2", "a3")}
 
 
-def _plant(inst: _Instance, task: RunTask) -> dict:
+def _plant(inst: _Instance, task: RunTask, traj: list | None = None) -> dict:
     f = inst.f
     fmu = inst.fmu
     h = task.step
@@ -267,11 +332,14 @@ def _plant(inst: _Instance, task: RunTask) -> dict:
     psi0 = _param(f, task.values, "psi0")
     cpsi, spsi = math.cos(psi0), math.sin(psi0)
     thrust = _thrust(_params(inst, task), trim[0])
+    rec = _recorder(inst, traj)
     sum_sq = 0.0
     depth_max = 0.0
     energy = 0.0
     for k in range(n):
         fmu.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        if rec:
+            rec((k + 1) * h)
         x, y, z, u_r = fmu.getReal(vrs)
         e = -(x - x0) * spsi + (y - y0) * cpsi  # positive to starboard of the start track
         sum_sq += e * e

@@ -2,16 +2,26 @@
 
 A spec is a TOML file (see campaigns/*.toml and README "Campaigns"). Every check happens here,
 before any run, and a failure is a :class:`SpecError` naming the offending field, e.g.
-``parameters.X_uu.low: 3 > high = 2``.
+``parameters.X_uu.low: 3 > high = 2`` or ``parameters.x_g.unit: 'deg' (rad) is not a unit of
+x_g, which is in 'm' (m)``:
+- a value with a `unit` is converted into the FMU variable's unit (from its modelDescription);
+  a unit of another dimension is an error;
+- every sample must lie within the variable's min/max: a uniform range beyond them is an error,
+  a normal distribution is refused unless it says `truncate = true` (then it is truncated to
+  min/max, and to low/high when it gives them);
+- derived quantities (buoyancy_excess_g -> B) take m and g from the run's own values: sampled,
+  else the scenario's, else the FMU's defaults.
 
-Samples are drawn up front with ``numpy.random.default_rng(seed)``: one draw of ``runs`` values
-per parameter, parameters in the order the spec lists them. A sample is then a plain dict of
-numbers, and the campaign's results depend only on the spec, never on how many workers ran it.
+Samples: run i's point u in [0, 1)^d comes from the design (auvfmu.sampling: random, sobol, lhs,
+saltelli) and each parameter's inverse CDF maps it to a value, so a run's sample depends only on
+the seed and i (lhs: and runs), never on how many workers ran the campaign.
 """
 
 from __future__ import annotations
 
 import difflib
+import hashlib
+import json
 import math
 import os
 import tomllib
@@ -20,25 +30,24 @@ from pathlib import Path
 
 import numpy as np
 
-# Derived parameters: a name the spec may sample that is not an FMU variable, and how it maps
-# onto FMU parameters. buoyancy_excess_g is B - W in grams: B = m g + g * grams / 1000.
+from . import sampling, units
+
+# Derived parameters: a name the spec may sample that is not an FMU variable, and the FMU
+# parameter it sets. buoyancy_excess_g is B - W in grams: B = m g + g * grams / 1000.
 DERIVED = {
     "buoyancy_excess_g": "B",
 }
 
-UNITS = {
-    # unit -> factor to the FMU's SI unit
-    "m": 1.0, "mm": 1e-3, "cm": 1e-2,
-    "rad": 1.0, "deg": math.pi / 180.0,
-    "m/s": 1.0, "kn": 1852.0 / 3600.0,
-    "kg": 1.0, "g": 1e-3, "N": 1.0,
-    "rad/s": 1.0, "deg/s": math.pi / 180.0,
-}
+# The runs' metrics and their units (criteria may be given in any unit of the same dimension).
+METRIC_UNITS = {"cross_track_rmse": "m", "max_depth_error": "m", "time_to_complete": "s", "energy": "J"}
 
 TOP_KEYS = {"fmu", "dist", "runs", "seed", "controllers", "controller_parameter", "scenario",
-            "parameters", "inject_failure_at", "output", "workers"}
-DIST_KEYS = {"dist", "low", "high", "mean", "std", "percent", "unit"}
+            "parameters", "inject_failure_at", "output", "workers", "sampling", "criteria",
+            "sensitivity", "report"}
+DIST_KEYS = {"dist", "low", "high", "mean", "std", "percent", "unit", "truncate"}
 SCENARIO_KEYS = {"name", "stop_time", "step"}
+CRITERION_KEYS = {"max", "min", "unit"}
+SENSITIVITY_METHODS = ("sobol", "morris")
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -49,23 +58,86 @@ class SpecError(ValueError):
 
 @dataclass(frozen=True)
 class Distribution:
-    """A parameter's distribution in the FMU's unit (already converted from the spec's)."""
+    """A parameter's distribution in the FMU's unit (already converted from the spec's).
+
+    `lo`/`hi`: truncation bounds of a normal (may be infinite); `unit`: the spec's unit (what
+    the report shows), `to_spec`: FMU value -> spec unit."""
     name: str
     kind: str  # "uniform" or "normal"
     a: float  # uniform: low; normal: mean
     b: float  # uniform: high; normal: std
+    lo: float = -math.inf
+    hi: float = math.inf
+    unit: str = ""
+    fmu_unit: str = ""
+    spec_factor: float = 1.0  # spec value = FMU value * spec_factor (+ no offsets for our units)
 
-    def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
+    def ppf(self, u: np.ndarray) -> np.ndarray:
+        """Inverse CDF: the values of the points u in [0, 1)."""
         if self.kind == "uniform":
-            return rng.uniform(self.a, self.b, size=n)
-        return rng.normal(self.a, self.b, size=n)
+            return self.a + u * (self.b - self.a)
+        from scipy.stats import norm
+        if self.b == 0.0:
+            return np.full_like(u, self.a)
+        u = np.clip(u, 1e-12, 1 - 1e-12)  # a Sobol' point can be exactly 0
+        if math.isinf(self.lo) and math.isinf(self.hi):
+            return self.a + self.b * norm.ppf(u)
+        cl, ch = norm.cdf((self.lo - self.a) / self.b), norm.cdf((self.hi - self.a) / self.b)
+        return np.clip(self.a + self.b * norm.ppf(cl + u * (ch - cl)), self.lo, self.hi)
+
+    def bounds(self) -> tuple[float, float]:
+        """Smallest and largest value a sample can take."""
+        if self.kind == "uniform":
+            return self.a, self.b
+        if self.b == 0.0:
+            return self.a, self.a
+        return self.lo, self.hi
+
+    def describe(self) -> str:
+        f, u = self.spec_factor, self.unit
+        if self.kind == "uniform":
+            return f"uniform [{self.a * f:.6g}, {self.b * f:.6g}] {u}".rstrip()
+        t = ""
+        if not (math.isinf(self.lo) and math.isinf(self.hi)):
+            t = f", truncated to [{self.lo * f:.6g}, {self.hi * f:.6g}]"
+        return f"normal mean {self.a * f:.6g} std {self.b * f:.6g}{t} {u}".rstrip()
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A pass/fail criterion on a metric, bounds in the metric's SI unit."""
+    metric: str
+    max: float | None
+    min: float | None
+    unit: str  # the spec's unit (messages and report)
+    factor: float  # spec value = SI value / factor
+
+    def check(self, v: float) -> str:
+        """'' when the value passes, else why it fails."""
+        f = self.factor
+        if v is None or not math.isfinite(v):
+            return f"{self.metric} not available"
+        if self.max is not None and v > self.max:
+            return f"{self.metric} {v / f:.4g} {self.unit} > {self.max / f:.4g} {self.unit}"
+        if self.min is not None and v < self.min:
+            return f"{self.metric} {v / f:.4g} {self.unit} < {self.min / f:.4g} {self.unit}"
+        return ""
+
+    def describe(self) -> str:
+        f = self.factor
+        parts = []
+        if self.min is not None:
+            parts.append(f">= {self.min / f:.6g} {self.unit}")
+        if self.max is not None:
+            parts.append(f"<= {self.max / f:.6g} {self.unit}")
+        return f"{self.metric} " + " and ".join(parts)
 
 
 @dataclass
 class Campaign:
     """A checked spec."""
     fmu: Path
-    runs: int
+    runs: int  # samples (saltelli: base points x (d + 2))
     seed: int
     scenario_name: str
     stop_time: float
@@ -79,24 +151,75 @@ class Campaign:
     mode: str  # "mission" (the FMU has mission outputs) or "plant" (metrics from the plant's outputs)
     defaults: dict = field(default_factory=dict)  # FMU parameter -> start value (Real)
     spec_path: Path | None = None
+    sampling: str = "random"
+    criteria: list = field(default_factory=list)  # [Criterion]
+    require_complete: bool = False  # a run that does not complete the mission fails
+    sensitivity: str | None = None  # "sobol" or "morris" (SALib), else rank correlations only
+    base_samples: int | None = None  # saltelli: base points N (runs = N (d + 2))
+    worst_runs: int = 3  # trajectories re-run, saved and plotted in the report
+    derived_from: dict = field(default_factory=dict)  # m, g: where a derived value takes them
 
     @property
     def sampled_names(self) -> list[str]:
         return [d.name for d in self.distributions]
 
-    def samples(self) -> list[dict]:
-        """The campaign's samples: [{parameter: value}] in the FMU's units, derived ones included."""
-        rng = np.random.default_rng(self.seed)
-        columns = {d.name: d.draw(rng, self.runs) for d in self.distributions}
+    def samples(self, lo: int = 0, hi: int | None = None) -> list[dict]:
+        """Samples lo..hi-1: [{parameter: value}] in the FMU's units, derived ones included."""
+        hi = self.runs if hi is None else hi
+        u = sampling.points(self.sampling, len(self.distributions), self.seed, self.runs, lo, hi)
+        columns = {d.name: d.ppf(u[:, k]) for k, d in enumerate(self.distributions)}
         out = []
-        for i in range(self.runs):
-            s = {name: float(col[i]) for name, col in columns.items()}
+        for r in range(hi - lo):
+            s = {name: float(col[r]) for name, col in columns.items()}
             if "buoyancy_excess_g" in s:
-                m = s.get("m", self.defaults.get("m"))
-                g = s.get("g", self.defaults.get("g"))
+                m = s.get("m", self.scenario_values.get("m", self.defaults.get("m")))
+                g = s.get("g", self.scenario_values.get("g", self.defaults.get("g")))
                 s["B"] = m * g + g * s["buoyancy_excess_g"] / 1000.0
             out.append(s)
         return out
+
+    def fingerprint(self) -> str:
+        """A hash of everything that decides a run's row except the number of runs (designs that
+        extend) -- what --resume compares."""
+        d = {
+            "fmu": str(self.fmu), "fmu_bytes": self.fmu.stat().st_size, "seed": self.seed,
+            "sampling": self.sampling, "stop_time": self.stop_time, "step": self.step,
+            "scenario": self.scenario_values, "controllers": self.controllers,
+            "distributions": [repr(x) for x in self.distributions], "mode": self.mode,
+            "inject": self.inject_failure_at,
+        }
+        if self.sampling == "lhs":
+            d["runs"] = self.runs  # an LHS point depends on runs
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def table(self) -> str:
+        """The resolved campaign, as --check prints it."""
+        n_ctrl = len(self.controllers)
+        lines = [
+            f"FMU        {self.fmu} ({self.mode})",
+            f"scenario   {self.scenario_name}: stop_time {self.stop_time:g} s, step {self.step:g} s"
+            + "".join(f", {k} = {v}" for k, v in self.scenario_values.items()),
+            f"runs       {self.runs} samples x {n_ctrl} controller(s) = {self.runs * n_ctrl} runs, "
+            f"seed {self.seed}, design {self.sampling}"
+            + (f" ({self.base_samples} base points x {len(self.distributions) + 2})"
+               if self.sampling == "saltelli" else ""),
+            "controllers " + ", ".join(f"{k} ({', '.join(f'{a} = {b}' for a, b in v.items()) or 'FMU defaults'})"
+                                       for k, v in self.controllers.items()),
+            "parameters (spec unit -> FMU unit):",
+        ]
+        w = max([len(d.name) for d in self.distributions] + [9])
+        lines.append(f"  {'name':<{w}}  {'distribution (spec unit)':<52} {'FMU range':<30} FMU unit")
+        for d in self.distributions:
+            lo, hi = d.bounds()
+            target = "B (N), from m, g: " + ", ".join(f"{k} {v}" for k, v in self.derived_from.items())                 if d.name in DERIVED else d.fmu_unit
+            lines.append(f"  {d.name:<{w}}  {d.describe():<52} [{lo:.6g}, {hi:.6g}]".ljust(w + 87)
+                         + f" {target}")
+        lines.append("criteria   " + ("; ".join([c.describe() for c in self.criteria]
+                                                  + (["mission complete"] if self.require_complete else []))
+                                        or "none (every run that does not error passes)"))
+        lines.append(f"sensitivity rank correlations (Spearman)"
+                     + (f" and {self.sensitivity} indices (SALib)" if self.sensitivity else ""))
+        return "\n".join(lines)
 
 
 def _num(where: str, value) -> float:
@@ -125,7 +248,16 @@ def resolve_fmu(name: str, dist: str | None, base: Path) -> Path:
     return d / f"{name}.fmu"
 
 
-def _distribution(name: str, table, default: float | None) -> Distribution:
+def _limits(var) -> tuple[float, float]:
+    lo = float(var.min) if var is not None and var.min is not None else -math.inf
+    hi = float(var.max) if var is not None and var.max is not None else math.inf
+    return lo, hi
+
+
+def _distribution(name: str, table, default: float | None, var=None, md=None,
+                  limits: tuple | None = None) -> Distribution:
+    """A parameter's distribution converted into the FMU's unit and checked against its min/max
+    (`limits`, else the variable's)."""
     where = f"parameters.{name}"
     if not isinstance(table, dict):
         raise SpecError(f"{where}: must be a table such as {{ dist = \"uniform\", low = 1, high = 2 }}")
@@ -136,16 +268,29 @@ def _distribution(name: str, table, default: float | None) -> Distribution:
     if kind not in ("uniform", "normal"):
         raise SpecError(f"{where}.dist: must be \"uniform\" or \"normal\", got {kind!r}")
     unit = table.get("unit")
+    if unit is not None and not isinstance(unit, str):
+        raise SpecError(f"{where}.unit: must be a unit name such as \"mm\", got {unit!r}")
+    truncate = table.get("truncate", False)
+    if not isinstance(truncate, bool):
+        raise SpecError(f"{where}.truncate: must be true or false, got {truncate!r}")
     if name == "buoyancy_excess_g":
         if unit not in (None, "g"):
             raise SpecError(f"{where}.unit: buoyancy_excess_g is in grams, got {unit!r}")
-        factor = 1.0
-    elif unit is None:
-        factor = 1.0
-    elif unit in UNITS:
-        factor = UNITS[unit]
+        conv, sc, shown, fmu_unit = (lambda v: v), 1.0, "g", "g"
     else:
-        raise SpecError(f"{where}.unit: unknown unit {unit!r} (known: {', '.join(UNITS)})")
+        target = units.fmu_unit(md, var) if var is not None else None
+        fmu_unit = target.name if target is not None else ""
+        try:
+            u, conv = units.converter(unit, target, f"{where}.unit", name)
+        except units.UnitError as e:
+            raise SpecError(f"{where}.unit: {e}") from None
+        sc = units.scale(unit, target)
+        shown = unit or fmu_unit
+    lo_lim, hi_lim = limits if limits is not None else _limits(var)
+
+    def made(kind, a, b, lo=-math.inf, hi=math.inf):
+        return Distribution(name, kind, a, b, lo, hi, unit=shown, fmu_unit=fmu_unit,
+                            spec_factor=1.0 / sc if sc else 1.0)
 
     if "percent" in table:
         pct = _num(f"{where}.percent", table["percent"])
@@ -162,13 +307,13 @@ def _distribution(name: str, table, default: float | None) -> Distribution:
             if "low" in table or "high" in table:
                 raise SpecError(f"{where}: give either percent or low/high, not both")
             span = abs(default) * pct / 100.0
-            return Distribution(name, "uniform", default - span, default + span)
-        if "std" in table:
-            raise SpecError(f"{where}: give either percent or std, not both")
-        mean = _num(f"{where}.mean", table["mean"]) if "mean" in table else default
-        return Distribution(name, "normal", mean, abs(default) * pct / 100.0)
-
-    if kind == "uniform":
+            d = made("uniform", default - span, default + span)
+        else:
+            if "std" in table:
+                raise SpecError(f"{where}: give either percent or std, not both")
+            mean = conv(_num(f"{where}.mean", table["mean"])) if "mean" in table else default
+            d = made("normal", mean, abs(default) * pct / 100.0)
+    elif kind == "uniform":
         for k in ("mean", "std"):
             if k in table:
                 raise SpecError(f"{where}.{k}: not used by a uniform distribution (low, high or percent)")
@@ -179,23 +324,62 @@ def _distribution(name: str, table, default: float | None) -> Distribution:
         high = _num(f"{where}.high", table["high"])
         if low > high:
             raise SpecError(f"{where}.low: {low} > high = {high}")
-        return Distribution(name, "uniform", low * factor, high * factor)
-
-    for k in ("low", "high"):
-        if k in table:
-            raise SpecError(f"{where}.{k}: not used by a normal distribution (mean, std or percent)")
-    if "std" not in table:
-        raise SpecError(f"{where}.std: missing (a normal distribution needs std, or percent)")
-    std = _num(f"{where}.std", table["std"])
-    if std < 0:
-        raise SpecError(f"{where}.std: must be >= 0, got {std}")
-    if "mean" in table:
-        mean = _num(f"{where}.mean", table["mean"]) * factor
-    elif default is not None:
-        mean = default
+        d = made("uniform", conv(low), conv(high))
     else:
-        raise SpecError(f"{where}.mean: missing ({name} has no default)")
-    return Distribution(name, "normal", mean, std * factor)
+        if "std" not in table:
+            raise SpecError(f"{where}.std: missing (a normal distribution needs std, or percent)")
+        std = _num(f"{where}.std", table["std"])
+        if std < 0:
+            raise SpecError(f"{where}.std: must be >= 0, got {std}")
+        if "mean" in table:
+            mean = conv(_num(f"{where}.mean", table["mean"]))
+        elif default is not None:
+            mean = default
+        else:
+            raise SpecError(f"{where}.mean: missing ({name} has no default)")
+        d = made("normal", mean, std * sc)
+
+    if d.kind == "uniform":
+        if truncate:
+            raise SpecError(f"{where}.truncate: only for a normal distribution (give a uniform range "
+                            "within the FMU's limits)")
+        for k, v, ok, lim in (("low", d.a, d.a >= lo_lim, lo_lim), ("high", d.b, d.b <= hi_lim, hi_lim)):
+            if not ok:
+                key = k if "percent" not in table else "percent"
+                raise SpecError(f"{where}.{key}: {k} = {v * d.spec_factor:.6g} {d.unit} is outside the "
+                                f"FMU's range of {name} [{lo_lim:.6g}, {hi_lim:.6g}] {fmu_unit}".rstrip())
+        return d
+    # normal: low/high (spec unit) truncate further; without truncate = true it must fit min/max
+    lo, hi = lo_lim, hi_lim
+    if "low" in table or "high" in table:
+        if not truncate:
+            raise SpecError(f"{where}.low: low/high of a normal distribution truncate it: say "
+                            "truncate = true")
+        if "low" in table:
+            lo = max(lo, conv(_num(f"{where}.low", table["low"])))
+        if "high" in table:
+            hi = min(hi, conv(_num(f"{where}.high", table["high"])))
+        if lo >= hi:
+            raise SpecError(f"{where}.low: truncation range [{lo:.6g}, {hi:.6g}] {fmu_unit} is empty")
+    if d.b == 0.0:
+        if not lo_lim <= d.a <= hi_lim:
+            raise SpecError(f"{where}.mean: {d.a:.6g} is outside the FMU's range of {name} "
+                            f"[{lo_lim:.6g}, {hi_lim:.6g}]")
+        return d
+    if (math.isfinite(lo) or math.isfinite(hi)) and not truncate:
+        raise SpecError(f"{where}.truncate: a normal distribution reaches beyond the FMU's range of "
+                        f"{name} [{lo_lim:.6g}, {hi_lim:.6g}] {fmu_unit}; say truncate = true (samples "
+                        "truncated to that range) or use a uniform range".rstrip())
+    if truncate and not (math.isfinite(lo) or math.isfinite(hi)):
+        raise SpecError(f"{where}.truncate: {name} has no min/max in the FMU and no low/high here, so "
+                        "there is nothing to truncate to")
+    if truncate:
+        from scipy.stats import norm
+        mass = norm.cdf((hi - d.a) / d.b) - norm.cdf((lo - d.a) / d.b)
+        if mass < 1e-6:
+            raise SpecError(f"{where}: the truncation range [{lo:.6g}, {hi:.6g}] {fmu_unit} holds "
+                            f"{mass:.2g} of the distribution's probability")
+    return made("normal", d.a, d.b, lo, hi)
 
 
 def _typed_value(where: str, var, value, type_defs: dict):
@@ -348,17 +532,23 @@ def check(data: dict, base: Path | None = None, spec_path: Path | None = None) -
     if not isinstance(params, dict):
         raise SpecError("parameters: must be a table")
     dists = []
+    derived_from = {}
     for name, table in params.items():
         if name in DERIVED:
             target = DERIVED[name]
             if target not in variables:
                 raise SpecError(f"parameters.{name}: the FMU has no parameter {target} to derive it into")
-            if target in params:
-                raise SpecError(f"parameters.{name}: sets {target}, which is sampled too; keep one")
+            if target in params or target in scenario_values:
+                raise SpecError(f"parameters.{name}: sets {target}, which is "
+                                f"{'sampled' if target in params else 'set in scenario'} too; keep one")
             missing = [k for k in ("m", "g") if k not in defaults]
             if missing:
                 raise SpecError(f"parameters.{name}: the FMU has no Real parameter {', '.join(missing)} "
                                 f"(needed for B = m g + g grams / 1000)")
+            for k in ("m", "g"):
+                derived_from[k] = ("sampled" if k in params else
+                                   f"{scenario_values[k]:g} (scenario)" if k in scenario_values else
+                                   f"{defaults[k]:g} (FMU default)")
             dists.append(_distribution(name, table, None))
             continue
         var = _settable(f"parameters.{name}", name, variables)
@@ -369,7 +559,48 @@ def check(data: dict, base: Path | None = None, spec_path: Path | None = None) -
                 raise SpecError(f"parameters.{name}: also set by controllers.{label}; keep one")
         if name in scenario_values:
             raise SpecError(f"parameters.{name}: also set in scenario; keep one")
-        dists.append(_distribution(name, table, defaults.get(name)))
+        dists.append(_distribution(name, table, defaults.get(name), var, md))
+    for name, v in scenario_values.items():
+        var = variables[name]
+        if var.type == "Real":
+            lo, hi = _limits(var)
+            if not lo <= v <= hi:
+                raise SpecError(f"scenario.{name}: {v:g} is outside the FMU's range [{lo:.6g}, {hi:.6g}]")
+    _check_derived(dists, scenario_values, defaults, variables)
+
+    design = data.get("sampling", "random")
+    if design not in sampling.KINDS:
+        raise SpecError(f"sampling: must be one of {', '.join(sampling.KINDS)}, got {design!r}")
+    sens = data.get("sensitivity")
+    base_samples = None
+    if sens is not None:
+        if not isinstance(sens, dict) or set(sens) - {"method"}:
+            raise SpecError("sensitivity: must be a table { method = \"sobol\" } or { method = \"morris\" }")
+        method = sens.get("method")
+        if method not in SENSITIVITY_METHODS:
+            raise SpecError(f"sensitivity.method: must be one of {', '.join(SENSITIVITY_METHODS)}, got {method!r}")
+        if not dists:
+            raise SpecError("sensitivity: no parameters are sampled")
+        if method == "sobol":
+            if "sampling" in data and design != "saltelli":
+                raise SpecError(f"sampling: Sobol' indices need sampling = \"saltelli\", got {design!r}")
+            design = "saltelli"
+            base_samples = runs
+            runs = runs * (len(dists) + 2)
+        else:
+            raise SpecError("sensitivity.method: morris is not implemented yet; use \"sobol\"")
+        sens = method
+    elif design == "saltelli":
+        raise SpecError("sampling: saltelli is the design of sensitivity = { method = \"sobol\" }; set that")
+
+    criteria, require_complete = _criteria(data.get("criteria", {}), mode, variables, md)
+
+    rep = data.get("report", {})
+    if not isinstance(rep, dict) or set(rep) - {"worst_runs"}:
+        raise SpecError("report: must be a table { worst_runs = 3 }")
+    worst = rep.get("worst_runs", 3)
+    if isinstance(worst, bool) or not isinstance(worst, int) or not 0 <= worst <= 20:
+        raise SpecError(f"report.worst_runs: must be an integer in 0..20, got {worst!r}")
 
     inject = data.get("inject_failure_at", [])
     if not isinstance(inject, list) or any(isinstance(i, bool) or not isinstance(i, int) for i in inject):
@@ -386,5 +617,64 @@ def check(data: dict, base: Path | None = None, spec_path: Path | None = None) -
         fmu=fmu.resolve(), runs=runs, seed=seed, scenario_name=str(scenario_name), stop_time=stop_time,
         step=step, scenario_values=scenario_values, controllers=controllers, distributions=dists,
         inject_failure_at=sorted(set(inject)), output=(base / output) if output else None,
-        workers=workers, mode=mode, defaults=defaults, spec_path=spec_path,
+        workers=workers, mode=mode, defaults=defaults, spec_path=spec_path, sampling=design,
+        criteria=criteria, require_complete=require_complete, sensitivity=sens,
+        base_samples=base_samples, worst_runs=worst, derived_from=derived_from,
     )
+
+
+def _check_derived(dists: list, scenario_values: dict, defaults: dict, variables: dict) -> None:
+    """B from buoyancy_excess_g stays within B's min/max over the extremes of m, g and grams."""
+    by = {d.name: d for d in dists}
+    if "buoyancy_excess_g" not in by:
+        return
+    def rng(k):
+        if k in by:
+            return by[k].bounds()
+        v = scenario_values.get(k, defaults.get(k))
+        return v, v
+    values = [m * g + g * grams / 1000.0 for m in rng("m") for g in rng("g")
+              for grams in by["buoyancy_excess_g"].bounds()]
+    lo, hi = _limits(variables["B"])
+    if min(values) < lo or max(values) > hi:
+        raise SpecError(f"parameters.buoyancy_excess_g: B reaches [{min(values):.6g}, {max(values):.6g}] N, "
+                        f"outside the FMU's range of B [{lo:.6g}, {hi:.6g}] N")
+
+
+def _criteria(raw, mode: str, variables: dict, md) -> tuple[list, bool]:
+    if not isinstance(raw, dict):
+        raise SpecError("criteria: must be a table such as { cross_track_rmse = { max = 2.0, unit = \"m\" } }")
+    out = []
+    require_complete = mode == "mission"  # an unfinished survey is a failed run unless said otherwise
+    for name, c in raw.items():
+        where = f"criteria.{name}"
+        if name == "completed":
+            if not isinstance(c, bool):
+                raise SpecError(f"{where}: must be true or false (whether a run must complete the mission)")
+            if c and mode != "mission":
+                raise SpecError(f"{where}: the FMU has no mission to complete")
+            require_complete = c
+            continue
+        if name not in METRIC_UNITS:
+            raise _unknown(where, name, [*METRIC_UNITS, "completed"])
+        if not isinstance(c, dict) or not c:
+            raise SpecError(f"{where}: must be a table such as {{ max = 2.0, unit = \"m\" }}")
+        for k in c:
+            if k not in CRITERION_KEYS:
+                raise _unknown(f"{where}.{k}", k, CRITERION_KEYS)
+        if "max" not in c and "min" not in c:
+            raise SpecError(f"{where}: give max and/or min")
+        unit = c.get("unit")
+        var = variables.get(name)
+        target = units.fmu_unit(md, var) if var is not None else units.TABLE[METRIC_UNITS[name]]
+        target = target or units.TABLE[METRIC_UNITS[name]]
+        try:
+            u, conv = units.converter(unit, target, f"{where}.unit", name)
+        except units.UnitError as e:
+            raise SpecError(f"{where}.unit: {e}") from None
+        bounds = {k: conv(_num(f"{where}.{k}", c[k])) for k in ("max", "min") if k in c}
+        if "max" in bounds and "min" in bounds and bounds["min"] > bounds["max"]:
+            raise SpecError(f"{where}.min: {c['min']} > max = {c['max']}")
+        shown = unit or METRIC_UNITS[name]
+        out.append(Criterion(name, bounds.get("max"), bounds.get("min"), shown, units.scale(unit, target)))
+    return out, require_complete

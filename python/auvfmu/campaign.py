@@ -327,6 +327,8 @@ def main(argv=None) -> int:
         interrupted = True
     except ClusterError as e:
         print(f"error: {e}", file=sys.stderr)
+        if not a.resume:
+            store.discard_if_empty()  # nothing ran: leave no half-started campaign behind
         return EXIT_CLUSTER
     wall = time.perf_counter() - t0
     df = store.read()

@@ -92,6 +92,8 @@ class _Fmu:
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(self.callbacks))
+        global LOADS
+        LOADS += 1
         # The constructor loads the shared library; it stays loaded for the process's life.
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="run")
@@ -105,6 +107,7 @@ class _Fmu:
         shutil.rmtree(self.unzip, ignore_errors=True)
 
 
+LOADS = 0  # library loads in this process (one per FMU, whatever the number of runs)
 _CACHE: dict = {}
 _LOCK = threading.Lock()
 # Runs in one process share the one loaded library, so they go one at a time (a Dask worker
@@ -136,7 +139,7 @@ atexit.register(clear_cache)
 
 def loaded() -> dict:
     """What this process has loaded (pid and FMU paths): for the tests and the probe."""
-    return {"pid": os.getpid(), "fmus": sorted(k[0] for k in _CACHE)}
+    return {"pid": os.getpid(), "fmus": sorted(k[0] for k in _CACHE), "loads": LOADS}
 
 
 class _Instance:

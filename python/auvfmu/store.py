@@ -53,6 +53,13 @@ class Store:
         tmp.write_text(json.dumps({"fingerprint": fingerprint, "runs": runs, "spec": spec}, indent=1))
         os.replace(tmp, self.meta)
 
+    def discard_if_empty(self) -> None:
+        if self.parts.is_dir() and not any(self.parts.iterdir()):
+            self.parts.rmdir()
+            self.meta.unlink(missing_ok=True)
+            if not any(self.out.iterdir()):
+                self.out.rmdir()
+
     def write_part(self, rows: list[dict], columns: list[str]) -> None:
         if not rows:
             return

@@ -247,7 +247,7 @@ def write(c, a: dict, trajs: dict, path: Path, elapsed: float | None = None) -> 
     for n in a["notes"]:
         parts.append(f"<p>{html.escape(n)}</p>")
     for title, png in figures(c, a, trajs):
-        parts += [f"<h2>{html.escape(title)}</h2>", f'<img alt="{html.escape(title)}" src="data:image/png;base64,{png}">']
+        parts += [f"<h2>{html.escape(title, quote=False)}</h2>", f'<img alt="{html.escape(title)}" src="data:image/png;base64,{png}">']
     doc = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Campaign report</title><style>{CSS}</style>"
            f"</head><body>{''.join(parts)}</body></html>")
     path.write_text(doc)

@@ -1,5 +1,7 @@
-"""Campaign throughput: runs per second with 1 and 2 Dask workers, and how the cost grows with the
-number of runs N and with the mission length.
+"""Campaign throughput and memory: runs per second serially and with 1 and 2 Dask workers (the
+speed-up of 2 workers over one serial process is the figure of merit), RSS per run of the runner
+(one library load per process) against loading the FMU for every run (what fmpy's
+freeInstance() does), and with --sweeps how the cost grows with N and with the mission length.
 
 The runs: AUVMission's standard lawnmower (its defaults) if dist/AUVMission.fmu exists; else a
 stand-in, AUVPlant open loop from trim for 780 s (the nominal survey's duration, MODEL.md 10),
@@ -7,7 +9,7 @@ with X_uu, buoyancy and x_g sampled and communication steps of 1 s (the plant's 
 grid of 0.01 s is the same whatever the step). Cluster start-up is timed apart from the runs
 (each measurement reuses one LocalCluster); the serial line is the same runs in-process.
 
-    python benchmarks/campaign_scaling.py [--runs 200] [--target 1000] [--quick]
+    python benchmarks/campaign_scaling.py [--runs 1000] [--memory-runs 2000] [--sweeps [--quick]]
 """
 
 from __future__ import annotations
@@ -68,19 +70,77 @@ def fit(xs, ys) -> tuple[float, float, float]:
     return a, b, r2
 
 
+MEMORY_PROBE = """
+import sys, psutil
+sys.path.insert(0, {python!r})
+from auvfmu import runner, campaign as cmp
+from auvfmu.spec import check
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+c = check({{"fmu": {fmu!r}, "runs": {n} + 200, "seed": 1, "scenario": {{"stop_time": 3.0, "step": 1.0}},
+           "parameters": {{"X_uu": {{"percent": 25}}}}}})
+ts = cmp.tasks(c)
+p = psutil.Process()
+if {reload!r}:
+    # Load per run: a fresh FMU2Slave (dlopen) and fmpy's freeInstance() (dlclose) every run.
+    md = read_model_description({fmu!r})
+    d = extract({fmu!r})
+    def one(t):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        for k in range(3):
+            s.doStep(currentCommunicationPoint=float(k), communicationStepSize=1.0)
+        s.terminate()
+        s.freeInstance()
+else:
+    one = runner.run
+for t in ts[:200]:
+    one(t)
+r0 = p.memory_info().rss
+import time
+t0 = time.perf_counter()
+for t in ts[200:]:
+    one(t)
+print(r0, p.memory_info().rss, time.perf_counter() - t0)
+"""
+
+
+def memory(n: int) -> None:
+    """RSS growth per run in a fresh process: the runner against a load per run."""
+    import subprocess
+    fmu = dist_dir() / ("AUVMission.fmu" if (dist_dir() / "AUVMission.fmu").exists() else "AUVPlant.fmu")
+    res = {}
+    for reload in (False, True):
+        code = MEMORY_PROBE.format(python=str(ROOT / "python"), fmu=str(fmu), n=n, reload=reload)
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        r0, r1, wall = r.stdout.split()
+        res[reload] = (int(r1) - int(r0)) / 1024 / n
+        what = "load per run (fmpy freeInstance)" if reload else "runner, one load per process"
+        print(f"  {what:<34}: RSS {int(r0) / 1e6:6.1f} -> {int(r1) / 1e6:6.1f} MB over {n} runs of {fmu.stem} "
+              f"(3 s each) = {res[reload]:.2f} KB/run, {float(wall) / n * 1e3:.2f} ms/run")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=200)
-    ap.add_argument("--target", type=int, default=1000, help="also run this many on 2 workers (0: skip)")
+    ap.add_argument("--runs", type=int, default=1000, help="runs of the throughput comparison")
+    ap.add_argument("--memory-runs", type=int, default=2000, help="runs of the RSS measurement (0: skip)")
+    ap.add_argument("--sweeps", action="store_true", help="also the cost against N and mission length")
     ap.add_argument("--quick", action="store_true", help="smaller scaling sweeps")
     a = ap.parse_args(argv)
     print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
+    if a.memory_runs:
+        print("memory:")
+        memory(a.memory_runs)
 
     s, what = spec(a.runs)
     c = check(s)
     print(f"runs: {what}, {a.runs} runs")
     wall, failed = timed(c, serial=True)
-    print(f"  serial (no Dask)  : {wall:6.2f} s  {a.runs / wall:6.1f} runs/s  ({failed} failed)")
+    serial_rate = a.runs / wall
+    print(f"  serial (no Dask)  : {wall:6.2f} s  {serial_rate:6.1f} runs/s  ({failed} failed)")
     rates = {}
     for n in (1, 2):
         t0 = time.perf_counter()
@@ -96,9 +156,12 @@ def main(argv=None) -> int:
             print(f"  1 worker, 1 run/task: {w1:6.2f} s  {a.runs / w1:6.1f} runs/s  (Dask's per-task cost)")
             client.close()
             cluster.close()
-    print(f"  speed-up 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+    print(f"  speed-up 2 workers vs serial: {rates[2] / serial_rate:.2f}; 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+    print(f"  load average now: {os.getloadavg()[0]:.2f}")
 
     try:
+        if not a.sweeps:
+            return 0
         ns = [25, 50, 100, 200] if a.quick else [50, 100, 200, 400]
         walls = [timed(check(spec(n)[0]), client)[0] for n in ns]
         slope, icpt, r2 = fit(ns, walls)
@@ -123,11 +186,6 @@ def main(argv=None) -> int:
               + ", ".join(f"{L:.0f} s: {w:.2f} s" for L, w in zip(lengths, lwalls)))
         print(f"  line: {lslope * 1e3 / n_len:.3f} ms per simulated second per run + {licpt:.2f} s, R^2 = {lr2:.4f}")
 
-        if a.target:
-            wall, failed = timed(check(spec(a.target)[0]), client)
-            verdict = "meets" if wall <= 60 else "misses"
-            print(f"{a.target} runs on 2 workers: {wall:.1f} s ({a.target / wall:.1f} runs/s, {failed} failed): "
-                  f"{verdict} the 60 s target")
     finally:
         client.close()
         cluster.close()

@@ -71,6 +71,7 @@ class Distribution:
     unit: str = ""
     fmu_unit: str = ""
     spec_factor: float = 1.0  # spec value = FMU value * spec_factor (+ no offsets for our units)
+    limits: tuple = (-math.inf, math.inf)  # the FMU variable's min/max
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
         """Inverse CDF: the values of the points u in [0, 1)."""
@@ -208,12 +209,16 @@ class Campaign:
             "parameters (spec unit -> FMU unit):",
         ]
         w = max([len(d.name) for d in self.distributions] + [9])
-        lines.append(f"  {'name':<{w}}  {'distribution (spec unit)':<52} {'FMU range':<30} FMU unit")
+        lines.append(f"  {'name':<{w}}  {'distribution (spec unit)':<52} {'samples in (FMU unit)':<26} "
+                     f"{'FMU min/max':<22} FMU unit")
         for d in self.distributions:
             lo, hi = d.bounds()
-            target = "B (N), from m, g: " + ", ".join(f"{k} {v}" for k, v in self.derived_from.items())                 if d.name in DERIVED else d.fmu_unit
-            lines.append(f"  {d.name:<{w}}  {d.describe():<52} [{lo:.6g}, {hi:.6g}]".ljust(w + 87)
-                         + f" {target}")
+            if d.name in DERIVED:
+                target = "sets B (N) from m, g: " + ", ".join(f"{k} {v}" for k, v in self.derived_from.items())
+                lim = ""
+            else:
+                target, lim = d.fmu_unit, f"[{d.limits[0]:.4g}, {d.limits[1]:.4g}]"
+            lines.append(f"  {d.name:<{w}}  {d.describe():<52} {f'[{lo:.6g}, {hi:.6g}]':<26} {lim:<22} {target}")
         lines.append("criteria   " + ("; ".join([c.describe() for c in self.criteria]
                                                   + (["mission complete"] if self.require_complete else []))
                                         or "none (every run that does not error passes)"))
@@ -290,7 +295,7 @@ def _distribution(name: str, table, default: float | None, var=None, md=None,
 
     def made(kind, a, b, lo=-math.inf, hi=math.inf):
         return Distribution(name, kind, a, b, lo, hi, unit=shown, fmu_unit=fmu_unit,
-                            spec_factor=1.0 / sc if sc else 1.0)
+                            spec_factor=1.0 / sc if sc else 1.0, limits=(lo_lim, hi_lim))
 
     if "percent" in table:
         pct = _num(f"{where}.percent", table["percent"])

@@ -129,7 +129,10 @@ def main(argv=None) -> int:
     ap.add_argument("--memory-runs", type=int, default=2000, help="runs of the RSS measurement (0: skip)")
     ap.add_argument("--sweeps", action="store_true", help="also the cost against N and mission length")
     ap.add_argument("--quick", action="store_true", help="smaller scaling sweeps")
+    ap.add_argument("--target", type=int, default=0,
+                    help="(benchmarks/run_all.py) 0: no sweeps; N > 0: sweeps as with --sweeps")
     a = ap.parse_args(argv)
+    a.sweeps = a.sweeps or a.target > 0
     print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
     if a.memory_runs:
         print("memory:")

@@ -222,7 +222,7 @@ class Campaign:
         lines.append("criteria   " + ("; ".join([c.describe() for c in self.criteria]
                                                   + (["mission complete"] if self.require_complete else []))
                                         or "none (every run that does not error passes)"))
-        lines.append(f"sensitivity rank correlations (Spearman)"
+        lines.append("sensitivity rank correlations (Spearman)"
                      + (f" and {self.sensitivity} indices (SALib)" if self.sensitivity else ""))
         return "\n".join(lines)
 

@@ -160,6 +160,11 @@ def main(argv=None) -> int:
             client.close()
             cluster.close()
     print(f"  speed-up 2 workers vs serial: {rates[2] / serial_rate:.2f}; 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+    t0 = time.perf_counter()
+    cmp.run_campaign(c, workers=2)
+    w2 = time.perf_counter() - t0
+    print(f"  2 workers, cluster started and closed in the timing (what a user waits): {w2:6.2f} s, "
+          f"speed-up vs serial {a.runs / w2 / serial_rate:.2f}")
     print(f"  load average now: {os.getloadavg()[0]:.2f}")
 
     try:

@@ -155,15 +155,19 @@ def figures(c, a: dict, trajs: dict) -> list[tuple[str, str]]:
             if len(r):
                 by_sample.setdefault(int(r["sample_id"].iloc[0]), []).append((r.iloc[0], tr))
         n = len(by_sample)
-        fig, axes = plt.subplots(n, 2, figsize=(11, 3.6 * n), squeeze=False)
+        fig, axes = plt.subplots(n, 3, figsize=(15, 3.6 * n), squeeze=False)
         for i, (sid, items) in enumerate(by_sample.items()):
-            ax_xy, ax_z = axes[i]
+            ax_xy, ax_z, ax_f = axes[i]
             for r, tr in items:
                 if tr.empty or "x" not in tr:
                     continue
                 lab = f"{r['controller']} (run {r['run_id']}, {r['status']})"
                 ax_xy.plot(tr["y"], tr["x"], color=colors.get(r["controller"]), lw=1, label=lab)
                 ax_z.plot(tr["t"], tr["z"], color=colors.get(r["controller"]), lw=1, label=lab)
+                for fin, ls in (("delta_s1", "-"), ("delta_r1", ":")):
+                    if fin in tr:
+                        ax_f.plot(tr["t"], np.degrees(tr[fin]), color=colors.get(r["controller"]), lw=0.8, ls=ls,
+                                  label=f"{r['controller']} {'stern plane' if fin == 'delta_s1' else 'rudder'}")
             ax_xy.set_xlabel("east y [m]")
             ax_xy.set_ylabel("north x [m]")
             ax_xy.set_title(f"sample {sid}: track (north-east)", fontsize=9)
@@ -175,6 +179,10 @@ def figures(c, a: dict, trajs: dict) -> list[tuple[str, str]]:
             ax_z.ticklabel_format(useOffset=False)
             ax_z.set_title(f"sample {sid}: depth", fontsize=9)
             ax_z.legend(fontsize=7)
+            ax_f.set_xlabel("time [s]")
+            ax_f.set_ylabel("fin angle [deg]")
+            ax_f.set_title(f"sample {sid}: stern plane delta_s1 (solid), rudder delta_r1 (dotted)", fontsize=9)
+            ax_f.legend(fontsize=7)
         fig.suptitle("The worst samples' runs re-run with every output recorded (trajectories/)")
         fig.tight_layout()
         figs.append(("Worst runs' trajectories", _png(fig)))

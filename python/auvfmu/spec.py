@@ -47,7 +47,7 @@ TOP_KEYS = {"fmu", "dist", "runs", "seed", "controllers", "controller_parameter"
 DIST_KEYS = {"dist", "low", "high", "mean", "std", "percent", "unit", "truncate"}
 SCENARIO_KEYS = {"name", "stop_time", "step"}
 CRITERION_KEYS = {"max", "min", "unit"}
-SENSITIVITY_METHODS = ("sobol", "morris")
+SENSITIVITY_METHODS = ("sobol",)  # SALib Sobol' on a Saltelli design
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -155,7 +155,7 @@ class Campaign:
     sampling: str = "random"
     criteria: list = field(default_factory=list)  # [Criterion]
     require_complete: bool = False  # a run that does not complete the mission fails
-    sensitivity: str | None = None  # "sobol" or "morris" (SALib), else rank correlations only
+    sensitivity: str | None = None  # "sobol" (SALib), else rank correlations only
     base_samples: int | None = None  # saltelli: base points N (runs = N (d + 2))
     worst_runs: int = 3  # trajectories re-run, saved and plotted in the report
     derived_from: dict = field(default_factory=dict)  # m, g: where a derived value takes them
@@ -580,20 +580,17 @@ def check(data: dict, base: Path | None = None, spec_path: Path | None = None) -
     base_samples = None
     if sens is not None:
         if not isinstance(sens, dict) or set(sens) - {"method"}:
-            raise SpecError("sensitivity: must be a table { method = \"sobol\" } or { method = \"morris\" }")
+            raise SpecError("sensitivity: must be a table { method = \"sobol\" }")
         method = sens.get("method")
         if method not in SENSITIVITY_METHODS:
             raise SpecError(f"sensitivity.method: must be one of {', '.join(SENSITIVITY_METHODS)}, got {method!r}")
         if not dists:
             raise SpecError("sensitivity: no parameters are sampled")
-        if method == "sobol":
-            if "sampling" in data and design != "saltelli":
-                raise SpecError(f"sampling: Sobol' indices need sampling = \"saltelli\", got {design!r}")
-            design = "saltelli"
-            base_samples = runs
-            runs = runs * (len(dists) + 2)
-        else:
-            raise SpecError("sensitivity.method: morris is not implemented yet; use \"sobol\"")
+        if "sampling" in data and design != "saltelli":
+            raise SpecError(f"sampling: Sobol' indices need sampling = \"saltelli\", got {design!r}")
+        design = "saltelli"
+        base_samples = runs
+        runs = runs * (len(dists) + 2)
         sens = method
     elif design == "saltelli":
         raise SpecError("sampling: saltelli is the design of sensitivity = { method = \"sobol\" }; set that")

@@ -62,6 +62,11 @@ def timed(c, client=None, serial=False, batch=None) -> tuple[float, int]:
     return time.perf_counter() - t0, int((df["status"] == "error").sum())
 
 
+def _rss() -> int:
+    import psutil
+    return psutil.Process().memory_info().rss
+
+
 def fit(xs, ys) -> tuple[float, float, float]:
     """(slope, intercept, R^2) of a least-squares line."""
     x, y = np.asarray(xs, float), np.asarray(ys, float)
@@ -84,7 +89,9 @@ p = psutil.Process()
 if {reload!r}:
     # Load per run: a fresh FMU2Slave (dlopen) and fmpy's freeInstance() (dlclose) every run.
     md = read_model_description({fmu!r})
-    d = extract({fmu!r})
+    import atexit, shutil, tempfile
+    d = extract({fmu!r}, unzipdir=tempfile.mkdtemp(prefix="auvfmu-bench-"))
+    atexit.register(shutil.rmtree, d, True)
     def one(t):
         s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
         s.instantiate()
@@ -150,8 +157,16 @@ def main(argv=None) -> int:
         cluster, client = cmp.local_cluster(n)
         client.wait_for_workers(n)
         start = time.perf_counter() - t0
+        if n == 2:
+            timed(check(spec(20)[0]), client)  # warm-up: each worker loads the FMU
+            rss0 = client.run(_rss)
         wall, failed = timed(c, client)
         rates[n] = a.runs / wall
+        if n == 2:
+            rss1 = client.run(_rss)
+            per = ", ".join(f"{(rss1[w] - rss0[w]) / 1e6:+.2f} MB ({(rss1[w] - rss0[w]) / 1024 / (a.runs / 2):.2f} KB/run)"
+                            for w in sorted(rss0))
+            print(f"  worker RSS over the {a.runs} runs (about {a.runs // 2} each): {per}")
         print(f"  {n} worker(s)       : {wall:6.2f} s  {rates[n]:6.1f} runs/s  ({failed} failed; "
               f"cluster start {start:.1f} s, not included)")
         if n == 1:

@@ -6,13 +6,15 @@
     out/results.parquet/.csv  all rows in run order, rewritten at the end (and on Ctrl-C)
 
 `--resume` reads the parts, checks the fingerprint (same FMU, seed, design, distributions,
-scenario, controllers; `runs` may grow unless the design is lhs) and runs only the missing ids.
+scenario, controllers; `runs` may grow unless the design is lhs) and runs only the missing ids
+(and those lost with a crashed worker).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -65,18 +67,24 @@ class Store:
             return
         df = pd.DataFrame(rows, columns=columns)
         first = int(df["run_id"].min())
-        path = self.parts / f"part-{first:08d}-{len(df):05d}.parquet"
+        path = self.parts / f"part-{first:08d}-{len(df):05d}-{time.time_ns()}.parquet"
         tmp = path.with_suffix(".tmp")
         df.to_parquet(tmp, engine="pyarrow", index=False)
         os.replace(tmp, path)
 
     def read(self) -> pd.DataFrame | None:
-        files = sorted(self.parts.glob("part-*.parquet")) if self.parts.is_dir() else []
+        # Oldest first, so a run re-run on --resume (lost with a worker) overrides its old row.
+        files = sorted(self.parts.glob("part-*.parquet"), key=lambda p: (p.stat().st_mtime_ns, p.name)) \
+            if self.parts.is_dir() else []
         if not files:
             return None
         df = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
         return df.drop_duplicates("run_id", keep="last").sort_values("run_id").reset_index(drop=True)
 
     def done_ids(self) -> set[int]:
+        """Runs that need not run again: all but those lost with a worker (re-run on --resume)."""
         df = self.read()
-        return set() if df is None else set(int(i) for i in df["run_id"])
+        if df is None:
+            return set()
+        lost = df["message"].astype(str).str.startswith("task lost")
+        return set(int(i) for i in df.loc[~lost, "run_id"])

@@ -287,3 +287,20 @@ def test_report_page_renders_offline(tmp_path, fmu_path):
     assert inked >= 10, inked
     if os.environ.get("AUVFMU_KEEP_SCREENSHOT"):
         shutil.copy(shot, os.environ["AUVFMU_KEEP_SCREENSHOT"])
+
+
+def test_runs_lost_with_a_worker_run_again_on_resume(tmp_path):
+    from auvfmu.store import Store
+    st = Store(tmp_path / "o")
+    st.start("abc", 3, "spec.toml", resume=False, overwrite=False)
+    cols = ["run_id", "status", "message"]
+    st.write_part([{"run_id": 0, "status": "ok", "message": ""},
+                   {"run_id": 1, "status": "error", "message": "task lost: KilledWorker: ..."},
+                   {"run_id": 2, "status": "error", "message": "FMU: refused"}], cols)
+    assert st.done_ids() == {0, 2}
+    time.sleep(0.01)
+    st.write_part([{"run_id": 1, "status": "ok", "message": ""}], cols)
+    assert st.done_ids() == {0, 1, 2}
+    assert list(st.read()["status"]) == ["ok", "ok", "error"]
+    with pytest.raises(Exception, match="different campaign"):
+        Store(tmp_path / "o").start("xyz", 3, "spec.toml", resume=True, overwrite=False)

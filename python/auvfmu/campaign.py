@@ -128,7 +128,7 @@ def run_dask(ts: list[runner.RunTask], on_rows, scheduler: str | None = None, wo
     else:
         cluster, client = local_cluster(workers)
     bar = None
-    futures = []
+    pending: dict = {}
     try:
         n_workers = prepare_workers(client, ts[0].fmu) if (scheduler and ts) else max(
             1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
@@ -137,22 +137,25 @@ def run_dask(ts: list[runner.RunTask], on_rows, scheduler: str | None = None, wo
         bar = _progress(len(ts), progress)
         # pure=False: random keys, so two campaigns on one scheduler never share results.
         futures = [client.submit(run_batch, chunk, pure=False) for chunk in chunks]
-        index = {f.key: chunk for f, chunk in zip(futures, chunks)}
-        for fut in as_completed(futures):
-            chunk = index[fut.key]
+        pending = {f.key: (f, chunk) for f, chunk in zip(futures, chunks)}
+        done = as_completed(futures)
+        del futures  # only `pending` holds them: a finished batch's result is released at once
+        for fut in done:
+            _, chunk = pending.pop(fut.key)
             try:
                 rows = fut.result()
             except Exception as e:  # the worker died (segfault, out of memory) or Dask failed
                 rows = [_lost_row(t, e) for t in chunk]
+            fut.release()
+            del fut
             on_rows(rows)
             if bar:
                 bar.update(len(chunk))
     finally:
         if bar:
             bar.close()
-        for f in futures:
-            if not f.done():
-                f.cancel()
+        for f, _ in pending.values():
+            f.cancel()
         if own_client:
             client.close()
         if cluster is not None:

@@ -86,9 +86,7 @@ def _lost_row(t: runner.RunTask, e: Exception) -> dict:
     return row
 
 
-def run_batch(ts: list[runner.RunTask]) -> list[dict]:
-    """One Dask task: a few runs in order (runner.run never raises)."""
-    return [runner.run(t) for t in ts]
+run_batch = runner.run_batch  # what a Dask task runs: workers import only auvfmu.runner (fmpy)
 
 
 def auto_batch(n_runs: int, n_workers: int) -> int:

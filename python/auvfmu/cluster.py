@@ -29,11 +29,15 @@ PACKAGE = Path(__file__).resolve().parent
 
 def local_cluster(workers: int | None = None):
     """A LocalCluster of single-threaded worker processes (default: one per core) and its client."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR)
+    # Dask's statistical profiler samples every worker's stack 100 times a second, which costs a
+    # run-bound worker CPU time and keeps profiles in memory; a campaign has no use for it.
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0", silence_logs=logging.ERROR)
     return cluster, Client(cluster)
 
 

@@ -249,6 +249,12 @@ def _steps(task: RunTask) -> int:
     return max(1, int(round(task.stop_time / task.step)))
 
 
+def run_batch(tasks: list[RunTask]) -> list[dict]:
+    """One Dask task: a few runs in order (run never raises). Lives here so that a worker needs
+    this module and fmpy only."""
+    return [run(t) for t in tasks]
+
+
 def _recorder(inst: _Instance, traj: list | None):
     """f(t): appends {t, outputs of TRAJECTORY} to traj (None: records nothing)."""
     if traj is None:

@@ -62,6 +62,21 @@ def timed(c, client=None, serial=False, batch=None) -> tuple[float, int]:
     return time.perf_counter() - t0, int((df["status"] == "error").sum())
 
 
+def cpu_seconds() -> dict:
+    """CPU time (user + system) of this process and of each of its child processes (the
+    LocalCluster's nannies and workers): what the work costs whatever else loads the machine."""
+    import psutil
+    me = psutil.Process()
+    out = {}
+    for p in [me, *me.children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+            out[p.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+    return out
+
+
 def _rss() -> int:
     import psutil
     return psutil.Process().memory_info().rss
@@ -148,9 +163,11 @@ def main(argv=None) -> int:
     s, what = spec(a.runs)
     c = check(s)
     print(f"runs: {what}, {a.runs} runs")
+    cpu0 = cpu_seconds()
     wall, failed = timed(c, serial=True)
+    serial_cpu = cpu_seconds()[os.getpid()] - cpu0[os.getpid()]
     serial_rate = a.runs / wall
-    print(f"  serial (no Dask)  : {wall:6.2f} s  {serial_rate:6.1f} runs/s  ({failed} failed)")
+    print(f"  serial (no Dask)  : {wall:6.2f} s  {serial_rate:6.1f} runs/s  ({failed} failed; CPU {serial_cpu:.2f} s)")
     rates = {}
     for n in (1, 2):
         t0 = time.perf_counter()
@@ -160,8 +177,17 @@ def main(argv=None) -> int:
         if n == 2:
             timed(check(spec(20)[0]), client)  # warm-up: each worker loads the FMU
             rss0 = client.run(_rss)
+        cpu0 = cpu_seconds()
         wall, failed = timed(c, client)
+        cpu1 = cpu_seconds()
         rates[n] = a.runs / wall
+        used = {pid: cpu1[pid] - cpu0[pid] for pid in cpu0 if pid in cpu1}
+        main_cpu = used.pop(os.getpid())
+        busiest = max(used.values())
+        print(f"  {n} worker(s) CPU: client+scheduler {main_cpu:.2f} s, per child process "
+              + ", ".join(f"{v:.2f}" for v in sorted(used.values(), reverse=True) if v > 0.05)
+              + f" s; on {n} idle cores the wall would be about max(busiest worker, client) = "
+              f"{max(busiest, main_cpu):.2f} s, {serial_cpu / max(busiest, main_cpu):.2f}x the serial CPU time")
         if n == 2:
             rss1 = client.run(_rss)
             per = ", ".join(f"{(rss1[w] - rss0[w]) / 1e6:+.2f} MB ({(rss1[w] - rss0[w]) / 1024 / (a.runs / 2):.2f} KB/run)"

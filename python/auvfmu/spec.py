@@ -183,7 +183,7 @@ class Campaign:
         """A hash of everything that decides a run's row except the number of runs (designs that
         extend) -- what --resume compares."""
         d = {
-            "fmu": str(self.fmu), "fmu_bytes": self.fmu.stat().st_size, "seed": self.seed,
+            "fmu": str(self.fmu), "fmu_sha256": hashlib.sha256(self.fmu.read_bytes()).hexdigest(), "seed": self.seed,
             "sampling": self.sampling, "stop_time": self.stop_time, "step": self.step,
             "scenario": self.scenario_values, "controllers": self.controllers,
             "distributions": [repr(x) for x in self.distributions], "mode": self.mode,

@@ -1,5 +1,7 @@
-"""Campaign throughput: runs per second with 1 and 2 Dask workers, and how the cost grows with the
-number of runs N and with the mission length.
+"""Campaign throughput and memory: runs per second serially and with 1 and 2 Dask workers (the
+speed-up of 2 workers over one serial process is the figure of merit), RSS per run of the runner
+(one library load per process) against loading the FMU for every run (what fmpy's
+freeInstance() does), and with --sweeps how the cost grows with N and with the mission length.
 
 The runs: AUVMission's standard lawnmower (its defaults) if dist/AUVMission.fmu exists; else a
 stand-in, AUVPlant open loop from trim for 780 s (the nominal survey's duration, MODEL.md 10),
@@ -7,7 +9,7 @@ with X_uu, buoyancy and x_g sampled and communication steps of 1 s (the plant's 
 grid of 0.01 s is the same whatever the step). Cluster start-up is timed apart from the runs
 (each measurement reuses one LocalCluster); the serial line is the same runs in-process.
 
-    python benchmarks/campaign_scaling.py [--runs 200] [--target 1000] [--quick]
+    python benchmarks/campaign_scaling.py [--runs 1000] [--memory-runs 2000] [--sweeps [--quick]]
 """
 
 from __future__ import annotations
@@ -60,6 +62,26 @@ def timed(c, client=None, serial=False, batch=None) -> tuple[float, int]:
     return time.perf_counter() - t0, int((df["status"] == "error").sum())
 
 
+def cpu_seconds() -> dict:
+    """CPU time (user + system) of this process and of each of its child processes (the
+    LocalCluster's nannies and workers): what the work costs whatever else loads the machine."""
+    import psutil
+    me = psutil.Process()
+    out = {}
+    for p in [me, *me.children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+            out[p.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+    return out
+
+
+def _rss() -> int:
+    import psutil
+    return psutil.Process().memory_info().rss
+
+
 def fit(xs, ys) -> tuple[float, float, float]:
     """(slope, intercept, R^2) of a least-squares line."""
     x, y = np.asarray(xs, float), np.asarray(ys, float)
@@ -68,27 +90,109 @@ def fit(xs, ys) -> tuple[float, float, float]:
     return a, b, r2
 
 
+MEMORY_PROBE = """
+import sys, psutil
+sys.path.insert(0, {python!r})
+from auvfmu import runner, campaign as cmp
+from auvfmu.spec import check
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+c = check({{"fmu": {fmu!r}, "runs": {n} + 200, "seed": 1, "scenario": {{"stop_time": 3.0, "step": 1.0}},
+           "parameters": {{"X_uu": {{"percent": 25}}}}}})
+ts = cmp.tasks(c)
+p = psutil.Process()
+if {reload!r}:
+    # Load per run: a fresh FMU2Slave (dlopen) and fmpy's freeInstance() (dlclose) every run.
+    md = read_model_description({fmu!r})
+    import atexit, shutil, tempfile
+    d = extract({fmu!r}, unzipdir=tempfile.mkdtemp(prefix="auvfmu-bench-"))
+    atexit.register(shutil.rmtree, d, True)
+    def one(t):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        for k in range(3):
+            s.doStep(currentCommunicationPoint=float(k), communicationStepSize=1.0)
+        s.terminate()
+        s.freeInstance()
+else:
+    one = runner.run
+for t in ts[:200]:
+    one(t)
+r0 = p.memory_info().rss
+import time
+t0 = time.perf_counter()
+for t in ts[200:]:
+    one(t)
+print(r0, p.memory_info().rss, time.perf_counter() - t0)
+"""
+
+
+def memory(n: int) -> None:
+    """RSS growth per run in a fresh process: the runner against a load per run."""
+    import subprocess
+    fmu = dist_dir() / ("AUVMission.fmu" if (dist_dir() / "AUVMission.fmu").exists() else "AUVPlant.fmu")
+    res = {}
+    for reload in (False, True):
+        code = MEMORY_PROBE.format(python=str(ROOT / "python"), fmu=str(fmu), n=n, reload=reload)
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        r0, r1, wall = r.stdout.split()
+        res[reload] = (int(r1) - int(r0)) / 1024 / n
+        what = "load per run (fmpy freeInstance)" if reload else "runner, one load per process"
+        print(f"  {what:<34}: RSS {int(r0) / 1e6:6.1f} -> {int(r1) / 1e6:6.1f} MB over {n} runs of {fmu.stem} "
+              f"(3 s each) = {res[reload]:.2f} KB/run, {float(wall) / n * 1e3:.2f} ms/run")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=200)
-    ap.add_argument("--target", type=int, default=1000, help="also run this many on 2 workers (0: skip)")
+    ap.add_argument("--runs", type=int, default=1000, help="runs of the throughput comparison")
+    ap.add_argument("--memory-runs", type=int, default=2000, help="runs of the RSS measurement (0: skip)")
+    ap.add_argument("--sweeps", action="store_true", help="also the cost against N and mission length")
     ap.add_argument("--quick", action="store_true", help="smaller scaling sweeps")
+    ap.add_argument("--target", type=int, default=0,
+                    help="(benchmarks/run_all.py) 0: no sweeps; N > 0: sweeps as with --sweeps")
     a = ap.parse_args(argv)
+    a.sweeps = a.sweeps or a.target > 0
     print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
+    if a.memory_runs:
+        print("memory:")
+        memory(a.memory_runs)
 
     s, what = spec(a.runs)
     c = check(s)
     print(f"runs: {what}, {a.runs} runs")
+    cpu0 = cpu_seconds()
     wall, failed = timed(c, serial=True)
-    print(f"  serial (no Dask)  : {wall:6.2f} s  {a.runs / wall:6.1f} runs/s  ({failed} failed)")
+    serial_cpu = cpu_seconds()[os.getpid()] - cpu0[os.getpid()]
+    serial_rate = a.runs / wall
+    print(f"  serial (no Dask)  : {wall:6.2f} s  {serial_rate:6.1f} runs/s  ({failed} failed; CPU {serial_cpu:.2f} s)")
     rates = {}
     for n in (1, 2):
         t0 = time.perf_counter()
         cluster, client = cmp.local_cluster(n)
         client.wait_for_workers(n)
         start = time.perf_counter() - t0
+        if n == 2:
+            timed(check(spec(20)[0]), client)  # warm-up: each worker loads the FMU
+            rss0 = client.run(_rss)
+        cpu0 = cpu_seconds()
         wall, failed = timed(c, client)
+        cpu1 = cpu_seconds()
         rates[n] = a.runs / wall
+        used = {pid: cpu1[pid] - cpu0[pid] for pid in cpu0 if pid in cpu1}
+        main_cpu = used.pop(os.getpid())
+        busiest = max(used.values())
+        print(f"  {n} worker(s) CPU: client+scheduler {main_cpu:.2f} s, per child process "
+              + ", ".join(f"{v:.2f}" for v in sorted(used.values(), reverse=True) if v > 0.05)
+              + f" s; on {n} idle cores the wall would be about max(busiest worker, client) = "
+              f"{max(busiest, main_cpu):.2f} s, {serial_cpu / max(busiest, main_cpu):.2f}x the serial CPU time")
+        if n == 2:
+            rss1 = client.run(_rss)
+            per = ", ".join(f"{(rss1[w] - rss0[w]) / 1e6:+.2f} MB ({(rss1[w] - rss0[w]) / 1024 / (a.runs / 2):.2f} KB/run)"
+                            for w in sorted(rss0))
+            print(f"  worker RSS over the {a.runs} runs (about {a.runs // 2} each): {per}")
         print(f"  {n} worker(s)       : {wall:6.2f} s  {rates[n]:6.1f} runs/s  ({failed} failed; "
               f"cluster start {start:.1f} s, not included)")
         if n == 1:
@@ -96,9 +200,17 @@ def main(argv=None) -> int:
             print(f"  1 worker, 1 run/task: {w1:6.2f} s  {a.runs / w1:6.1f} runs/s  (Dask's per-task cost)")
             client.close()
             cluster.close()
-    print(f"  speed-up 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+    print(f"  speed-up 2 workers vs serial: {rates[2] / serial_rate:.2f}; 2 vs 1 worker: {rates[2] / rates[1]:.2f}")
+    t0 = time.perf_counter()
+    cmp.run_campaign(c, workers=2)
+    w2 = time.perf_counter() - t0
+    print(f"  2 workers, cluster started and closed in the timing (what a user waits): {w2:6.2f} s, "
+          f"speed-up vs serial {a.runs / w2 / serial_rate:.2f}")
+    print(f"  load average now: {os.getloadavg()[0]:.2f}")
 
     try:
+        if not a.sweeps:
+            return 0
         ns = [25, 50, 100, 200] if a.quick else [50, 100, 200, 400]
         walls = [timed(check(spec(n)[0]), client)[0] for n in ns]
         slope, icpt, r2 = fit(ns, walls)
@@ -123,11 +235,6 @@ def main(argv=None) -> int:
               + ", ".join(f"{L:.0f} s: {w:.2f} s" for L, w in zip(lengths, lwalls)))
         print(f"  line: {lslope * 1e3 / n_len:.3f} ms per simulated second per run + {licpt:.2f} s, R^2 = {lr2:.4f}")
 
-        if a.target:
-            wall, failed = timed(check(spec(a.target)[0]), client)
-            verdict = "meets" if wall <= 60 else "misses"
-            print(f"{a.target} runs on 2 workers: {wall:.1f} s ({a.target / wall:.1f} runs/s, {failed} failed): "
-                  f"{verdict} the 60 s target")
     finally:
         client.close()
         cluster.close()

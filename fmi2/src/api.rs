@@ -21,9 +21,10 @@ use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::bytes::{fnv1a, Reader, Writer};
-use crate::instance::{Instance, LayerState, Snapshot, INSTANCE_MAGIC, SNAPSHOT_MAGIC};
+use crate::instance::{Instance, LayerState, Snapshot, Tag};
 use crate::logger::{to_cstring, LogCategory, LogSink, Logger};
 use crate::model::{FmuType, InstanceInfo, Model, ModelError, ModelResult, Status, Var};
+use crate::restore;
 use crate::state::{mask, State};
 use crate::typedata::{causality_name, variability_name, Base, TypeCache};
 use crate::types::*;
@@ -45,13 +46,17 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance of
-/// this model type (checked by a magic number; best effort).
+/// this model type: only the 16-byte [`Tag`] at offset 0 is read to decide (a foreign or freed
+/// handle is refused without reading past it; best effort, since any pointer may be passed).
 unsafe fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
-    if c.is_null() {
+    if c.is_null() || (c as usize) % std::mem::align_of::<Instance<M>>() != 0 {
         return None;
     }
     let p = c as *mut Instance<M>;
-    if (*p).magic != INSTANCE_MAGIC {
+    // SAFETY: a non-NULL, aligned component is at least a Tag's size of readable memory by
+    // the master's contract (any FMU's instance is larger than 16 bytes).
+    let tag = std::ptr::read_volatile(std::ptr::addr_of!((*p).tag));
+    if tag != Tag::instance::<M>() {
         return None;
     }
     Some(p)
@@ -347,7 +352,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         let model = M::new(&info).map_err(|e| e.message().to_string())?;
         Ok(Box::new(Instance {
-            magic: INSTANCE_MAGIC,
+            tag: Tag::instance::<M>(),
             sink: LogSink::new(
                 cb.logger,
                 cb.componentEnvironment,
@@ -359,6 +364,7 @@ pub unsafe fn instantiate<M: Model>(
             ls: LayerState::initial(),
             model,
             strings: Vec::new(),
+            states: Default::default(),
         }))
     }));
     match result {
@@ -368,16 +374,24 @@ pub unsafe fn instantiate<M: Model>(
     }
 }
 
-/// `fmi2FreeInstance`: allowed in every state, NULL is ignored.
+/// `fmi2FreeInstance`: allowed in every state, NULL is ignored. Frees the FMU states of this
+/// instance that the master did not free (FMI 2.0.4 section 2.1.5: all memory the FMU
+/// allocated); a stale handle to one of them is then as invalid as the instance handle.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let Some(p) = instance_ptr::<M>(c) else {
         return;
     };
-    (*p).magic = 0;
+    Tag::clear(std::ptr::addr_of_mut!((*p).tag));
     let boxed = Box::from_raw(p);
     // A panicking Drop of the model must not unwind into the master; the memory of whatever
     // was being dropped then leaks, which is the best we can do.
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        let mut inst = boxed;
+        for addr in std::mem::take(&mut inst.states) {
+            drop_snapshot::<M>(addr as *mut Snapshot<M>);
+        }
+        drop(inst)
+    }));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -493,6 +507,20 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 // ---------------------------------------------------------------------------------------------
 // getters and setters
 
+/// The layer's guarantee that fmi2OK never comes with a non-finite Real: a model that computed
+/// one (an overflow the model did not foresee) gets an fmi2Error naming the variable instead.
+fn finite_output(var: Var, x: f64) -> Result<f64, ModelError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(ModelError::error(format!(
+            "{} (vr {}) evaluates to {x}: the model left its finite range (an input or state too large?)",
+            var.name(),
+            var.vr
+        )))
+    }
+}
+
 unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     func: &'static str,
@@ -561,7 +589,7 @@ pub unsafe fn get_real<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     get_values::<M, f64>(c, "fmi2GetReal", Base::Real, vr, nvr, value, |i, v| {
-        i.model.get_real(v)
+        finite_output(v, i.model.get_real(v)?)
     })
 }
 
@@ -734,28 +762,44 @@ fn check_state_caps<M: Model>(inst: &Instance<M>, serialize: bool) -> Result<(),
     Ok(())
 }
 
-unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, ModelError> {
+/// The state behind `s` if it is one this instance allocated and nobody freed: decided by the
+/// instance's registry before the memory is touched, so a freed, foreign or made-up handle
+/// is refused without being read; the tag is checked as well.
+unsafe fn snapshot_ref<'a, M: Model>(
+    inst: &Instance<M>,
+    s: fmi2FMUstate,
+) -> Result<&'a mut Snapshot<M>, ModelError> {
     if s.is_null() {
         return Err(ModelError::error("FMUstate is NULL"));
     }
     let p = s as *mut Snapshot<M>;
-    if (p as usize) % std::mem::align_of::<Snapshot<M>>() != 0 || (*p).magic != SNAPSHOT_MAGIC {
+    if !inst.states.contains(&(p as usize)) || (*p).tag != Tag::snapshot::<M>() {
         return Err(ModelError::error(
-            "FMUstate is not a state of this FMU (or already freed)",
+            "FMUstate is not a state of this instance (or already freed)",
         ));
     }
     Ok(&mut *p)
 }
 
-/// Stores `snap` in `*slot`: overwrites the state `*slot` points to, or allocates a new one.
+/// Frees a state taken out of the registry.
+unsafe fn drop_snapshot<M: Model>(p: *mut Snapshot<M>) {
+    Tag::clear(std::ptr::addr_of_mut!((*p).tag));
+    drop(Box::from_raw(p));
+}
+
+/// Stores `snap` in `*slot`: overwrites the state `*slot` points to, or allocates a new one
+/// (registered with the instance).
 unsafe fn store_snapshot<M: Model>(
+    inst: &mut Instance<M>,
     slot: &mut fmi2FMUstate,
     snap: Snapshot<M>,
 ) -> Result<(), ModelError> {
     if slot.is_null() {
-        *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+        let p = Box::into_raw(Box::new(snap));
+        inst.states.insert(p as usize);
+        *slot = p as fmi2FMUstate;
     } else {
-        *snapshot_ref::<M>(*slot)? = snap;
+        *snapshot_ref::<M>(inst, *slot)? = snap;
     }
     Ok(())
 }
@@ -770,12 +814,12 @@ pub unsafe fn get_fmu_state<M: Model>(
         check_state_caps(inst, false)?;
         let slot = out_ref(fmu_state, "FMUstate")?;
         let snap = Snapshot {
-            magic: SNAPSHOT_MAGIC,
+            tag: Tag::snapshot::<M>(),
             ls: inst.ls,
             fmu_type: inst.fmu_type(),
             model: inst.model.clone(),
         };
-        store_snapshot(slot, snap)?;
+        store_snapshot(inst, slot, snap)?;
         Ok(Status::Ok)
     })
 }
@@ -784,7 +828,7 @@ pub unsafe fn get_fmu_state<M: Model>(
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, fmu_state: fmi2FMUstate) -> fmi2Status {
     guarded::<M>(c, "fmi2SetFMUstate", mask::FMU_STATE, None, |inst| {
         check_state_caps(inst, false)?;
-        let snap = snapshot_ref::<M>(fmu_state)?;
+        let snap = snapshot_ref::<M>(inst, fmu_state)?;
         if snap.fmu_type != inst.fmu_type() {
             return Err(ModelError::error(
                 "FMUstate was taken from an instance of the other FMU type",
@@ -801,13 +845,13 @@ pub unsafe fn free_fmu_state<M: Model>(
     c: fmi2Component,
     fmu_state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2FreeFMUstate", mask::FMU_STATE, None, |_inst| {
+    guarded::<M>(c, "fmi2FreeFMUstate", mask::FMU_STATE, None, |inst| {
         if fmu_state.is_null() || (*fmu_state).is_null() {
             return Ok(Status::Ok);
         }
-        let snap = snapshot_ref::<M>(*fmu_state)?;
-        snap.magic = 0;
-        drop(Box::from_raw(snap as *mut Snapshot<M>));
+        let p = snapshot_ref::<M>(inst, *fmu_state)? as *mut Snapshot<M>;
+        inst.states.remove(&(p as usize));
+        drop_snapshot(p);
         *fmu_state = std::ptr::null_mut();
         Ok(Status::Ok)
     })
@@ -901,21 +945,24 @@ fn deserialize_snapshot<M: Model>(
     if r.remaining() != 8 {
         return Err(corrupt("length fields inconsistent"));
     }
+    let ls = LayerState {
+        state,
+        time,
+        start_time,
+        stop_time,
+        tolerance,
+        last_successful_time,
+        first_step,
+    };
+    restore::check_header(&ls, ty).map_err(|e| corrupt(&e))?;
     let mut model = inst.model.clone();
     model
         .deserialize(model_bytes)
         .map_err(|e| corrupt(e.message()))?;
+    restore::check_model(inst.data, state, &mut model).map_err(|e| corrupt(&e))?;
     Ok(Snapshot {
-        magic: SNAPSHOT_MAGIC,
-        ls: LayerState {
-            state,
-            time,
-            start_time,
-            stop_time,
-            tolerance,
-            last_successful_time,
-            first_step,
-        },
+        tag: Tag::snapshot::<M>(),
+        ls,
         fmu_type: ty,
         model,
     })
@@ -934,7 +981,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         None,
         |inst| {
             check_state_caps(inst, true)?;
-            let snap = snapshot_ref::<M>(fmu_state)?;
+            let snap = snapshot_ref::<M>(inst, fmu_state)?;
             let out = out_ref(size, "size")?;
             *out = serialize_snapshot(inst.data.guid_hash, snap).len();
             Ok(Status::Ok)
@@ -951,7 +998,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     guarded::<M>(c, "fmi2SerializeFMUstate", mask::FMU_STATE, None, |inst| {
         check_state_caps(inst, true)?;
-        let snap = snapshot_ref::<M>(fmu_state)?;
+        let snap = snapshot_ref::<M>(inst, fmu_state)?;
         let bytes = serialize_snapshot(inst.data.guid_hash, snap);
         if size < bytes.len() {
             return Err(ModelError::error(format!(
@@ -983,10 +1030,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             let bytes = in_slice(serialized_state as *const u8, size, "serializedState")?;
             let slot = out_ref(fmu_state, "FMUstate")?;
             if !slot.is_null() {
-                snapshot_ref::<M>(*slot)?;
+                snapshot_ref::<M>(inst, *slot)?;
             }
             let snap = deserialize_snapshot(inst, bytes)?;
-            store_snapshot(slot, snap)?;
+            store_snapshot(inst, slot, snap)?;
             Ok(Status::Ok)
         },
     )
@@ -1171,6 +1218,12 @@ pub unsafe fn get_derivatives<M: Model>(
         check_n(nx, inst.model.n_states(), "nx")?;
         let dx = out_slice(derivatives, nx, "derivatives")?;
         inst.model.derivatives(dx)?;
+        if let Some(i) = dx.iter().position(|d| !d.is_finite()) {
+            return Err(ModelError::error(format!(
+                "derivative {i} evaluates to {}: the state is outside the model's range",
+                dx[i]
+            )));
+        }
         Ok(Status::Ok)
     })
 }

@@ -168,6 +168,7 @@ mod instance;
 mod logger;
 mod macros;
 mod model;
+mod restore;
 pub mod snapshot;
 pub mod state;
 mod typedata;

@@ -373,6 +373,15 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn deserialize(&mut self, _bytes: &[u8]) -> Result<(), ModelError> {
         Err(ModelError::unsupported("fmi2DeSerializeFMUstate"))
     }
+    /// Checks a model that [`Model::deserialize`] just restored (still a clone) for what the
+    /// variable table cannot say: cross-field rules and run-time fields (indices, limits,
+    /// counters, caches), and every bound that keeps later calls finite and short. An error
+    /// refuses the state. Afterwards the layer itself checks every settable variable the way
+    /// [`check_real`]/[`check_integer`] do and every other Real for finiteness (through the
+    /// getters, so they must not trust the fields this hook did not check).
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        Ok(())
+    }
 }
 
 /// True if the variable may be set at all by the master (not constant, independent, output

@@ -498,7 +498,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
             fmi2SetFMUstate(f.c, fake.as_mut_ptr() as fmi2FMUstate),
             fmi2Error
         );
-        expect_one(&f.rec, fmi2Error, "not a state of this FMU");
+        expect_one(&f.rec, fmi2Error, "not a state of this instance");
     }
 }
 

@@ -387,7 +387,9 @@ impl Outputs {
         let rot = rotation_from_quaternion(&quat);
         let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
         let v_r = nu_r.fixed_rows::<3>(0).into_owned();
-        let speed = v_r.norm();
+        // Scaled norms: no overflow for components beyond 1e154 (a current input of 1e200 m/s
+        // has a speed of 1e200, not inf).
+        let speed = norm3(&v_r);
         let beta = if speed > 0.0 {
             (v_r[1] / speed).clamp(-1.0, 1.0).asin()
         } else {
@@ -401,8 +403,14 @@ impl Outputs {
             speed,
             alpha: v_r[2].atan2(v_r[0]),
             beta,
-            current_speed: current_ned.norm(),
+            current_speed: norm3(current_ned),
             model_current_speed,
         }
     }
+}
+
+/// |v| through hypot: finite for every finite v (a plain sqrt of the sum of squares
+/// overflows once a component passes 1e154).
+fn norm3(v: &Vector3<f64>) -> f64 {
+    v[0].hypot(v[1]).hypot(v[2])
 }

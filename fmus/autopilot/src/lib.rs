@@ -365,6 +365,29 @@ impl Model for AutopilotModel {
         *self = restored;
         Ok(())
     }
+
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        fmi2::snapshot::check_finite(self).map_err(ModelError::error)?;
+        if let Some(r) = &self.running {
+            let c = &self.settings.controller;
+            check_controller(&r.ap, &r.follower, c).map_err(ModelError::error)?;
+        }
+        Ok(())
+    }
+}
+
+/// A restored autopilot and path follower: consistent with the settings they were built from
+/// and within their own run-time limits.
+pub(crate) fn check_controller(
+    ap: &auv_fmu::control::Autopilot,
+    follower: &PathFollower,
+    c: &fmu_settings::ControllerSettings,
+) -> Result<(), String> {
+    if ap.kind != c.kind || ap.gains != c.gains() {
+        return Err("the autopilot's gains differ from the controller settings".into());
+    }
+    ap.validate().map_err(|e| format!("autopilot: {e}"))?;
+    follower.validate().map_err(|e| format!("path follower: {e}"))
 }
 
 fmi2::export_fmi2!(AutopilotModel);

@@ -191,14 +191,18 @@ impl MissionRun {
     /// Advances by `h` > 0, taking every control instant on the way (one that coincides with
     /// the end, to a billionth of control_dt, included).
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
-        // The same bound as the plant's: a step needing more internal steps would hang the
-        // master instead of failing.
-        let steps = h / self.sim.config().h;
-        if steps > auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE {
+        // The same bound as the plant's, on whichever is finer, the plant's steps or the
+        // control instants: a step needing more would hang the master instead of failing.
+        let limit = auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE;
+        let (plant_h, dt) = (self.sim.config().h, self.dt);
+        let (steps, what, unit) = if dt < plant_h {
+            (h / dt, "control instants of control_dt", dt)
+        } else {
+            (h / plant_h, "internal steps of h", plant_h)
+        };
+        if !(steps <= limit) {
             return Err(format!(
-                "communicationStepSize {h} s is {steps:.3e} internal steps of h = {} s, more than {:e} per doStep: use shorter steps",
-                self.sim.config().h,
-                auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE
+                "communicationStepSize {h} s is {steps:.3e} {what} = {unit} s, more than the limit of {limit:e} per doStep: use shorter steps"
             ));
         }
         let t_end = self.sim.time() + h;
@@ -411,6 +415,35 @@ impl Model for MissionModel {
         }
         *self = restored;
         Ok(())
+    }
+
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        fmi2::snapshot::check_finite(self).map_err(ModelError::error)?;
+        if let Some(r) = &self.run {
+            r.check_restored(&self.settings).map_err(ModelError::error)?;
+        }
+        Ok(())
+    }
+}
+
+impl MissionRun {
+    /// A restored run: built from these settings (control period, controller) and within the
+    /// autopilot's and path follower's run-time limits.
+    fn check_restored(&self, s: &MissionSettings) -> Result<(), String> {
+        if self.dt != s.control_dt {
+            return Err(format!(
+                "the run's control period {} s differs from control_dt = {} s",
+                self.dt, s.control_dt
+            ));
+        }
+        let c = &s.controller;
+        if self.ap.kind != c.kind || self.ap.gains != c.gains() {
+            return Err("the autopilot's gains differ from the controller settings".into());
+        }
+        self.ap.validate().map_err(|e| format!("autopilot: {e}"))?;
+        self.follower
+            .validate()
+            .map_err(|e| format!("path follower: {e}"))
     }
 }
 

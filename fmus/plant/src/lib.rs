@@ -505,6 +505,11 @@ impl Model for PlantModel {
         *self = restored;
         Ok(())
     }
+
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        // Every number of the state, the cached trim and the integrator's fields included.
+        fmi2::snapshot::check_finite(self).map_err(ModelError::error)
+    }
 }
 
 fmi2::export_fmi2!(PlantModel);

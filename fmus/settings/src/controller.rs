@@ -34,6 +34,21 @@ impl Default for ControllerSettings {
     }
 }
 
+/// The declared [min, max] of `lawnmower.legs`.
+fn legs_bounds() -> (usize, usize) {
+    let table = model_description::tables::autopilot::autopilot_table();
+    let legs = table.variables.iter().find(|v| {
+        v.vr == vr::LAWNMOWER_LEGS && matches!(v.kind, model_description::Kind::Integer { .. })
+    });
+    match legs.map(|v| &v.kind) {
+        Some(model_description::Kind::Integer { min, max }) => (
+            min.unwrap_or(1).max(0) as usize,
+            max.unwrap_or(1000).max(0) as usize,
+        ),
+        _ => (1, 1000),
+    }
+}
+
 fn gain_index(v: u32) -> Option<usize> {
     let i = v.checked_sub(vr::GAINS)? as usize;
     (i < GAINS.len()).then_some(i)
@@ -159,6 +174,15 @@ impl ControllerSettings {
             && self.survey.depth.is_finite())
         {
             return Err("lawnmower speed or depth out of range".into());
+        }
+        // The bounds setInteger applies, before the path (sized by legs) is built: restored
+        // bytes must not size an allocation.
+        let (lo, hi) = legs_bounds();
+        if !(lo..=hi).contains(&self.survey.legs) {
+            return Err(format!(
+                "lawnmower.legs = {} is outside [{lo}, {hi}]",
+                self.survey.legs
+            ));
         }
         self.survey.path().map(|_| ()).map_err(|e| e.to_string())
     }

@@ -3,7 +3,7 @@
 //!
 //! Input: byte 0 picks the interface (bit 1), whether the bytes are used
 //! raw (bit 2) or as edits of a real serialised state (else), and whether the checksum is
-//! recomputed after the edits (bit 3), so the fuzzer gets past the checksum into the model's
+//! left as it is after the edits (bit 3; else it is recomputed), so the fuzzer gets past the checksum into the model's
 //! decoder. Edits: (offset u16, xor u8) triples, then a truncation length.
 //!
 //! Checks: no panic/Fatal; a rejection is fmi2Error with a message and leaves the instance as
@@ -21,7 +21,8 @@ use super::fmu;
 pub fn run(data: &[u8]) {
     let Some((&mode, rest)) = data.split_first() else { return };
     let api = api();
-    let ty = if mode & 2 == 0 { fmi2CoSimulation } else { fmi2ModelExchange };
+    let me = super::fmu::model_table().capabilities.model_exchange;
+    let ty = if mode & 2 == 0 || !me { fmi2CoSimulation } else { fmi2ModelExchange };
     let s = Session::new(api, ty);
     s.start(3);
     let blob = if mode & 4 != 0 {
@@ -40,7 +41,8 @@ pub fn run(data: &[u8]) {
             let keep = b.len().saturating_sub(t as usize % 16);
             b.truncate(keep);
         }
-        if mode & 8 != 0 {
+        // Most inputs get the checksum recomputed, so that edits reach the model's fields.
+        if mode & 8 == 0 {
             fix_checksum(&mut b);
         }
         b

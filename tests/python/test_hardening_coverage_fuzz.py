@@ -4,8 +4,9 @@ deserialiser and the value-reference dispatch, in-process on the FMU crates' exp
 The targets live in fuzz/ (a cargo-fuzz layout, its own workspace). CI builds them on the
 stable toolchain with the sanitizer-coverage flags cargo-fuzz would pass (no nightly, no
 cargo-fuzz install, no AddressSanitizer: the code under test is safe Rust behind one checked
-unsafe layer) and runs each for AUV_COVFUZZ_SECONDS (default 6) with a fixed seed from an
-empty corpus. Long runs with ASan: see the README section "Reliability".
+unsafe layer) and runs each for AUV_COVFUZZ_SECONDS (default 6; the four state deserialisers
+AUV_COVFUZZ_STATE_SECONDS, default 20, since they keep finding new paths longer) with a fixed
+seed from an empty corpus. Long runs with ASan: see the README section "Reliability".
 """
 
 from __future__ import annotations
@@ -21,8 +22,11 @@ FUZZ = REPO / "fuzz"
 TARGET_DIR = REPO / "target" / "fuzz"
 TRIPLE = "x86_64-unknown-linux-gnu"
 SECONDS = int(os.environ.get("AUV_COVFUZZ_SECONDS", "6"))
+# The deserialisers have the most paths to find (every field of every model's state): longer.
+STATE_SECONDS = int(os.environ.get("AUV_COVFUZZ_STATE_SECONDS", "20"))
 SEED = int(os.environ.get("AUV_FUZZ_SEED", "20250613")) % 2**31
-TARGETS = ["deserialize_state_plant", "deserialize_state_trivial", "value_refs_plant", "value_refs_trivial"]
+TARGETS = ["deserialize_state_plant", "deserialize_state_autopilot", "deserialize_state_mission",
+           "deserialize_state_trivial", "value_refs_plant", "value_refs_trivial"]
 RUSTFLAGS = " ".join([
     "-Cpasses=sancov-module", "-Cllvm-args=-sanitizer-coverage-level=4",
     "-Cllvm-args=-sanitizer-coverage-inline-8bit-counters", "-Cllvm-args=-sanitizer-coverage-pc-table",
@@ -43,9 +47,10 @@ def test_coverage_guided_fuzz_short_run(fuzz_bins, target, tmp_path):
     corpus, artifacts = tmp_path / "corpus", tmp_path / "artifacts"
     corpus.mkdir()
     artifacts.mkdir()
-    cmd = [str(fuzz_bins / target), f"-max_total_time={SECONDS}", f"-seed={SEED}", "-max_len=1024",
+    seconds = STATE_SECONDS if target.startswith("deserialize_state") else SECONDS
+    cmd = [str(fuzz_bins / target), f"-max_total_time={seconds}", f"-seed={SEED}", "-max_len=1024",
            "-timeout=10", "-rss_limit_mb=1024", f"-artifact_prefix={artifacts}/", str(corpus)]
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=SECONDS + 120, errors="replace")
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds + 120, errors="replace")
     done = [line for line in p.stderr.splitlines() if "DONE" in line]
     print(f"{target}: {done[-1] if done else '(no DONE line)'}")
     if p.returncode == 0:
@@ -53,7 +58,7 @@ def test_coverage_guided_fuzz_short_run(fuzz_bins, target, tmp_path):
         # "#<executions> DONE cov: ...".
         assert done, f"{target}: libFuzzer ended without its DONE line:\n{p.stderr[-2000:]}"
         executions = int(done[-1].split()[0].lstrip("#"))
-        assert executions >= 1000, f"{target}: only {executions} inputs executed in {SECONDS} s"
+        assert executions >= 1000, f"{target}: only {executions} inputs executed in {seconds} s"
     if p.returncode != 0:
         crashes = sorted(artifacts.iterdir())
         keep = REPO / "target" / "fuzz-artifacts"

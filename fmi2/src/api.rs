@@ -19,6 +19,7 @@
 
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::bytes::{fnv1a, Reader, Writer};
 use crate::instance::{Instance, LayerState, Snapshot, Tag};
@@ -368,7 +369,10 @@ pub unsafe fn instantiate<M: Model>(
         }))
     }));
     match result {
-        Ok(Ok(inst)) => Box::into_raw(inst) as fmi2Component,
+        Ok(Ok(inst)) => {
+            LIVE_INSTANCES.fetch_add(1, Ordering::AcqRel);
+            Box::into_raw(inst) as fmi2Component
+        }
         Ok(Err(msg)) => fail(msg),
         Err(payload) => fail(format!("panic in the model: {}", panic_message(&*payload))),
     }
@@ -382,6 +386,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
         return;
     };
     Tag::clear(std::ptr::addr_of_mut!((*p).tag));
+    LIVE_INSTANCES.fetch_sub(1, Ordering::AcqRel);
     let boxed = Box::from_raw(p);
     // A panicking Drop of the model must not unwind into the master; the memory of whatever
     // was being dropped then leaks, which is the best we can do.
@@ -392,6 +397,24 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
         }
         drop(inst)
     }));
+}
+
+/// Instances of this library not yet freed (all model types of the library together).
+static LIVE_INSTANCES: AtomicUsize = AtomicUsize::new(0);
+
+/// The library's unload hook ([`export_fmi2!`](crate::export_fmi2) registers it in
+/// `.fini_array`, so it runs at `dlclose` and at process exit): frees the per-type cache and
+/// the model tables, which every load would otherwise leave behind (the heap outlives the
+/// unmapped library). Skipped while an instance is alive: a master that unloads a library
+/// with live instances, or exits while a thread still steps one, keeps its tables.
+///
+/// # Safety
+/// Only from the unload hook: no call into this library may run or follow.
+pub unsafe fn unload(cache: &'static TypeCache) {
+    if LIVE_INSTANCES.load(Ordering::Acquire) == 0 {
+        cache.release();
+        model_description::release_tables();
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

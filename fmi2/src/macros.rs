@@ -30,6 +30,18 @@ macro_rules! export_fmi2 {
             type __M = super::__Fmi2ExportedModel;
             static __FMI2_TYPE_CACHE: $crate::TypeCache = $crate::TypeCache::new();
 
+            /// Runs when the library is unloaded (dlclose) or the process exits: frees what
+            /// the first fmi2Instantiate of this load built (see `fmi2::api::unload`).
+            #[cfg(any(target_os = "linux", target_os = "android", target_os = "freebsd"))]
+            #[used]
+            #[unsafe(link_section = ".fini_array")]
+            static __FMI2_UNLOAD: unsafe extern "C" fn() = {
+                unsafe extern "C" fn unload() {
+                    api::unload(&__FMI2_TYPE_CACHE)
+                }
+                unload
+            };
+
             // ---- common functions ----
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {

@@ -1,7 +1,8 @@
 //! What the layer precomputes once per model type: GUID, value-reference index, per-variable
 //! settability masks.
 
-use std::sync::OnceLock;
+use std::ptr::null_mut;
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 use model_description::{Causality, Initial, Kind, ModelTable, Variability, Variable};
 
@@ -211,20 +212,48 @@ pub(crate) fn variability_name(v: Variability) -> &'static str {
 }
 
 /// The once-per-model-type cache of [`TypeData`]; [`export_fmi2!`](crate::export_fmi2)
-/// declares one `static` of it per model type.
+/// declares one `static` of it per model type. Unlike a `OnceLock` it can be emptied again
+/// ([`TypeCache::release`], from the library's unload hook), so that a library loaded and
+/// unloaded again and again does not lose the data of every load.
 #[derive(Debug, Default)]
-pub struct TypeCache(OnceLock<Result<TypeData, String>>);
+pub struct TypeCache(AtomicPtr<Result<TypeData, String>>);
 
 impl TypeCache {
     pub const fn new() -> TypeCache {
-        TypeCache(OnceLock::new())
+        TypeCache(AtomicPtr::new(null_mut()))
     }
 
     /// The data, built on first use from `table`.
-    pub fn get(&self, table: fn() -> &'static ModelTable) -> Result<&TypeData, &str> {
-        self.0
-            .get_or_init(|| TypeData::new(table()))
-            .as_ref()
-            .map_err(|e| e.as_str())
+    pub fn get(&'static self, table: fn() -> &'static ModelTable) -> Result<&'static TypeData, &'static str> {
+        let mut p = self.0.load(Ordering::Acquire);
+        if p.is_null() {
+            let new = Box::into_raw(Box::new(TypeData::new(table())));
+            p = match self
+                .0
+                .compare_exchange(null_mut(), new, Ordering::AcqRel, Ordering::Acquire)
+            {
+                Ok(_) => new,
+                Err(existing) => {
+                    // SAFETY: `new` was never published.
+                    drop(unsafe { Box::from_raw(new) });
+                    existing
+                }
+            };
+        }
+        // SAFETY: a published pointer stays valid until `release`, whose contract excludes
+        // any later use.
+        unsafe { &*p }.as_ref().map_err(|e| e.as_str())
+    }
+
+    /// Frees the data (a later `get` builds it again).
+    ///
+    /// # Safety
+    /// No reference returned by `get` may be used afterwards (no instance alive, no call
+    /// running): the library's unload hook.
+    pub unsafe fn release(&self) {
+        let p = self.0.swap(null_mut(), Ordering::AcqRel);
+        if !p.is_null() {
+            drop(Box::from_raw(p));
+        }
     }
 }

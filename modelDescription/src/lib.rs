@@ -15,6 +15,7 @@ pub mod lookup;
 pub mod sample;
 pub mod structure;
 pub mod table;
+pub mod table_cell;
 pub mod tables;
 pub mod units;
 pub mod xml;
@@ -27,6 +28,7 @@ pub use lookup::VrIndex;
 pub use sample::sample_table;
 pub use structure::ResolvedUnknown;
 pub use table::*;
+pub use table_cell::{release_tables, TableCell};
 pub use xml::model_description_xml;
 
 #[cfg(test)]

@@ -1,6 +1,12 @@
 """Hardening 3: memory. Every FMU in dist, driven by a C master (hardening/fmu_driver.c).
 
 - 10 000 instantiate / initialise / step / free cycles keep the resident set flat.
+- 10 000 load / instantiate / step / free / unload (dlopen ... dlclose) cycles keep it flat too,
+  as fmpy's simulate_fmu in a loop does (before issue 15: +46 KiB per cycle for AUVPlant,
+  +80 KiB for AUVMission: the model table and the per-type cache of every load were lost at
+  dlclose; the layer's unload hook now frees them).
+- FMU states the master never frees are freed by fmi2FreeInstance (before: 129 to 5700 bytes
+  per cycle).
 - valgrind memcheck over a full session (CS: instantiate, initialise, 100 steps, FMU state
   get/overwrite/set, serialise, deserialise (also a truncated one), terminate, reset, free;
   ME: 100 explicit-Euler steps through the ME functions, FMU state, free) reports no invalid
@@ -49,6 +55,32 @@ def test_instantiate_free_cycles_keep_rss_flat(driver, fmu, tmp_path):
     before, after = int(m.group(1)), int(m.group(2))
     print(f"{fmu.stem}: VmRSS {before} KiB after warm-up, {after} KiB after {CYCLES} cycles")
     assert after - before <= RSS_BOUND_KIB, f"VmRSS grew by {after - before} KiB over {CYCLES} cycles"
+
+
+LOAD_CYCLES = 10_000
+# The issue asks for <= 1 KiB per cycle; RSS_BOUND_KIB over 10 000 cycles is 26 bytes per cycle.
+
+
+def rss_growth(driver, fmu, tmp_path, mode: str, cycles: int) -> int:
+    u = Unpacked(fmu, tmp_path)
+    p = subprocess.run([str(driver), *u.args(mode, cycles)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    m = re.search(r"rss_kib_before=(\d+) rss_kib_after=(\d+)", p.stdout)
+    before, after = int(m.group(1)), int(m.group(2))
+    print(f"{fmu.stem} {mode}: VmRSS {before} KiB after warm-up, {after} KiB after {cycles} cycles")
+    return after - before
+
+
+@pytest.mark.parametrize("fmu", fmus(), ids=lambda p: p.stem)
+def test_load_unload_cycles_keep_rss_flat(driver, fmu, tmp_path):
+    grown = rss_growth(driver, fmu, tmp_path, "loads", LOAD_CYCLES)
+    assert grown <= RSS_BOUND_KIB, f"VmRSS grew by {grown} KiB over {LOAD_CYCLES} load/unload cycles"
+
+
+@pytest.mark.parametrize("fmu", fmus(), ids=lambda p: p.stem)
+def test_states_never_freed_by_the_master_are_freed_with_the_instance(driver, fmu, tmp_path):
+    grown = rss_growth(driver, fmu, tmp_path, "unfreed-states", CYCLES)
+    assert grown <= RSS_BOUND_KIB, f"VmRSS grew by {grown} KiB over {CYCLES} cycles with unfreed states"
 
 
 @pytest.mark.parametrize("fmu", fmus(), ids=lambda p: p.stem)

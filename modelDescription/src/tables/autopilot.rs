@@ -22,8 +22,6 @@
 //! The shared pieces (the gain list [`GAINS`], the lawnmower parameters, the enumerations)
 //! are used by the `AUVMission` table too.
 
-use std::sync::OnceLock;
-
 use auv_fmu::control::Gains;
 use auv_fmu::guidance::Lawnmower;
 use auv_fmu::KNOT_MPS;
@@ -681,7 +679,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVAutopilot` (built once).
 pub fn autopilot_table() -> &'static ModelTable {
-    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    static TABLE: crate::TableCell = crate::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables

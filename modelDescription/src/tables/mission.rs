@@ -9,8 +9,6 @@
 //! of the survey speed, at the origin, at the survey depth, heading north). The controller
 //! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
 
-use std::sync::OnceLock;
-
 use crate::table::*;
 use crate::tables::autopilot::{
     controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
@@ -114,7 +112,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVMission` (built once).
 pub fn mission_table() -> &'static ModelTable {
-    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    static TABLE: crate::TableCell = crate::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables

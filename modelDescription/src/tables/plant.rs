@@ -5,8 +5,6 @@
 //! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter
 //! added to the library appears in the FMU with the next build.
 
-use std::sync::OnceLock;
-
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
@@ -671,7 +669,7 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
 
 /// The table of `AUVPlant` (built once).
 pub fn plant_table() -> &'static ModelTable {
-    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    static TABLE: crate::TableCell = crate::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut units = UnitSet::default();

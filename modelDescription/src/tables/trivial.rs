@@ -1,7 +1,5 @@
 //! The variable table of `Trivial`: the benchmark-floor FMU (see `fmus/trivial`).
 
-use std::sync::OnceLock;
-
 use crate::table::{
     Capabilities, Causality, DefaultExperiment, Dependency, Initial, Kind, ModelTable, Start,
     Variability, Variable,
@@ -49,7 +47,7 @@ fn real_kind(min: Option<f64>, derivative_of: Option<u32>) -> Kind {
 
 /// The variable table of `Trivial` (built once).
 pub fn trivial_table() -> &'static ModelTable {
-    static TABLE: OnceLock<ModelTable> = OnceLock::new();
+    static TABLE: crate::TableCell = crate::TableCell::new();
     TABLE.get_or_init(|| {
         use Causality as C;
         use Variability as V;

@@ -7,6 +7,12 @@
  *   fmu_driver cycles SO GUID IN_VRS OUT_VRS N
  *       N instantiate / initialise / step / free cycles after a warm-up; prints VmRSS
  *       (from /proc/self/status) after the warm-up and after the N cycles.
+ *   fmu_driver loads SO GUID IN_VRS OUT_VRS N
+ *       N cycles of dlopen / instantiate / initialise / step / free / dlclose after a warm-up
+ *       (what fmpy's simulate_fmu does per call); prints VmRSS after the warm-up and after.
+ *   fmu_driver unfreed-states SO GUID IN_VRS OUT_VRS N
+ *       N cycles of instantiate / initialise / 3 x fmi2GetFMUstate and 1 x
+ *       fmi2DeSerializeFMUstate never freed by the master / free; prints VmRSS likewise.
  *   fmu_driver threads SO GUID IN_VRS OUT_VRS N
  *       N instances stepped in N threads at once (released together by a barrier), then the
  *       same N runs one after another in this thread; every output of every step must be
@@ -105,8 +111,10 @@ static void *sym(void *lib, const char *name) {
     return p;
 }
 
+static void *LIB;
+
 static void load(const char *so) {
-    void *lib = dlopen(so, RTLD_NOW | RTLD_LOCAL);
+    void *lib = LIB = dlopen(so, RTLD_NOW | RTLD_LOCAL);
     if (!lib) { fprintf(stderr, "dlopen %s: %s\n", so, dlerror()); exit(2); }
 #define L(n) *(void **)&F.n = sym(lib, "fmi2" #n)
     L(Instantiate); L(FreeInstance); L(SetupExperiment); L(EnterInitializationMode);
@@ -115,7 +123,8 @@ static void load(const char *so) {
     L(SerializeFMUstate); L(DeSerializeFMUstate); L(EnterContinuousTimeMode); L(SetTime);
     L(GetContinuousStates); L(SetContinuousStates); L(GetDerivatives); L(CompletedIntegratorStep);
 #undef L
-    /* The library is never dlclose'd: its process-lifetime data stays "still reachable". */
+    /* Except in "loads", the library is never dlclose'd: its process-lifetime data stays
+       "still reachable". */
 }
 
 /* Input j of instance i at step k: different per instance, small (within every limit). */
@@ -234,6 +243,31 @@ static int cycle(void) {
     return 0;
 }
 
+/* FMU states the master never frees: fmi2FreeInstance must free them. */
+static int unfreed_states_cycle(void) {
+    fmi2Component c = F.Instantiate("states", 1, GUID, "file:///tmp/", &CALLBACKS, 0, 0);
+    if (!c) return fail("fmi2Instantiate returned NULL");
+    if (init(c)) return 1;
+    CHECK(F.DoStep(c, 0.0, 0.01, 1));
+    fmi2FMUstate s[4] = {NULL, NULL, NULL, NULL};
+    for (int i = 0; i < 3; i++) CHECK(F.GetFMUstate(c, &s[i]));
+    size_t size = 0;
+    CHECK(F.SerializedFMUstateSize(c, s[0], &size));
+    char *buf = malloc(size);
+    CHECK(F.SerializeFMUstate(c, s[0], buf, size));
+    CHECK(F.DeSerializeFMUstate(c, buf, size, &s[3]));
+    free(buf);
+    F.FreeInstance(c);
+    return 0;
+}
+
+static int load_cycle(const char *so) {
+    load(so);
+    if (cycle()) return 1;
+    if (dlclose(LIB) != 0) return fail("dlclose failed");
+    return 0;
+}
+
 /* --- threads ------------------------------------------------------------------------------ */
 #define STEPS 200
 typedef struct {
@@ -293,7 +327,7 @@ static int threads(size_t n) {
 
 int main(int argc, char **argv) {
     if (argc != 7) {
-        fprintf(stderr, "usage: %s session|cycles|threads SO GUID IN_VRS OUT_VRS N\n", argv[0]);
+        fprintf(stderr, "usage: %s session|cycles|loads|unfreed-states|threads SO GUID IN_VRS OUT_VRS N\n", argv[0]);
         return 2;
     }
     load(argv[2]);
@@ -313,6 +347,18 @@ int main(int argc, char **argv) {
         long before = vm_rss_kib();
         for (long i = 0; i < n; i++)
             if (cycle()) return 1;
+        long after = vm_rss_kib();
+        printf("rss_kib_before=%ld rss_kib_after=%ld cycles=%ld\n", before, after, n);
+        return 0;
+    }
+    if (strcmp(argv[1], "unfreed-states") == 0 || strcmp(argv[1], "loads") == 0) {
+        int loads = strcmp(argv[1], "loads") == 0;
+        if (loads) dlclose(LIB);
+        for (int i = 0; i < 200; i++)
+            if (loads ? load_cycle(argv[2]) : unfreed_states_cycle()) return 1;
+        long before = vm_rss_kib();
+        for (long i = 0; i < n; i++)
+            if (loads ? load_cycle(argv[2]) : unfreed_states_cycle()) return 1;
         long after = vm_rss_kib();
         printf("rss_kib_before=%ld rss_kib_after=%ld cycles=%ld\n", before, after, n);
         return 0;

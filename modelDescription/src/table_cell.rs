@@ -1,0 +1,109 @@
+//! [`TableCell`]: a model table built on first use that an FMU library can free again when it
+//! is unloaded.
+//!
+//! A `static OnceLock<ModelTable>` is never dropped: in a shared library that a master loads
+//! and unloads again and again (fmpy's `simulate_fmu` does so on every call) each load builds
+//! the table anew and the last one's heap blocks are lost when the library is unmapped, some
+//! 40 KiB per cycle for AUVPlant. A `TableCell` registers itself on first use, and
+//! [`release_tables`] (called by the FMI layer's unload hook) frees every registered table.
+
+use std::ptr::null_mut;
+use std::sync::atomic::{AtomicPtr, Ordering};
+
+use crate::table::ModelTable;
+
+/// A lazily built `&'static ModelTable` that [`release_tables`] can free.
+pub struct TableCell {
+    table: AtomicPtr<ModelTable>,
+}
+
+/// More cells than tables exist; a cell that finds no free slot is simply never released.
+const SLOTS: usize = 16;
+static REGISTERED: [AtomicPtr<TableCell>; SLOTS] = [const { AtomicPtr::new(null_mut()) }; SLOTS];
+
+impl TableCell {
+    pub const fn new() -> TableCell {
+        TableCell {
+            table: AtomicPtr::new(null_mut()),
+        }
+    }
+
+    /// The table, built by `build` on first use (a racing second build is dropped).
+    pub fn get_or_init(&'static self, build: impl FnOnce() -> ModelTable) -> &'static ModelTable {
+        let p = self.table.load(Ordering::Acquire);
+        if !p.is_null() {
+            // SAFETY: a published pointer stays valid until release_tables, which runs only
+            // when no code of this library can run any more (library unload).
+            return unsafe { &*p };
+        }
+        let new = Box::into_raw(Box::new(build()));
+        match self
+            .table
+            .compare_exchange(null_mut(), new, Ordering::AcqRel, Ordering::Acquire)
+        {
+            Ok(_) => {
+                let me = self as *const TableCell as *mut TableCell;
+                let _ = REGISTERED.iter().any(|slot| {
+                    slot.compare_exchange(null_mut(), me, Ordering::AcqRel, Ordering::Acquire)
+                        .is_ok()
+                });
+                // SAFETY: as above.
+                unsafe { &*new }
+            }
+            Err(existing) => {
+                // SAFETY: `new` was never published.
+                drop(unsafe { Box::from_raw(new) });
+                // SAFETY: as above.
+                unsafe { &*existing }
+            }
+        }
+    }
+
+    fn release(&self) {
+        let p = self.table.swap(null_mut(), Ordering::AcqRel);
+        if !p.is_null() {
+            // SAFETY: the pointer came from Box::into_raw in get_or_init and is unpublished now.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    }
+}
+
+impl Default for TableCell {
+    fn default() -> Self {
+        TableCell::new()
+    }
+}
+
+/// Frees every table built so far; a later `get_or_init` builds it again.
+///
+/// # Safety
+/// No `&'static ModelTable` handed out before may be used afterwards: call it only when no
+/// code of this library runs any more and nothing keeps a table (a library's unload hook with
+/// no instance alive).
+pub unsafe fn release_tables() {
+    for slot in &REGISTERED {
+        let cell = slot.swap(null_mut(), Ordering::AcqRel);
+        if !cell.is_null() {
+            (*cell).release();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // release_tables itself is exercised by the FMU load/unload test
+    // (tests/python/test_hardening_memory.py): here it would free tables other tests hold.
+    #[test]
+    fn the_table_is_built_once() {
+        static CELL: TableCell = TableCell::new();
+        let mut builds = 0;
+        let a = CELL.get_or_init(|| {
+            builds += 1;
+            crate::sample_table()
+        }) as *const ModelTable;
+        let b = CELL.get_or_init(|| unreachable!()) as *const ModelTable;
+        assert_eq!((a, builds), (b, 1));
+    }
+}

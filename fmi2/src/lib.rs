@@ -25,15 +25,29 @@
 //!   (relative tolerance 1e-9), `h > 0`, the stop time.
 //! - **GUID**: `fmi2Instantiate` compares the master's GUID with
 //!   `model_description::guid(Model::table())`.
+//! - **Handles**: instances and FMU states are `#[repr(C)]` with a tag (what, which model type)
+//!   at offset 0, read before anything else, so a foreign or freed handle is refused after 16
+//!   bytes. Each instance keeps a registry of the states it allocated: a state is dereferenced
+//!   only if it is in there (freeing one twice, or using another instance's, is an fmi2Error),
+//!   and `fmi2FreeInstance` frees those the master did not.
 //! - **FMU state**: `fmi2GetFMUstate` clones the model ([`Model`] is `Clone`); the
 //!   serialised form is a versioned, checksummed header around [`Model::serialize`]'s bytes.
+//!   A deserialised state is checked before it exists: the header's times and state,
+//!   [`Model::check_restored`], then every settable variable as its setter would (finite,
+//!   min/max, enumeration items) and every other Real for finiteness.
+//! - **Outputs**: `fmi2GetReal` and `fmi2GetDerivatives` never return a non-finite value with
+//!   fmi2OK (fmi2Error naming the variable instead).
+//! - **Unload**: the per-type cache and the model tables are freed at `dlclose` (an
+//!   `.fini_array` hook, when no instance is alive), so loading and unloading a binary in a
+//!   loop does not grow the process.
 //! - **Logging** ([`Logger`]): through the master's logger, formatted in Rust and passed with a
 //!   `"%s"` format, filtered by `loggingOn` and `fmi2SetDebugLogging` categories
 //!   (`logStatusWarning`, `logStatusError`, `logEvents`, `logAll`). Every non-OK status is
 //!   logged with its reason. Error and Fatal messages are always passed on.
 //! - **Memory**: Rust allocation only (tables must say
-//!   `can_not_use_memory_management_functions: true`); no global mutable state, so instances
-//!   are independent and may live on different threads.
+//!   `can_not_use_memory_management_functions: true`); no global mutable state but the
+//!   once-built per-type cache and a count of live instances, so instances are independent
+//!   and may live on different threads.
 //!
 //! # Errors
 //!

@@ -81,7 +81,9 @@ pub(crate) fn check_model<M: Model>(
     model: &mut M,
 ) -> Result<(), String> {
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), String> {
-        model.check_restored().map_err(|e| e.message().to_string())?;
+        model
+            .check_restored()
+            .map_err(|e| e.message().to_string())?;
         sweep(data, state, model)
     }));
     match result {

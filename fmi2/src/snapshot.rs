@@ -80,7 +80,10 @@ mod finite {
                 }
                 p.push_str(part);
             }
-            Err(Found(format!("{} = {x} is not finite", if p.is_empty() { "value" } else { &p })))
+            Err(Found(format!(
+                "{} = {x} is not finite",
+                if p.is_empty() { "value" } else { &p }
+            )))
         }
         fn nested<T: ?Sized + Serialize>(&mut self, part: String, v: &T) -> Result<(), Found> {
             self.path.push(part);

@@ -224,7 +224,10 @@ impl TypeCache {
     }
 
     /// The data, built on first use from `table`.
-    pub fn get(&'static self, table: fn() -> &'static ModelTable) -> Result<&'static TypeData, &'static str> {
+    pub fn get(
+        &'static self,
+        table: fn() -> &'static ModelTable,
+    ) -> Result<&'static TypeData, &'static str> {
         let mut p = self.0.load(Ordering::Acquire);
         if p.is_null() {
             let new = Box::into_raw(Box::new(TypeData::new(table())));

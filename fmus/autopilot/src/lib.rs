@@ -387,7 +387,9 @@ pub(crate) fn check_controller(
         return Err("the autopilot's gains differ from the controller settings".into());
     }
     ap.validate().map_err(|e| format!("autopilot: {e}"))?;
-    follower.validate().map_err(|e| format!("path follower: {e}"))
+    follower
+        .validate()
+        .map_err(|e| format!("path follower: {e}"))
 }
 
 fmi2::export_fmi2!(AutopilotModel);

@@ -420,7 +420,8 @@ impl Model for MissionModel {
     fn check_restored(&mut self) -> Result<(), ModelError> {
         fmi2::snapshot::check_finite(self).map_err(ModelError::error)?;
         if let Some(r) = &self.run {
-            r.check_restored(&self.settings).map_err(ModelError::error)?;
+            r.check_restored(&self.settings)
+                .map_err(ModelError::error)?;
         }
         Ok(())
     }

@@ -133,6 +133,12 @@ mod finite {
         fn serialize_u64(self, _: u64) -> R {
             Ok(())
         }
+        fn serialize_i128(self, _: i128) -> R {
+            Ok(())
+        }
+        fn serialize_u128(self, _: u128) -> R {
+            Ok(())
+        }
         fn serialize_f32(self, v: f32) -> R {
             self.float(f64::from(v))
         }
@@ -310,6 +316,7 @@ mod tests {
     }
     #[derive(Serialize)]
     struct Outer {
+        rng_state: u128,
         a: f64,
         inner: Inner,
         r: Result<f64, String>,
@@ -318,6 +325,7 @@ mod tests {
     #[test]
     fn check_finite_names_the_first_non_finite_field() {
         let mut v = Outer {
+            rng_state: 7,
             a: 1.0,
             inner: Inner {
                 xs: vec![1.0, 2.0],

@@ -7,6 +7,8 @@
 //! towards east, so the direction of course chi is (cos chi, sin chi) and the starboard normal is
 //! (-sin chi, cos chi). The cross-track error is positive to starboard of the path direction.
 
+mod validate;
+
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -633,22 +635,5 @@ mod tests {
             s -= seg.length();
         }
         path.segments().last().unwrap().end_point()
-    }
-}
-
-// Checks of a restored (deserialised) path follower, kept apart from the guidance laws.
-impl PathFollower {
-    /// A restored follower must hold a path that `Path::new` accepts and an active segment
-    /// inside it (an index past the end panics in the next update).
-    pub fn validate(&self) -> Result<(), String> {
-        Path::new(self.path.segments.clone()).map_err(|e| e.to_string())?;
-        if self.active >= self.path.segments.len() {
-            return Err(format!(
-                "active segment {} of a path of {}",
-                self.active,
-                self.path.segments.len()
-            ));
-        }
-        Ok(())
     }
 }

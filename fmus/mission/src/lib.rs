@@ -200,7 +200,7 @@ impl MissionRun {
         } else {
             (h / plant_h, "internal steps of h", plant_h)
         };
-        if !(steps <= limit) {
+        if steps.is_nan() || steps > limit {
             return Err(format!(
                 "communicationStepSize {h} s is {steps:.3e} {what} = {unit} s, more than the limit of {limit:e} per doStep: use shorter steps"
             ));

@@ -81,8 +81,13 @@ class Session:
         assert s == OK
         self.reals = [v.vr for v in f.info.of("Real")]
         self.rec.take()
+        # The genuine bytes restore (else every refusal below would prove nothing).
+        if self.try_blob(self.blob, "the unmodified state") != "restored":
+            fail("the unmodified serialized state is refused")
 
     def refused(self, s: int, what: str):
+        if what == "the unmodified state":
+            fail(f"the unmodified serialized state is refused: {[m.text for m in self.rec.take()]}")
         msgs = self.rec.take()
         if s != ERROR:
             fail(f"{what}: status {STATUS_NAMES[s]}, expected fmi2Error; log {[m.text for m in msgs]}")

@@ -23,8 +23,8 @@ fn le(a: f64, b: f64) -> bool {
     a <= b + REL_TOL * a.abs().max(b.abs()).max(1.0)
 }
 
-/// The layer's fields: every time finite, start <= last successful <= time <= stop,
-/// tolerance and first step finite and > 0, a state that exists for this FMU type.
+/// The layer's fields: every time finite, (Co-Simulation) start <= last successful <= time <=
+/// stop, tolerance and first step finite and > 0, a state that exists for this FMU type.
 pub(crate) fn check_header(ls: &LayerState, fmu_type: FmuType) -> Result<(), String> {
     for (name, x) in [
         ("time", ls.time),
@@ -49,11 +49,15 @@ pub(crate) fn check_header(ls: &LayerState, fmu_type: FmuType) -> Result<(), Str
                 ls.start_time
             ));
         }
-        if !le(ls.time, stop) {
+        if fmu_type == FmuType::CoSimulation && !le(ls.time, stop) {
             return Err(format!("time = {} is past stopTime = {stop}", ls.time));
         }
     }
-    if !(le(ls.start_time, ls.last_successful_time) && le(ls.last_successful_time, ls.time)) {
+    // Co-Simulation time only moves forward by fmi2DoStep; a Model Exchange master may set any
+    // time (fmi2SetTime), so there only finiteness holds.
+    let ordered =
+        le(ls.start_time, ls.last_successful_time) && le(ls.last_successful_time, ls.time);
+    if fmu_type == FmuType::CoSimulation && !ordered {
         return Err(format!(
             "times out of order: startTime {} <= lastSuccessfulTime {} <= time {} does not hold",
             ls.start_time, ls.last_successful_time, ls.time

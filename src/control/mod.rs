@@ -20,6 +20,7 @@
 
 pub mod blocks;
 pub mod design;
+mod validate;
 
 use serde::{Deserialize, Serialize};
 

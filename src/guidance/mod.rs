@@ -7,6 +7,8 @@
 //! towards east, so the direction of course chi is (cos chi, sin chi) and the starboard normal is
 //! (-sin chi, cos chi). The cross-track error is positive to starboard of the path direction.
 
+mod validate;
+
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 

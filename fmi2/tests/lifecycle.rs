@@ -180,12 +180,23 @@ fn states_freed_twice_unfreed_states_and_crafted_header_times() {
         };
         cycle(&rec); // first use builds the per-type cache
         rec.take();
-        let before = LIVE.load(Ordering::SeqCst);
-        for _ in 0..100 {
-            cycle(&rec);
-        }
-        rec.take();
-        let after = LIVE.load(Ordering::SeqCst);
-        assert_eq!(after - before, 0, "bytes left behind by 100 cycles");
+        // Three batches: a leak per cycle shows in every batch, while an allocation the test
+        // harness makes on its own thread now and then (seen: 900 bytes in 1 run of 15) shows
+        // in one at most.
+        let leaks: Vec<isize> = (0..3)
+            .map(|_| {
+                let before = LIVE.load(Ordering::SeqCst);
+                for _ in 0..100 {
+                    cycle(&rec);
+                }
+                rec.take();
+                LIVE.load(Ordering::SeqCst) - before
+            })
+            .collect();
+        assert_eq!(
+            leaks.iter().min(),
+            Some(&0),
+            "bytes left behind by each batch of 100 cycles: {leaks:?}"
+        );
     }
 }

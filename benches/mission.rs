@@ -78,6 +78,7 @@ fn bench(c: &mut Criterion) {
         phi: 0.0,
         track: TrackReference {
             cross_track: 1.5,
+            cross_track_rate: 0.0,
             course: 0.0,
             course_rate: 0.0,
         },

@@ -7,6 +7,9 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Autopilot, ControllerKind, Gains, References};
+use crate::dynamics::Controls;
+use crate::guidance::TrackReference;
+use crate::sim::Outputs;
 use crate::current::{CurrentParams, OceanCurrent};
 use crate::dynamics::Plant;
 use crate::error::ModelError;
@@ -36,6 +39,9 @@ pub struct MissionConfig {
     pub max_time: f64,
     /// Record a trajectory sample every this many control steps (0: none).
     pub record_every: usize,
+    /// How the commands reach the plant (in-process: direct).
+    #[serde(default)]
+    pub coupling: Coupling,
 }
 
 impl Default for MissionConfig {
@@ -52,6 +58,7 @@ impl Default for MissionConfig {
             step: StepConfig::default(),
             max_time: 2000.0,
             record_every: 0,
+            coupling: Coupling::Direct,
         }
     }
 }
@@ -75,6 +82,10 @@ pub struct Sample {
     pub delta_s2: f64,
     pub delta_r1: f64,
     pub delta_r2: f64,
+    /// Body rates, rad/s.
+    pub p: f64,
+    pub q: f64,
+    pub r: f64,
     pub segment: usize,
 }
 
@@ -106,10 +117,134 @@ pub struct MissionSummary {
     pub trajectory: Vec<Sample>,
 }
 
-/// Runs a mission to completion (or `max_time`).
-// `%` instead of is_multiple_of: the workspace's rust-version is 1.80.
-#[allow(unknown_lints, clippy::manual_is_multiple_of)]
-pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
+/// How the commands reach the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Coupling {
+    /// The command computed at t_k drives the plant over [t_k, t_k+1] (in-process, a
+    /// Gauss-Seidel master).
+    #[default]
+    Direct,
+    /// One sample later, over [t_k+1, t_k+2]: what a Jacobi master (values exchanged only at
+    /// communication points) does to the separate autopilot and plant FMUs.
+    Delayed,
+}
+
+/// Guidance and autopilot for one control sample: the lawnmower (or any path) follower turns
+/// the measured position into a track reference, the autopilot turns it into commands. Used
+/// by [`ClosedLoop`] (run_mission, AUVMission) and by the AUVAutopilot FMU.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GuidedAutopilot {
+    pub ap: Autopilot,
+    pub follower: PathFollower,
+    /// Survey depth, m, and speed, m/s.
+    pub depth: f64,
+    pub speed: f64,
+}
+
+/// What one control sample saw and commanded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlSample {
+    pub track: TrackReference,
+    pub commands: Controls,
+    /// The path was completed at this sample.
+    pub complete: bool,
+}
+
+impl GuidedAutopilot {
+    pub fn new(ap: Autopilot, path: Path, depth: f64, speed: f64) -> Self {
+        GuidedAutopilot {
+            ap,
+            follower: PathFollower::new(path),
+            depth,
+            speed,
+        }
+    }
+
+    /// Guidance then autopilot on the measurements `y`, roll reference `phi_ref` (rad), for
+    /// sample time `dt` (s).
+    pub fn command(
+        &mut self,
+        y: &Outputs,
+        phi_ref: f64,
+        dt: f64,
+    ) -> Result<ControlSample, ModelError> {
+        let pos = Vector2::new(y.position[0], y.position[1]);
+        // Ground velocity in NED for the course rate: R * nu (outputs give it in body axes).
+        let rot = crate::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+        let v_ned = rot * y.velocity_ground;
+        let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
+        let refs = References {
+            z: self.depth,
+            u: self.speed,
+            phi: phi_ref,
+            track,
+        };
+        let commands = self.ap.step(y, &refs, dt)?;
+        Ok(ControlSample {
+            track,
+            commands,
+            complete: self.follower.is_complete(),
+        })
+    }
+}
+
+/// The one closed-loop stepper: guidance -> autopilot -> plant for one control sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClosedLoop {
+    pub sim: Simulator,
+    pub guided: GuidedAutopilot,
+    pub coupling: Coupling,
+    /// Control period, s.
+    pub dt: f64,
+    /// The command waiting for the next sample ([`Coupling::Delayed`]).
+    held: Option<Controls>,
+}
+
+impl ClosedLoop {
+    pub fn new(sim: Simulator, guided: GuidedAutopilot, coupling: Coupling, dt: f64) -> Self {
+        ClosedLoop {
+            sim,
+            guided,
+            coupling,
+            dt,
+            held: None,
+        }
+    }
+
+    /// Takes the control sample at the present instant: measures, commands, and sets the
+    /// plant's input for the next period (the plant is advanced by [`ClosedLoop::advance`]).
+    pub fn sample(&mut self) -> Result<(Outputs, ControlSample), ModelError> {
+        let y = self.sim.outputs();
+        let s = self.guided.command(&y, 0.0, self.dt)?;
+        let applied = match self.coupling {
+            Coupling::Direct => s.commands,
+            Coupling::Delayed => {
+                // Before the first exchange the plant holds its own (trim) input.
+                let prev = self.held.unwrap_or(*self.sim.controls());
+                self.held = Some(s.commands);
+                prev
+            }
+        };
+        self.sim.set_controls(applied);
+        Ok((y, s))
+    }
+
+    /// Advances the plant by `h` s on the commands set at the last sample.
+    pub fn advance(&mut self, h: f64) -> Result<(), ModelError> {
+        self.sim.advance(h)
+    }
+
+    /// Checks a restored loop (plant state, autopilot state).
+    pub fn validate(&self) -> Result<(), String> {
+        self.sim.validate().map_err(|e| e.to_string())?;
+        self.guided.ap.validate()
+    }
+}
+
+/// The loop of `cfg` at its start (MODEL.md 10): the vehicle at its own trim, at the origin,
+/// heading north, at the survey depth; if the variation has no level trim at this speed, at
+/// the design trim. The plant starts on the trim commands.
+pub fn start(cfg: &MissionConfig, t0: f64) -> Result<ClosedLoop, ModelError> {
     if !(cfg.control_dt > 0.0 && cfg.control_dt.is_finite()) {
         return Err(ModelError::input("control_dt", "must be finite and > 0"));
     }
@@ -117,20 +252,27 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
     let design = Plant::new(cfg.design.clone())?;
     let speed = cfg.survey.speed;
     let depth = cfg.survey.depth;
-    // The vehicle starts at its own trim (MODEL.md 10), at the origin, heading north; if the
-    // variation has no level trim at this speed, at the design trim.
     let start_trim = trim(&plant, speed).or_else(|_| trim(&design, speed))?;
     let state = start_trim.state([0.0, 0.0, depth], 0.0);
     let current = OceanCurrent::new(cfg.current.clone())?;
-    let mut sim = Simulator::new(plant, current, cfg.step, state, 0.0)?;
+    let mut sim = Simulator::new(plant, current, cfg.step, state, t0)?;
+    sim.set_controls(start_trim.controls());
     let mut ap = Autopilot::new(cfg.controller, cfg.gains, &design, speed)?;
     ap.reset_depth_reference(depth);
     let path = match &cfg.path {
         Some(p) => p.clone(),
         None => cfg.survey.path()?,
     };
-    let mut follower = PathFollower::new(path);
+    let guided = GuidedAutopilot::new(ap, path, depth, speed);
+    Ok(ClosedLoop::new(sim, guided, cfg.coupling, cfg.control_dt))
+}
 
+/// Runs a mission to completion (or `max_time`).
+// `%` instead of is_multiple_of: the workspace's rust-version is 1.80.
+#[allow(unknown_lints, clippy::manual_is_multiple_of)]
+pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
+    let mut cl = start(cfg, 0.0)?;
+    let depth = cfg.survey.depth;
     let p = cfg.vehicle.clone();
     let dt = cfg.control_dt;
     let mut sum_sq = 0.0;
@@ -148,26 +290,15 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
     let max_steps = (cfg.max_time / dt).ceil() as usize;
 
     while steps < max_steps {
-        let t = sim.time();
-        let y = sim.outputs();
-        let pos = Vector2::new(y.position[0], y.position[1]);
-        // Ground velocity in NED for the course rate: R * nu (outputs give it in body axes).
-        let (phi, theta, psi) = (y.euler[0], y.euler[1], y.euler[2]);
-        let rot = crate::kinematics::rotation_zyx(phi, theta, psi);
-        let v_ned = rot * y.velocity_ground;
-        let track = follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
-        if follower.is_complete() {
+        let t = cl.sim.time();
+        let (y, sample) = cl.sample()?;
+        if sample.complete {
             time_to_complete = Some(t);
             break;
         }
-        let refs = References {
-            z: depth,
-            u: speed,
-            phi: 0.0,
-            track,
-        };
-        let c = ap.step(&y, &refs, dt)?;
-        let e = track.cross_track;
+        let c = sample.commands;
+        let (phi, theta, psi) = (y.euler[0], y.euler[1], y.euler[2]);
+        let e = sample.track.cross_track;
         sum_sq += e * e;
         ct_max = ct_max.max(e.abs());
         if t >= 60.0 {
@@ -184,6 +315,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
         for f in fins {
             max_fin = max_fin.max(f.abs());
         }
+        let ap = &cl.guided.ap;
         let demand = ap.unclamped.iter().fold(0.0f64, |m, f| m.max(f.abs()));
         max_demand = max_demand.max(demand);
         if fins.iter().any(|f| f.abs() >= p.fin_limit * (1.0 - 1e-12)) {
@@ -211,14 +343,16 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
                 delta_s2: c.delta_s2,
                 delta_r1: c.delta_r1,
                 delta_r2: c.delta_r2,
-                segment: follower.active_segment(),
+                p: y.nu_r[3],
+                q: y.nu_r[4],
+                r: y.nu_r[5],
+                segment: cl.guided.follower.active_segment(),
             });
         }
         if !finite {
             break;
         }
-        sim.set_controls(c);
-        sim.advance(dt)?;
+        cl.advance(dt)?;
         steps += 1;
     }
     let n = steps.max(1) as f64;

@@ -108,6 +108,10 @@ pub fn depth_step(
         // Heading north, starboard is east: the signed cross-track error to y_ref = 0 is +y.
         let track = TrackReference {
             cross_track: y.position[1],
+            cross_track_rate: {
+                let rot = auv_fmu::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+                (rot * y.velocity_ground)[1]
+            },
             course: 0.0,
             course_rate: 0.0,
         };

@@ -1,18 +1,27 @@
-//! The autopilot (paper section `ssim`; MODEL.md 9): cascaded depth-pitch and track-heading
-//! loops, speed with trim feed-forward, roll nulling mixed into the four fins, and sliding-mode
-//! inner loops as the alternative to the PD inner loops.
+//! The autopilot (paper section `ssim`; MODEL.md 9): depth-pitch and track-heading loops,
+//! speed with trim feed-forward, roll nulling mixed into the four fins, and sliding-mode inner
+//! loops as the alternative to the linear inner laws.
 //!
-//! Signs (MODEL.md 9, all fins as the coefficient table defines them):
-//! - depth: e_z = z_ref - z, theta_ref = theta_trim - (K_pd e_z + K_dd e_z') (deeper needs nose down);
-//! - pitch: e_theta = theta_ref - theta, delta_s = delta_s,trim - (K_pp e_theta + K_dp e_theta')
-//!   (M_uuds < 0: a positive stern plane pitches nose down);
-//! - track: psi_ref = chi_path - (K_py e_ct + K_dy e_ct') with e_ct positive to starboard
-//!   (paper eq. `eyacl` with its e_y read as the signed cross-track error), or LOS;
-//! - yaw: e_psi = psi_ref - psi, delta_r = delta_r,trim + K_rff r_ref - (K_ppsi e_psi + K_dpsi e_psi')
-//!   (N_uudr < 0);
-//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water (a pure PD cannot hold speed against drag);
-//! - roll: delta_a = delta_a,ff + K_pphi e_phi + K_dphi e_phi' (K_uudroll > 0), mixed by kappa
-//!   (paper eq. `erollcontrol`).
+//! Every fin loop is designed in discrete time for the sample time it runs at, with the
+//! coupling's one-sample transport delay and the zero-order hold in the loop model
+//! ([`sampled`], docs/autopilot-design.md): derivative action comes from the measured rates
+//! p, q, r (no differencing), the outer loops have integral action with anti-windup, and each
+//! loop feeds back its own previous command (the delay state of a Jacobi coupling).
+//!
+//! Signs (MODEL.md 9, all fins as the coefficient table defines them), deviations from trim:
+//! - depth: e_z = z_ref,f - z, theta_ref = theta_trim - (K_pd e_z + K_id int e_z) (deeper
+//!   needs nose down), clamped to theta_trim +- theta_ref_limit;
+//! - pitch: delta_s = delta_s,trim + K_pp (theta - theta_ref) + K_dp q + K_w w_e + K_ms mu_s,
+//!   w_e = w_r - w_r,trim the heave through the water (M_uuds < 0: a positive stern plane
+//!   pitches nose down);
+//! - track: psi_ref = chi_path - (K_py e_ct + K_iy int e_ct) with e_ct positive to starboard
+//!   (paper eq. `eyacl` with its e_y read as the signed cross-track error), or LOS, clamped
+//!   to the intercept limit;
+//! - yaw: delta_r = delta_r,trim + K_rff r_ref + K_ppsi (psi - psi_ref) + K_dpsi (r - r_ref)
+//!   + K_v v_e + K_mr mu_r, v_e = v_r - v_r,trim the sway through the water (N_uudr < 0);
+//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water;
+//! - roll: delta_a = delta_a,ff + K_pphi (phi_ref - phi) - K_dphi p + K_ma mu_a
+//!   (K_uudroll > 0), mixed by kappa (paper eq. `erollcontrol`).
 //!
 //! Feed-forwards (trim, turn rudder, propeller-torque roll) come from the autopilot's *design*
 //! model (by default the nominal vehicle), never from the simulated plant: in the robustness
@@ -20,26 +29,31 @@
 
 pub mod blocks;
 pub mod design;
+pub mod sampled;
 
 use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{Controls, Plant};
 use crate::error::ModelError;
 use crate::guidance::{los_heading, HeadingLaw, TrackReference};
+use crate::linearize::linearize;
 use crate::sim::Outputs;
-use crate::trim::{trim, Trim};
-use blocks::{wrap_pi, LowPass, Pd, SlidingMode};
+use crate::trim::trim;
+use blocks::{sat_phi, wrap_pi, LowPass, Pd};
 
 /// Which inner pitch and yaw laws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ControllerKind {
-    /// PD inner loops (paper eqs. `epcl`, `eycl`).
+    /// Linear inner loops (the sampled design).
     Conventional,
     /// Sliding-mode inner loops (paper eqs. `eslidsurp`-`esliduy`), boundary layer Phi.
     Smc,
 }
 
-/// Sliding-mode gains of one inner loop: s = gamma1 e' + gamma2 e, delta = -gamma3 sat(s / Phi).
+/// Sliding-mode gains of one inner loop: s = gamma1 e' + gamma2 e (e' from the measured rate),
+/// delta = -gamma3 sat(s / Phi). Inside the layer the law is linear with K_p = gamma3 gamma2 /
+/// Phi and K_d = gamma3 gamma1 / Phi; the sampled design chooses Phi (and gamma2) so that these
+/// are the designed inner gains, which gives the layer the design's margins in the delayed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SmcGains {
     /// Weight of e', s.
@@ -52,48 +66,67 @@ pub struct SmcGains {
     pub phi: f64,
 }
 
-/// Every gain and limit of the autopilot (SI units, rad). `Default` is the project's design at
-/// 4 kn, derived in docs/autopilot-design.md and checked by the unit tests below.
+/// The largest sample time (communication step) the design supports, s: above it the delayed
+/// loops lose their margins (docs/autopilot-design.md).
+pub const MAX_SAMPLE_TIME: f64 = 0.1;
+
+/// Band of the outer error outside which the integrators hold (anti-windup during captures):
+/// depth m, cross-track m.
+pub const INTEGRAL_BAND_Z: f64 = 2.0;
+pub const INTEGRAL_BAND_Y: f64 = 5.0;
+
+/// Every gain and limit of the autopilot (SI units, rad). `Default` is the sampled design at
+/// 0.05 s and 4 kn (docs/autopilot-design.md, checked by the unit tests below); with
+/// `from_sample_time` (the default) the loop gains are recomputed for the sample time the
+/// autopilot runs at.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Gains {
+    /// Design the loop gains (k_pd .. k_ma, the SMC's gamma1, gamma2, phi) for the sample
+    /// time; false: use them as given.
+    pub from_sample_time: bool,
     /// Depth reference low-pass time constant, s.
     pub z_ref_tau: f64,
-    /// Outer depth PD, rad/m and rad s/m.
+    /// Depth: theta_ref per m of depth error, rad/m; per m s of its integral, rad/(m s).
     pub k_pd: f64,
-    pub k_dd: f64,
+    pub k_id: f64,
     /// Limit of |theta_ref - theta_trim|, rad.
     pub theta_ref_limit: f64,
-    /// Inner pitch PD, rad/rad and rad s/rad.
+    /// Pitch: fin per rad of pitch error, per rad/s of q, per m/s of heave w_e, per rad of
+    /// the previous command.
     pub k_pp: f64,
     pub k_dp: f64,
-    /// Outer cross-track PD, rad/m and rad s/m.
+    pub k_w: f64,
+    pub k_ms: f64,
+    /// Cross-track: psi_ref per m, rad/m; per m s of its integral, rad/(m s).
     pub k_py: f64,
-    pub k_dy: f64,
+    pub k_iy: f64,
     /// Limit of |psi_ref - chi_path| (largest intercept angle), rad.
     pub intercept_limit: f64,
-    /// Heading law: the paper's cross-track PD or LOS.
+    /// Heading law: the cross-track PI or LOS.
     pub heading_law: HeadingLaw,
-    /// Inner yaw PD, rad/rad and rad s/rad.
+    /// Yaw: fin per rad of heading error, per rad/s of r, per m/s of sway v_e, per rad of the
+    /// previous command.
     pub k_ppsi: f64,
     pub k_dpsi: f64,
+    pub k_v: f64,
+    pub k_mr: f64,
     /// Rudder per unit reference yaw rate (turn feed-forward), rad/(rad/s).
     pub k_rff: f64,
     /// Speed PD, rpm/(m/s), rpm/(m/s^2).
     pub k_ps: f64,
     pub k_ds: f64,
-    /// Roll PD, rad/rad and rad s/rad.
+    /// Roll: fin per rad of roll error, per rad/s of p, per rad of the previous command.
     pub k_pphi: f64,
     pub k_dphi: f64,
+    pub k_ma: f64,
     /// Share of the roll command given to the stern planes (paper eq. `erollcontrol`).
     pub kappa: f64,
     /// Sliding-mode inner loops.
     pub smc_pitch: SmcGains,
     pub smc_yaw: SmcGains,
-    /// Derivative filter time constants, s: inner (pitch, yaw, roll, speed) and outer (depth,
-    /// cross-track) loops.
+    /// Derivative filter time constant of the speed loop, s.
     pub t_f: f64,
-    pub t_f_outer: f64,
     /// Actuator limits the autopilot respects (MODEL.md 6): fin rad, propeller rpm.
     pub fin_limit: f64,
     pub rpm_limit: f64,
@@ -101,47 +134,71 @@ pub struct Gains {
 
 impl Default for Gains {
     fn default() -> Self {
+        // The loop gains: sampled::design_gains at h = 0.05 s, 4 kn (a unit test checks them).
         Gains {
+            from_sample_time: true,
             z_ref_tau: 5.0,
-            k_pd: 0.3,
-            k_dd: 0.2,
+            k_pd: 0.18085,
+            k_id: 0.012528,
             theta_ref_limit: 20f64.to_radians(),
-            // Pole placement on [w q theta] at 4 kn: omega 2.5 rad/s, zeta 0.8 (third pole 5.10).
-            k_pp: 2.285954,
-            k_dp: 1.205830,
-            k_py: 0.3,
-            k_dy: 0.2,
+            k_pp: 1.207564,
+            k_dp: 1.001323,
+            k_w: 2.156133,
+            k_ms: -0.394158,
+            k_py: 0.149651,
+            k_iy: 0.010369,
             intercept_limit: 45f64.to_radians(),
             heading_law: HeadingLaw::CrossTrackPd,
-            // Pole placement on [v r psi] at 4 kn: omega 2.5 rad/s, zeta 0.8 (third pole 5.16).
-            k_ppsi: 2.412975,
-            k_dpsi: 1.232148,
+            k_ppsi: 1.438752,
+            k_dpsi: 1.017366,
+            k_v: -2.13288,
+            k_mr: -0.398877,
             // Steady rudder per yaw rate of the linear [v r] block at 4 kn.
             k_rff: 0.301390,
             // Speed pole at 0.5 1/s with K_ds = 50 (design::place_speed).
             k_ps: 946.25,
             k_ds: 50.0,
-            // Roll: K_pphi chosen, K_dphi for zeta 0.7 on [phi p] (omega 6.77 rad/s).
-            k_pphi: 0.5,
-            k_dphi: 0.320008,
+            k_pphi: -0.261372,
+            k_dphi: 0.161086,
+            k_ma: 0.056018,
             kappa: 0.5,
             smc_pitch: SmcGains {
                 gamma1: 1.0,
-                gamma2: 2.0,
+                gamma2: 1.205968,
                 gamma3: 15f64.to_radians(),
-                phi: 0.1,
+                phi: 0.261453,
             },
             smc_yaw: SmcGains {
                 gamma1: 1.0,
-                gamma2: 2.0,
+                gamma2: 1.414193,
                 gamma3: 15f64.to_radians(),
-                phi: 0.1,
+                phi: 0.257331,
             },
             t_f: 0.05,
-            t_f_outer: 1.0,
             fin_limit: 15f64.to_radians(),
             rpm_limit: 2000.0,
         }
+    }
+}
+
+impl Gains {
+    /// Checks that every gain and limit is finite and every limit positive.
+    pub fn validate(&self) -> Result<(), String> {
+        let g = self;
+        let all = [
+            g.z_ref_tau, g.k_pd, g.k_id, g.theta_ref_limit, g.k_pp, g.k_dp, g.k_w, g.k_ms,
+            g.k_py, g.k_iy, g.intercept_limit, g.k_ppsi, g.k_dpsi, g.k_v, g.k_mr, g.k_rff,
+            g.k_ps, g.k_ds, g.k_pphi, g.k_dphi, g.k_ma, g.kappa, g.t_f, g.fin_limit,
+            g.rpm_limit, g.smc_pitch.gamma1, g.smc_pitch.gamma2, g.smc_pitch.gamma3,
+            g.smc_pitch.phi, g.smc_yaw.gamma1, g.smc_yaw.gamma2, g.smc_yaw.gamma3, g.smc_yaw.phi,
+        ];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err("a gain is not finite".into());
+        }
+        if !(g.fin_limit > 0.0 && g.rpm_limit > 0.0 && g.theta_ref_limit > 0.0 && g.intercept_limit > 0.0) {
+            return Err("a limit is not positive".into());
+        }
+        Ok(())
     }
 }
 
@@ -154,125 +211,49 @@ pub struct References {
     pub u: f64,
     /// Roll, rad.
     pub phi: f64,
-    /// Track to follow (cross-track error, path course, course rate).
+    /// Track to follow (cross-track error and its rate, path course, course rate).
     pub track: TrackReference,
 }
 
-/// The inner law of a cascade.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-enum Inner {
-    Pd(Pd),
-    Smc(SlidingMode),
+/// The run-time state of the fin loops: integrators and each loop's previous command.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LoopState {
+    /// int e_z dt, m s; int e_ct dt, m s.
+    pub int_z: f64,
+    pub int_y: f64,
+    /// Previous command deviations of the pitch, yaw and roll loops, rad.
+    pub mu_s: f64,
+    pub mu_r: f64,
+    pub mu_a: f64,
 }
 
-impl Inner {
-    fn new(kind: ControllerKind, kp: f64, kd: f64, smc: &SmcGains, g: &Gains, angle: bool) -> Self {
-        match kind {
-            ControllerKind::Conventional => {
-                Inner::Pd(Pd::new(kp, kd, g.t_f, -1.0, g.fin_limit, angle))
-            }
-            ControllerKind::Smc => Inner::Smc(SlidingMode::new(
-                smc.gamma1,
-                smc.gamma2,
-                smc.gamma3,
-                smc.phi,
-                g.t_f,
-                -1.0,
-                g.fin_limit,
-                angle,
-            )),
-        }
-    }
-
-    fn step(&mut self, e: f64, ff: f64, dt: f64) -> f64 {
-        match self {
-            Inner::Pd(pd) => pd.step(e, ff, dt),
-            Inner::Smc(s) => s.step(e, ff, dt),
-        }
-    }
-}
-
-/// Depth-pitch cascade: z_ref low-pass -> outer PD -> theta_ref -> inner PD/SMC -> delta_s.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct DepthPitch {
-    z_filter: LowPass,
-    outer: Pd,
-    inner: Inner,
+/// The whole autopilot: owns every loop's state; one `step` per control period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Autopilot {
+    pub kind: ControllerKind,
+    /// The gains in use (designed for `tuned_dt` when `from_sample_time`).
+    pub gains: Gains,
+    tuned_dt: Option<f64>,
+    u_design: f64,
     theta_trim: f64,
-    delta_trim: f64,
-    /// Last pitch reference, rad.
-    pub theta_ref: f64,
-}
-
-impl DepthPitch {
-    pub fn new(kind: ControllerKind, g: &Gains, trim: &Trim) -> Self {
-        DepthPitch {
-            z_filter: LowPass::new(g.z_ref_tau),
-            outer: Pd::new(g.k_pd, g.k_dd, g.t_f_outer, -1.0, g.theta_ref_limit, false),
-            inner: Inner::new(kind, g.k_pp, g.k_dp, &g.smc_pitch, g, false),
-            theta_trim: trim.theta,
-            delta_trim: trim.delta_s,
-            theta_ref: trim.theta,
-        }
-    }
-
-    /// Starts the reference filter at the present depth (no step at switch-on).
-    pub fn reset_reference(&mut self, z: f64) {
-        self.z_filter.reset(z);
-    }
-
-    /// The filtered depth reference, m.
-    pub fn z_ref_filtered(&self) -> Option<f64> {
-        self.z_filter.value()
-    }
-
-    /// Stern-plane command (each plane), rad.
-    pub fn step(&mut self, z_ref: f64, z: f64, theta: f64, dt: f64) -> f64 {
-        let zf = self.z_filter.step(z_ref, dt);
-        self.theta_ref = self.outer.step(zf - z, self.theta_trim, dt);
-        self.inner.step(self.theta_ref - theta, self.delta_trim, dt)
-    }
-}
-
-/// Track-heading cascade: cross-track error -> psi_ref (PD or LOS) -> inner PD/SMC -> delta_r.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Heading {
-    law: HeadingLaw,
-    outer: Pd,
-    inner: Inner,
-    k_rff: f64,
-    intercept_limit: f64,
-    delta_trim: f64,
-    /// Last heading reference, rad.
-    pub psi_ref: f64,
-}
-
-impl Heading {
-    pub fn new(kind: ControllerKind, g: &Gains, trim: &Trim) -> Self {
-        Heading {
-            law: g.heading_law,
-            outer: Pd::new(g.k_py, g.k_dy, g.t_f_outer, -1.0, g.intercept_limit, false),
-            inner: Inner::new(kind, g.k_ppsi, g.k_dpsi, &g.smc_yaw, g, true),
-            k_rff: g.k_rff,
-            intercept_limit: g.intercept_limit,
-            delta_trim: trim.delta_r,
-            psi_ref: 0.0,
-        }
-    }
-
-    /// Rudder command (each rudder), rad.
-    pub fn step(&mut self, track: &TrackReference, psi: f64, dt: f64) -> f64 {
-        let offset = match self.law {
-            HeadingLaw::CrossTrackPd => self.outer.step(track.cross_track, 0.0, dt),
-            HeadingLaw::Los { lookahead } => {
-                wrap_pi(los_heading(0.0, track.cross_track, lookahead))
-                    .clamp(-self.intercept_limit, self.intercept_limit)
-            }
-        };
-        self.psi_ref = wrap_pi(track.course + offset);
-        let ff = self.delta_trim + self.k_rff * track.course_rate;
-        self.inner.step(wrap_pi(self.psi_ref - psi), ff, dt)
-    }
+    delta_s_trim: f64,
+    delta_r_trim: f64,
+    /// Sway and heave through the water of the design trim, m/s (the loops feed back the
+    /// deviations from them).
+    v_trim: f64,
+    w_trim: f64,
+    z_filter: LowPass,
+    speed: Speed,
+    state: LoopState,
+    /// Roll feed-forward coefficients of the design model: -K_prop(n) / (K_uudroll u|u|).
+    b1: f64,
+    b2: f64,
+    b3: f64,
+    k_roll: f64,
+    theta_ref: f64,
+    psi_ref: f64,
+    /// Commands before the fin clamp of the last step (diagnostics).
+    pub unclamped: [f64; 4],
 }
 
 /// Speed: trim feed-forward n_trim(u_ref), recomputed only when u_ref changes, plus PD.
@@ -310,24 +291,6 @@ impl Speed {
     }
 }
 
-/// Roll: PD on e_phi plus the fin command that cancels the propeller torque of the design model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Roll {
-    pd: Pd,
-}
-
-impl Roll {
-    pub fn new(g: &Gains) -> Self {
-        Roll {
-            pd: Pd::new(g.k_pphi, g.k_dphi, g.t_f, 1.0, 2.0 * g.fin_limit, true),
-        }
-    }
-
-    pub fn step(&mut self, phi_ref: f64, phi: f64, feed_forward: f64, dt: f64) -> f64 {
-        self.pd.step(wrap_pi(phi_ref - phi), feed_forward, dt)
-    }
-}
-
 /// The paper's fin mixing (eq. `erollcontrol`), each fin clamped to +-fin_limit.
 pub fn mix_fins(delta_s: f64, delta_r: f64, delta_a: f64, kappa: f64, fin_limit: f64) -> [f64; 4] {
     let c = |d: f64| d.clamp(-fin_limit, fin_limit);
@@ -339,22 +302,19 @@ pub fn mix_fins(delta_s: f64, delta_r: f64, delta_a: f64, kappa: f64, fin_limit:
     ]
 }
 
-/// The whole autopilot: owns every loop's state; one `step` per control period.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Autopilot {
-    pub kind: ControllerKind,
-    pub gains: Gains,
-    depth: DepthPitch,
-    heading: Heading,
-    speed: Speed,
-    roll: Roll,
-    /// Roll feed-forward coefficients of the design model: -K_prop(n) / (K_uudroll u|u|).
-    b1: f64,
-    b2: f64,
-    b3: f64,
-    k_roll: f64,
-    /// Commands before the fin clamp of the last step (diagnostics).
-    pub unclamped: [f64; 4],
+/// Conditional integration (anti-windup): integrate `e` only inside `band` and while the
+/// reference it drives is not held at its limit in the direction the error pushes; the
+/// integral term itself is held within `term_limit`.
+fn integrate(int: f64, e: f64, dt: f64, band: f64, pushing_limit: bool, k: f64, term_limit: f64) -> f64 {
+    if e.abs() > band || pushing_limit {
+        return int;
+    }
+    let next = int + e * dt;
+    if k != 0.0 && (k * next).abs() > term_limit {
+        (term_limit / k.abs()).copysign(next)
+    } else {
+        next
+    }
 }
 
 impl Autopilot {
@@ -371,50 +331,162 @@ impl Autopilot {
         Ok(Autopilot {
             kind,
             gains,
-            depth: DepthPitch::new(kind, &gains, &t),
-            heading: Heading::new(kind, &gains, &t),
+            tuned_dt: None,
+            u_design,
+            theta_trim: t.theta,
+            delta_s_trim: t.delta_s,
+            delta_r_trim: t.delta_r,
+            v_trim: t.velocity()[1],
+            w_trim: t.velocity()[2],
+            z_filter: LowPass::new(gains.z_ref_tau),
             speed: Speed::new(&gains, design.clone()),
-            roll: Roll::new(&gains),
+            state: LoopState::default(),
             b1: p.b1,
             b2: p.b2,
             b3: p.b3,
             k_roll: p.K_uudroll,
+            theta_ref: t.theta,
+            psi_ref: 0.0,
             unclamped: [0.0; 4],
         })
     }
 
     /// Starts the depth reference filter at the present depth.
     pub fn reset_depth_reference(&mut self, z: f64) {
-        self.depth.reset_reference(z);
+        self.z_filter.reset(z);
     }
 
     pub fn theta_ref(&self) -> f64 {
-        self.depth.theta_ref
+        self.theta_ref
     }
 
     pub fn psi_ref(&self) -> f64 {
-        self.heading.psi_ref
+        self.psi_ref
     }
 
     pub fn z_ref_filtered(&self) -> Option<f64> {
-        self.depth.z_ref_filtered()
+        self.z_filter.value()
+    }
+
+    pub fn loop_state(&self) -> &LoopState {
+        &self.state
+    }
+
+    /// The sample time the gains are designed for, s (None: not yet / fixed gains).
+    pub fn tuned_dt(&self) -> Option<f64> {
+        self.tuned_dt
+    }
+
+    /// Checks a restored autopilot: gains finite, integrator terms within their limits,
+    /// previous commands within the fin range.
+    pub fn validate(&self) -> Result<(), String> {
+        self.gains.validate()?;
+        let g = &self.gains;
+        let s = &self.state;
+        let finite = [s.int_z, s.int_y, s.mu_s, s.mu_r, s.mu_a, self.theta_ref, self.psi_ref];
+        if finite.iter().any(|v| !v.is_finite()) {
+            return Err("autopilot state is not finite".into());
+        }
+        let tol = 1.0 + 1e-9;
+        if (g.k_id * s.int_z).abs() > tol * g.theta_ref_limit / 2.0
+            || (g.k_iy * s.int_y).abs() > tol * g.intercept_limit / 2.0
+        {
+            return Err("autopilot integrator beyond its anti-windup limit".into());
+        }
+        if [s.mu_s, s.mu_r].iter().any(|m| m.abs() > 2.0 * g.fin_limit * tol) || s.mu_a.abs() > 4.0 * g.fin_limit * tol {
+            return Err("autopilot previous command beyond the fin range".into());
+        }
+        Ok(())
+    }
+
+    /// Designs the loop gains for sample time `dt` (s) if they follow the sample time.
+    fn tune(&mut self, dt: f64) -> Result<(), ModelError> {
+        if !self.gains.from_sample_time || self.tuned_dt == Some(dt) {
+            return Ok(());
+        }
+        let t = trim(&self.speed.design, self.u_design)?;
+        let lin = linearize(&self.speed.design, &t);
+        self.gains = sampled::design_gains(&self.gains, &lin, dt)?.0;
+        self.tuned_dt = Some(dt);
+        Ok(())
     }
 
     /// One control period: measurements from `y`, references `r`, period `dt` (s).
     pub fn step(&mut self, y: &Outputs, r: &References, dt: f64) -> Result<Controls, ModelError> {
+        self.tune(dt)?;
+        let g = self.gains;
         let (phi, theta, psi) = (y.euler[0], y.euler[1], y.euler[2]);
+        let [p, q, rr] = [y.nu_r[3], y.nu_r[4], y.nu_r[5]];
         // Speed through water U = |v_r|, as the trim defines it (u_r = U cos alpha cos beta).
         let u = y.nu_r[0];
         let n = self.speed.step(r.u, y.speed, dt)?;
-        let ds = self.depth.step(r.z, y.position[2], theta, dt);
-        let dr = self.heading.step(&r.track, psi, dt);
-        // Fin roll command that cancels the propeller torque at the commanded n.
+        let mut st = self.state;
+
+        // Depth and pitch.
+        let zf = self.z_filter.step(r.z, dt);
+        let e_z = zf - y.position[2];
+        let w_e = y.nu_r[2] - self.w_trim;
+        let outer_z = |int: f64| g.k_pd * e_z + g.k_id * int;
+        let lim = g.theta_ref_limit;
+        let pushing = outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0;
+        st.int_z = integrate(st.int_z, e_z, dt, INTEGRAL_BAND_Z, pushing, g.k_id, lim / 2.0);
+        self.theta_ref = self.theta_trim - outer_z(st.int_z).clamp(-lim, lim);
+        let e_theta = theta - self.theta_ref;
+        let ds_dev = g.k_w * w_e
+            + g.k_ms * st.mu_s
+            + match self.kind {
+                ControllerKind::Conventional => g.k_pp * e_theta + g.k_dp * q,
+                ControllerKind::Smc => {
+                    let s = &g.smc_pitch;
+                    let surface = s.gamma1 * q + s.gamma2 * e_theta;
+                    s.gamma3 * sat_phi(surface, s.phi)
+                }
+            };
+        let ds_dev = ds_dev.clamp(-g.fin_limit - self.delta_s_trim, g.fin_limit - self.delta_s_trim);
+        st.mu_s = ds_dev;
+        let ds = self.delta_s_trim + ds_dev;
+
+        // Track and heading.
+        let tr = &r.track;
+        let e_y = tr.cross_track;
+        let ilim = g.intercept_limit;
+        let outer_y = |int: f64| match g.heading_law {
+            HeadingLaw::CrossTrackPd => g.k_py * e_y + g.k_iy * int,
+            HeadingLaw::Los { lookahead } => -los_heading(0.0, e_y, lookahead) + g.k_iy * int,
+        };
+        let pushing = outer_y(st.int_y).abs() >= ilim && outer_y(st.int_y) * e_y > 0.0;
+        st.int_y = integrate(st.int_y, e_y, dt, INTEGRAL_BAND_Y, pushing, g.k_iy, ilim / 2.0);
+        self.psi_ref = wrap_pi(tr.course - outer_y(st.int_y).clamp(-ilim, ilim));
+        let e_psi = wrap_pi(psi - self.psi_ref);
+        let v_e = y.nu_r[1] - self.v_trim;
+        let r_err = rr - tr.course_rate;
+        let dr_dev = g.k_v * v_e
+            + g.k_mr * st.mu_r
+            + g.k_rff * tr.course_rate
+            + match self.kind {
+                ControllerKind::Conventional => g.k_ppsi * e_psi + g.k_dpsi * r_err,
+                ControllerKind::Smc => {
+                    let s = &g.smc_yaw;
+                    let surface = s.gamma1 * r_err + s.gamma2 * e_psi;
+                    s.gamma3 * sat_phi(surface, s.phi)
+                }
+            };
+        let dr_dev = dr_dev.clamp(-g.fin_limit - self.delta_r_trim, g.fin_limit - self.delta_r_trim);
+        st.mu_r = dr_dev - g.k_rff * tr.course_rate;
+        let dr = self.delta_r_trim + dr_dev;
+
+        // Roll: the fin command that cancels the propeller torque at the commanded n, plus the
+        // loop.
         let ns = n / 60.0;
         let k_prop = self.b1 * ns * ns.abs() + self.b2 * ns + self.b3;
         let uu = (u * u.abs()).max(0.25);
         let da_ff = -k_prop / (self.k_roll * uu);
-        let da = self.roll.step(r.phi, phi, da_ff, dt);
-        let g = &self.gains;
+        let da_dev = (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)
+            .clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
+        st.mu_a = da_dev;
+        let da = (da_ff + da_dev).clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
+        self.state = st;
+
         self.unclamped = mix_fins(ds, dr, da, g.kappa, f64::INFINITY);
         let f = mix_fins(ds, dr, da, g.kappa, g.fin_limit);
         Ok(Controls {
@@ -429,10 +501,10 @@ impl Autopilot {
 
 #[cfg(test)]
 mod tests {
-    //! The design of docs/autopilot-design.md, recomputed from the linearisation.
-    use super::design::*;
+    //! The sampled design of docs/autopilot-design.md, recomputed from the linearisation.
+    use super::sampled::*;
     use super::*;
-    use crate::linearize::{linearize, Linearization};
+    use crate::linearize::Linearization;
     use crate::params::{VehicleParams, KNOT_MPS};
 
     fn lin_4kn() -> Linearization {
@@ -441,151 +513,98 @@ mod tests {
         linearize(&plant, &t)
     }
 
-    /// The dominant complex pair and the remaining real pole.
-    fn split(poles: &[nalgebra::Complex<f64>]) -> (nalgebra::Complex<f64>, f64) {
-        let pair = *poles.iter().find(|p| p.im > 1e-9).expect("a complex pair");
-        let real = poles
-            .iter()
-            .find(|p| p.im.abs() <= 1e-9)
-            .expect("a real pole")
-            .re;
-        (pair, real)
-    }
-
     #[test]
-    fn the_open_loop_is_unstable_so_the_design_keeps_w_and_v() {
+    fn default_gains_are_the_design_at_50_ms() {
         let lin = lin_4kn();
-        for plane in [Plane::Vertical, Plane::Horizontal] {
-            let (a, _) = inner_block(&lin, plane);
-            let ev = nalgebra::DMatrix::from_column_slice(3, 3, a.as_slice()).complex_eigenvalues();
-            assert!(ev.iter().any(|p| p.re > 0.9), "{plane:?}: {ev:?}");
-        }
-    }
-
-    #[test]
-    fn inner_pd_gains_are_the_pole_placement() {
-        let lin = lin_4kn();
-        let g = Gains::default();
-        for (plane, kp, kd) in [
-            (Plane::Vertical, g.k_pp, g.k_dp),
-            (Plane::Horizontal, g.k_ppsi, g.k_dpsi),
-        ] {
-            let d = place_inner(&lin, plane, 2.5, 0.8);
-            assert!((d.kp - kp).abs() < 1e-4 * kp, "{plane:?} {d:?}");
-            assert!((d.kd - kd).abs() < 1e-4 * kd, "{plane:?} {d:?}");
-            let (pair, real) = split(&inner_poles(&lin, plane, kp, kd));
-            assert!(
-                (pair.norm() - 2.5).abs() < 1e-3,
-                "{plane:?} omega {}",
-                pair.norm()
-            );
-            assert!(
-                (damping(&pair) - 0.8).abs() < 1e-3,
-                "{plane:?} zeta {}",
-                damping(&pair)
-            );
-            assert!(
-                (real + d.third_pole).abs() < 1e-3 && real < -4.0,
-                "{plane:?} {real}"
-            );
-        }
-    }
-
-    #[test]
-    fn cascades_are_stable_and_damped() {
-        let lin = lin_4kn();
-        let g = Gains::default();
-        let smc = |s: &SmcGains| (s.gamma3 * s.gamma2 / s.phi, s.gamma3 * s.gamma1 / s.phi);
-        let (sp, sd) = smc(&g.smc_pitch);
-        let (yp, yd) = smc(&g.smc_yaw);
-        let cases = [
-            (
-                Plane::Vertical,
-                OuterLaw::Pd {
-                    kp: g.k_pd,
-                    kd: g.k_dd,
-                },
-                g.k_pp,
-                g.k_dp,
-            ),
-            (
-                Plane::Vertical,
-                OuterLaw::Pd {
-                    kp: g.k_pd,
-                    kd: g.k_dd,
-                },
-                sp,
-                sd,
-            ),
-            (
-                Plane::Horizontal,
-                OuterLaw::Pd {
-                    kp: g.k_py,
-                    kd: g.k_dy,
-                },
-                g.k_ppsi,
-                g.k_dpsi,
-            ),
-            (
-                Plane::Horizontal,
-                OuterLaw::Pd {
-                    kp: g.k_py,
-                    kd: g.k_dy,
-                },
-                yp,
-                yd,
-            ),
-            (
-                Plane::Horizontal,
-                OuterLaw::Los { delta: 10.0 },
-                g.k_ppsi,
-                g.k_dpsi,
-            ),
-            (Plane::Horizontal, OuterLaw::Los { delta: 10.0 }, yp, yd),
+        let (g, _) = design_gains(&Gains::default(), &lin, 0.05).unwrap();
+        let d = Gains::default();
+        let pairs = [
+            ("k_pd", g.k_pd, d.k_pd),
+            ("k_id", g.k_id, d.k_id),
+            ("k_pp", g.k_pp, d.k_pp),
+            ("k_dp", g.k_dp, d.k_dp),
+            ("k_w", g.k_w, d.k_w),
+            ("k_ms", g.k_ms, d.k_ms),
+            ("k_py", g.k_py, d.k_py),
+            ("k_iy", g.k_iy, d.k_iy),
+            ("k_ppsi", g.k_ppsi, d.k_ppsi),
+            ("k_dpsi", g.k_dpsi, d.k_dpsi),
+            ("k_v", g.k_v, d.k_v),
+            ("k_mr", g.k_mr, d.k_mr),
+            ("k_pphi", g.k_pphi, d.k_pphi),
+            ("k_dphi", g.k_dphi, d.k_dphi),
+            ("k_ma", g.k_ma, d.k_ma),
+            ("smc_pitch.gamma2", g.smc_pitch.gamma2, d.smc_pitch.gamma2),
+            ("smc_pitch.phi", g.smc_pitch.phi, d.smc_pitch.phi),
+            ("smc_yaw.gamma2", g.smc_yaw.gamma2, d.smc_yaw.gamma2),
+            ("smc_yaw.phi", g.smc_yaw.phi, d.smc_yaw.phi),
         ];
-        for (plane, outer, kp, kd) in cases {
-            let poles = cascade_poles(&lin, plane, outer, kp, kd, g.t_f_outer, g.t_f);
-            let zmin = poles.iter().map(damping).fold(f64::INFINITY, f64::min);
-            let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
-            assert!(zmin >= 0.5, "{plane:?} {outer:?} damping {zmin}: {poles:?}");
-            assert!(slowest > 0.19, "{plane:?} {outer:?} slowest {slowest}");
+        for (name, designed, _) in pairs {
+            eprintln!("{name}: {designed:.6}");
+        }
+        for (name, designed, default) in pairs {
+            assert!(
+                (designed - default).abs() <= 2e-3 * designed.abs().max(1e-3),
+                "{name}: designed {designed}, default {default}"
+            );
         }
     }
 
     #[test]
-    fn smc_boundary_layer_is_a_stable_high_gain_loop() {
+    fn margins_hold_at_every_supported_sample_time_with_and_without_the_delay() {
         let lin = lin_4kn();
-        let g = Gains::default();
-        for (plane, s, kd_pd) in [
-            (Plane::Vertical, g.smc_pitch, g.k_dp),
-            (Plane::Horizontal, g.smc_yaw, g.k_dpsi),
-        ] {
-            let (kp, kd) = (s.gamma3 * s.gamma2 / s.phi, s.gamma3 * s.gamma1 / s.phi);
-            assert!(
-                kd > 2.0 * kd_pd,
-                "the layer is at least twice as stiff as the PD"
-            );
-            let poles = inner_poles(&lin, plane, kp, kd);
-            assert!(poles.iter().all(|p| p.re < -1.5), "{plane:?} {poles:?}");
-            assert!(s.gamma3 <= g.fin_limit + 1e-15);
+        for h in [0.01, 0.02, 0.05, 0.1] {
+            let (g, _) = design_gains(&Gains::default(), &lin, h).unwrap();
+            for which in LOOPS {
+                let model = sampled_loop(&lin, which, g.kappa, h);
+                let f = feedback_of(&g, which);
+                for delay in [0, 1] {
+                    let m = model.margins(&f, delay);
+                    assert!(
+                        m.stable && m.gain_db >= 6.0 && m.phase_deg >= 40.0 && m.delay_s > 0.0,
+                        "h {h} {which:?} delay {delay}: {m:?}"
+                    );
+                }
+            }
         }
     }
 
     #[test]
-    fn feed_forwards_and_slow_loops() {
+    fn frequency_margins_agree_with_the_state_space_loop_and_its_eigenvalues() {
         let lin = lin_4kn();
-        let g = Gains::default();
-        assert!((rudder_per_yaw_rate(&lin) - g.k_rff).abs() < 1e-5);
-        assert!((speed_pole(&lin, g.k_ps, g.k_ds) - 0.5).abs() < 1e-3);
-        let (kd, omega) = place_roll(&lin, g.kappa, g.k_pphi, 0.7);
-        assert!((kd - g.k_dphi).abs() < 1e-5, "{kd}");
-        let poles = roll_poles(&lin, g.kappa, g.k_pphi, g.k_dphi);
-        for p in &poles {
+        let h = 0.05;
+        let (g, _) = design_gains(&Gains::default(), &lin, h).unwrap();
+        for which in LOOPS {
+            let model = sampled_loop(&lin, which, g.kappa, h);
+            let f = feedback_of(&g, which);
+            let m = model.margins(&f, 1);
+            // The loop transfer from the state-space model has |L| = 1 at the crossover, with
+            // the phase margin found from the polynomials.
+            let l = model.loop_transfer(&f, 1, m.crossover);
+            assert!((l.norm() - 1.0).abs() < 1e-4, "{which:?} {l}");
+            assert!(((-l).arg().to_degrees().abs() - m.phase_deg).abs() < 1e-3);
+            // Scaling the loop gain inside the gain margin keeps the closed loop stable (the
+            // memory gain belongs to the controller and is not scaled); well past it, not.
+            let k = 10f64.powf(m.gain_db / 20.0);
+            for s in [k.powf(0.95), k.powf(-0.95)] {
+                assert!(spectral_radius(&model.closed_loop(&f, s, 1)) < 1.0, "{which:?} {s}");
+            }
+            let past = [k.powf(1.05), k.powf(-1.05)];
             assert!(
-                (p.norm() - omega).abs() < 1e-3 && (damping(p) - 0.7).abs() < 1e-3,
-                "{p}"
+                past.iter().any(|&s| spectral_radius(&model.closed_loop(&f, s, 1)) > 1.0),
+                "{which:?}: the gain margin {} dB is not where the loop goes unstable",
+                m.gain_db
             );
         }
+    }
+
+    #[test]
+    fn gains_follow_the_sample_time() {
+        let lin = lin_4kn();
+        let (a, _) = design_gains(&Gains::default(), &lin, 0.02).unwrap();
+        let (b, _) = design_gains(&Gains::default(), &lin, 0.1).unwrap();
+        assert!(a != b);
+        assert!(design_gains(&Gains::default(), &lin, f64::NAN).is_err());
     }
 
     #[test]
@@ -603,26 +622,41 @@ mod tests {
     fn autopilot_holds_trim_commands_at_trim() {
         let plant = Plant::new(VehicleParams::default()).unwrap();
         let t = trim(&plant, 4.0 * KNOT_MPS).unwrap();
-        let mut ap = Autopilot::new(
-            ControllerKind::Conventional,
-            Gains::default(),
-            &plant,
-            t.speed,
-        )
-        .unwrap();
-        let mut y =
-            crate::sim::Outputs::of(&t.state([0.0, 0.0, 60.0], 0.0), &Default::default(), 0.0);
-        y.euler[0] = 0.0; // roll already nulled
-        ap.reset_depth_reference(60.0);
-        let r = References {
-            z: 60.0,
-            u: t.speed,
-            phi: 0.0,
-            track: TrackReference::default(),
-        };
-        let c = ap.step(&y, &r, 0.01).unwrap();
-        assert!((c.n_rpm - t.n_rpm).abs() < 1e-6);
-        assert!(((c.delta_s1 + c.delta_s2) / 2.0 - t.delta_s).abs() < 1e-9);
-        assert!(((c.delta_r1 + c.delta_r2) / 2.0 - t.delta_r).abs() < 1e-9);
+        for kind in [ControllerKind::Conventional, ControllerKind::Smc] {
+            let mut ap = Autopilot::new(kind, Gains::default(), &plant, t.speed).unwrap();
+            let y =
+                crate::sim::Outputs::of(&t.state([0.0, 0.0, 60.0], 0.0), &Default::default(), 0.0);
+            ap.reset_depth_reference(60.0);
+            let r = References {
+                z: 60.0,
+                u: t.speed,
+                phi: t.phi,
+                track: TrackReference {
+                    cross_track_rate: (crate::kinematics::rotation_zyx(t.phi, t.theta, 0.0)
+                        * y.velocity_ground)[1],
+                    ..Default::default()
+                },
+            };
+            let c = ap.step(&y, &r, 0.05).unwrap();
+            assert!((c.n_rpm - t.n_rpm).abs() < 1e-6);
+            assert!(((c.delta_s1 + c.delta_s2) / 2.0 - t.delta_s).abs() < 1e-6);
+            assert!(((c.delta_r1 + c.delta_r2) / 2.0 - t.delta_r).abs() < 1e-6);
+            ap.validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn restored_state_is_validated() {
+        let plant = Plant::new(VehicleParams::default()).unwrap();
+        let mut ap =
+            Autopilot::new(ControllerKind::Conventional, Gains::default(), &plant, 2.0).unwrap();
+        ap.validate().unwrap();
+        ap.state.int_z = f64::NAN;
+        assert!(ap.validate().is_err());
+        ap.state.int_z = 1e6;
+        assert!(ap.validate().is_err());
+        ap.state.int_z = 0.0;
+        ap.state.mu_s = 2.0;
+        assert!(ap.validate().is_err());
     }
 }

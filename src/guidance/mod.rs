@@ -382,6 +382,10 @@ pub fn los_heading(course: f64, cross_track: f64, lookahead: f64) -> f64 {
 pub struct TrackReference {
     /// Signed cross-track error, m (positive: vehicle to starboard of the path).
     pub cross_track: f64,
+    /// Its rate from the measured ground velocity (its component along the starboard normal),
+    /// m/s: the autopilot's derivative action, no differencing.
+    #[serde(default)]
+    pub cross_track_rate: f64,
     /// Path course at the nearest point, rad.
     pub course: f64,
     /// Rate of the path course as the vehicle moves, rad/s (the arc's feed-forward).
@@ -455,8 +459,10 @@ impl PathFollower {
         } else {
             1.0
         };
+        let normal = Vector2::new(-t[1], t[0]);
         TrackReference {
             cross_track: proj.cross_track,
+            cross_track_rate: velocity.dot(&normal),
             course: proj.course,
             course_rate: proj.curvature * along_speed * scale,
         }

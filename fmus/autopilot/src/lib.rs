@@ -176,6 +176,11 @@ impl AutopilotModel {
                 phi: phi_ref,
                 track: TrackReference {
                     cross_track: 0.0,
+                    // The sway part of the ground velocity across the commanded heading.
+                    cross_track_rate: {
+                        let (_, vel) = horizontal(&y);
+                        -psi_ref.sin() * vel[0] + psi_ref.cos() * vel[1]
+                    },
                     course: psi_ref,
                     course_rate: 0.0,
                 },

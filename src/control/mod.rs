@@ -242,6 +242,9 @@ pub struct Autopilot {
     /// deviations from them).
     v_trim: f64,
     w_trim: f64,
+    /// Steady sway per unit yaw rate of the design model, m/s per rad/s: the turn's
+    /// side-slip, fed forward to the sway feedback and the heading reference.
+    v_per_r: f64,
     z_filter: LowPass,
     speed: Speed,
     state: LoopState,
@@ -337,6 +340,7 @@ impl Autopilot {
             delta_s_trim: t.delta_s,
             delta_r_trim: t.delta_r,
             v_trim: t.velocity()[1],
+            v_per_r: design::sway_per_yaw_rate(&linearize(design, &t)),
             w_trim: t.velocity()[2],
             z_filter: LowPass::new(gains.z_ref_tau),
             speed: Speed::new(&gains, design.clone()),
@@ -456,9 +460,13 @@ impl Autopilot {
         };
         let pushing = outer_y(st.int_y).abs() >= ilim && outer_y(st.int_y) * e_y > 0.0;
         st.int_y = integrate(st.int_y, e_y, dt, INTEGRAL_BAND_Y, pushing, g.k_iy, ilim / 2.0);
-        self.psi_ref = wrap_pi(tr.course - outer_y(st.int_y).clamp(-ilim, ilim));
+        // In a steady turn the heading lies inside the course by the side-slip v / U.
+        let v_ff = self.v_per_r * tr.course_rate;
+        self.psi_ref = wrap_pi(
+            tr.course - outer_y(st.int_y).clamp(-ilim, ilim) - (v_ff / self.u_design).atan(),
+        );
         let e_psi = wrap_pi(psi - self.psi_ref);
-        let v_e = y.nu_r[1] - self.v_trim;
+        let v_e = y.nu_r[1] - self.v_trim - v_ff;
         let r_err = rr - tr.course_rate;
         let dr_dev = g.k_v * v_e
             + g.k_mr * st.mu_r

@@ -8,8 +8,9 @@
 //! the control law lives in the library, so the FMU and `run_mission` compute the same
 //! commands from the same measurements.
 
-use auv_fmu::control::{Autopilot, References};
-use auv_fmu::guidance::{PathFollower, TrackReference};
+use auv_fmu::control::{Autopilot, References, MAX_SAMPLE_TIME};
+use auv_fmu::guidance::TrackReference;
+use auv_fmu::mission::GuidedAutopilot;
 use auv_fmu::kinematics::rotation_zyx;
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
@@ -46,8 +47,8 @@ struct Settings {
 /// The running controller, built from the settings when they are complete.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Running {
-    ap: Autopilot,
-    follower: PathFollower,
+    /// The library's guidance + autopilot for one control sample (as run_mission uses it).
+    guided: GuidedAutopilot,
     /// Whether the depth reference filter was started (at the first measured depth).
     started: bool,
     commands: Controls,
@@ -69,7 +70,7 @@ pub struct AutopilotModel {
 }
 
 /// Bumped whenever the serialised layout of [`AutopilotModel`] changes.
-const STATE_FORMAT: u32 = 1;
+const STATE_FORMAT: u32 = 2;
 
 const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF];
 
@@ -85,7 +86,7 @@ fn measurement_index(var: Var) -> Option<usize> {
 }
 
 /// The plant outputs the autopilot reads, as the library's record of them. Fields the
-/// autopilot does not use (v_r, w_r, alpha, beta, current speeds) are 0.
+/// autopilot does not use (alpha, beta, current speeds) are 0.
 pub fn outputs_from(m: &[f64; MEASUREMENTS.len()]) -> Outputs {
     let at = |name: &str| {
         m[MEASUREMENTS
@@ -97,7 +98,14 @@ pub fn outputs_from(m: &[f64; MEASUREMENTS.len()]) -> Outputs {
         position: Vector3::new(at("x"), at("y"), at("z")),
         euler: Vector3::new(at("phi"), at("theta"), at("psi")),
         velocity_ground: Vector3::new(at("u"), at("v"), at("w")),
-        nu_r: Vector6::new(at("u_r"), 0.0, 0.0, at("p"), at("q"), at("r")),
+        nu_r: Vector6::new(
+            at("u_r"),
+            at("v_r"),
+            at("w_r"),
+            at("p"),
+            at("q"),
+            at("r"),
+        ),
         speed: at("speed"),
         alpha: 0.0,
         beta: 0.0,
@@ -130,12 +138,11 @@ impl AutopilotModel {
         let trim = auv_fmu::trim(&design, u_design)
             .map_err(|e| format!("no design trim at {u_design} m/s: {e}"))?;
         let ap = Autopilot::new(c.kind, c.gains(), &design, u_design).map_err(|e| e.to_string())?;
-        let follower = PathFollower::new(c.survey.path().map_err(|e| e.to_string())?);
+        let path = c.survey.path().map_err(|e| e.to_string())?;
         Ok(Running {
             theta_ref: ap.theta_ref(),
             psi_cmd: ap.psi_ref(),
-            ap,
-            follower,
+            guided: GuidedAutopilot::new(ap, path, c.survey.depth, c.survey.speed),
             started: false,
             commands: Controls {
                 n_rpm: trim.n_rpm,
@@ -158,49 +165,48 @@ impl AutopilotModel {
 
     /// One control step over [t, t + h] on the present inputs.
     fn control_step(&mut self, h: f64) -> Result<(), ModelError> {
+        if h > MAX_SAMPLE_TIME * (1.0 + 1e-9) {
+            return Err(ModelError::error(format!(
+                "communicationStepSize {h} s is above the largest sample time the autopilot is designed for, {MAX_SAMPLE_TIME} s: use steps of at most {MAX_SAMPLE_TIME} s"
+            )));
+        }
         let y = outputs_from(&self.measurements);
         let [u_ref, z_ref, psi_ref, phi_ref] = self.references;
         let guidance = self.settings.guidance;
-        let survey = self.settings.controller.survey;
         let r = self.running()?;
         // Work on a copy: an error leaves the instance at the communication point.
         let mut next = r.clone();
         if !next.started {
-            next.ap.reset_depth_reference(y.position[2]);
+            next.guided.ap.reset_depth_reference(y.position[2]);
             next.started = true;
         }
-        let refs = match guidance {
-            Guidance::References => References {
-                z: z_ref,
-                u: u_ref,
-                phi: phi_ref,
-                track: TrackReference {
-                    cross_track: 0.0,
-                    // The sway part of the ground velocity across the commanded heading.
-                    cross_track_rate: {
-                        let (_, vel) = horizontal(&y);
-                        -psi_ref.sin() * vel[0] + psi_ref.cos() * vel[1]
-                    },
-                    course: psi_ref,
-                    course_rate: 0.0,
-                },
-            },
-            Guidance::Lawnmower => {
-                let (pos, vel) = horizontal(&y);
-                let track = next.follower.update(pos, vel);
-                next.complete = next.follower.is_complete();
-                References {
-                    z: survey.depth,
-                    u: survey.speed,
+        let (c, track) = match guidance {
+            Guidance::References => {
+                let (_, vel) = horizontal(&y);
+                let refs = References {
+                    z: z_ref,
+                    u: u_ref,
                     phi: phi_ref,
-                    track,
-                }
+                    track: TrackReference {
+                        cross_track: 0.0,
+                        // The ground velocity across the commanded heading.
+                        cross_track_rate: -psi_ref.sin() * vel[0] + psi_ref.cos() * vel[1],
+                        course: psi_ref,
+                        course_rate: 0.0,
+                    },
+                };
+                let c = next.guided.ap.step(&y, &refs, h);
+                (c, refs.track)
             }
+            Guidance::Lawnmower => match next.guided.command(&y, phi_ref, h) {
+                Ok(s) => {
+                    next.complete = s.complete;
+                    (Ok(s.commands), s.track)
+                }
+                Err(e) => (Err(e), TrackReference::default()),
+            },
         };
-        let c = next
-            .ap
-            .step(&y, &refs, h)
-            .map_err(|e| ModelError::error(format!("control step: {e}")))?;
+        let c = c.map_err(|e| ModelError::error(format!("control step: {e}")))?;
         let all = [c.n_rpm, c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
         if all.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::error(
@@ -208,9 +214,9 @@ impl AutopilotModel {
             ));
         }
         next.commands = c;
-        next.theta_ref = next.ap.theta_ref();
-        next.psi_cmd = next.ap.psi_ref();
-        next.cross_track = refs.track.cross_track;
+        next.theta_ref = next.guided.ap.theta_ref();
+        next.psi_cmd = next.guided.ap.psi_ref();
+        next.cross_track = track.cross_track;
         *r = next;
         Ok(())
     }
@@ -367,6 +373,12 @@ impl Model for AutopilotModel {
         if values.clone().any(|v| !v.is_finite()) {
             return Err(invalid("a non-finite input".into()));
         }
+        if let Some(r) = &restored.running {
+            r.guided
+                .ap
+                .validate()
+                .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
+        }
         *self = restored;
         Ok(())
     }
@@ -402,7 +414,8 @@ mod tests {
         let mut fields = Vec::new();
         leaves(&json, "", &mut fields);
         // The heading law is the Enumeration gains.heading_law (+ gains.los_lookahead).
-        fields.retain(|f| f != "heading_law");
+        // from_sample_time is switched off by setting a designed gain (fmu_settings::DESIGNED).
+        fields.retain(|f| f != "heading_law" && f != "from_sample_time");
         let mut listed: Vec<String> = GAINS
             .iter()
             .map(|p| p.name.strip_prefix("gains.").unwrap().to_string())

@@ -11,16 +11,13 @@
 //! After the end of the last leg the metrics are frozen and the vehicle keeps following the
 //! last leg.
 
-use auv_fmu::control::{Autopilot, References};
-use auv_fmu::current::OceanCurrent;
-use auv_fmu::guidance::PathFollower;
-use auv_fmu::kinematics::rotation_zyx;
-use auv_fmu::{Controls, Plant, Simulator, VehicleParams};
+use auv_fmu::control::MAX_SAMPLE_TIME;
+use auv_fmu::mission::{ClosedLoop, MissionConfig};
+use auv_fmu::{Controls, Simulator, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::tables::mission::{mission_table, vr};
 use model_description::tables::plant::vr as plant_vr;
 use model_description::ModelTable;
-use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 pub use fmu_settings::{ControllerSettings, PlantParameters};
@@ -53,13 +50,9 @@ impl Default for MissionSettings {
 /// The mission in progress: run_mission's loop state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MissionRun {
-    sim: Simulator,
-    ap: Autopilot,
-    follower: PathFollower,
+    /// The library's closed-loop stepper (guidance -> autopilot -> plant), as run_mission.
+    cl: ClosedLoop,
     vehicle: VehicleParams,
-    depth: f64,
-    speed: f64,
-    dt: f64,
     t0: f64,
     /// Control instants taken (the last at t0 + (ticks - 1) dt).
     ticks: u64,
@@ -79,38 +72,34 @@ pub struct MissionRun {
 impl MissionRun {
     /// Starts as run_mission does and takes the control instant at `t0`.
     pub fn new(s: &MissionSettings, t0: f64) -> Result<MissionRun, String> {
-        let e = |e: auv_fmu::ModelError| e.to_string();
         if !(s.control_dt > 0.0 && s.control_dt.is_finite()) {
             return Err(format!(
                 "control_dt = {} must be finite and > 0",
                 s.control_dt
             ));
         }
-        let plant = Plant::new(s.plant.vehicle.clone()).map_err(e)?;
-        let design = Plant::new(VehicleParams::default()).map_err(e)?;
-        let survey = s.controller.survey;
-        let (speed, depth) = (survey.speed, survey.depth);
-        // The vehicle's own trim, else the design trim (run_mission's start).
-        let start_trim = auv_fmu::trim(&plant, speed)
-            .or_else(|_| auv_fmu::trim(&design, speed))
-            .map_err(e)?;
-        let state = start_trim.state([0.0, 0.0, depth], 0.0);
-        let current = OceanCurrent::new(s.plant.current.clone()).map_err(e)?;
-        let sim = Simulator::new(plant, current, s.plant.step, state, t0).map_err(e)?;
-        let mut ap =
-            Autopilot::new(s.controller.kind, s.controller.gains(), &design, speed).map_err(e)?;
-        ap.reset_depth_reference(depth);
-        let follower = PathFollower::new(survey.path().map_err(e)?);
-        let mut run = MissionRun {
-            sim,
-            theta_ref: ap.theta_ref(),
-            psi_cmd: ap.psi_ref(),
-            ap,
-            follower,
+        if s.control_dt > MAX_SAMPLE_TIME * (1.0 + 1e-9) {
+            return Err(format!(
+                "control_dt = {} s is above the largest sample time the autopilot is designed for, {MAX_SAMPLE_TIME} s",
+                s.control_dt
+            ));
+        }
+        let cfg = MissionConfig {
             vehicle: s.plant.vehicle.clone(),
-            depth,
-            speed,
-            dt: s.control_dt,
+            current: s.plant.current.clone(),
+            controller: s.controller.kind,
+            gains: s.controller.gains(),
+            survey: s.controller.survey,
+            control_dt: s.control_dt,
+            step: s.plant.step,
+            ..MissionConfig::default()
+        };
+        let cl = auv_fmu::mission::start(&cfg, t0).map_err(|e| e.to_string())?;
+        let mut run = MissionRun {
+            theta_ref: cl.guided.ap.theta_ref(),
+            psi_cmd: cl.guided.ap.psi_ref(),
+            cl,
+            vehicle: s.plant.vehicle.clone(),
             t0,
             ticks: 0,
             steps: 0,
@@ -127,7 +116,7 @@ impl MissionRun {
     }
 
     pub fn simulator(&self) -> &Simulator {
-        &self.sim
+        &self.cl.sim
     }
 
     pub fn is_complete(&self) -> bool {
@@ -141,51 +130,44 @@ impl MissionRun {
 
     /// One control instant at the present time: run_mission's loop body up to the advance.
     fn tick(&mut self) -> Result<(), String> {
-        let t = self.sim.time();
-        let y = self.sim.outputs();
-        let pos = Vector2::new(y.position[0], y.position[1]);
-        let rot = rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
-        let v_ned = rot * y.velocity_ground;
-        let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
-        if self.time_to_complete.is_none() && self.follower.is_complete() {
+        let t = self.cl.sim.time();
+        let (y, sample) = self.cl.sample().map_err(|e| e.to_string())?;
+        let c = sample.commands;
+        if self.time_to_complete.is_none() && sample.complete {
             self.time_to_complete = Some(t - self.t0);
         }
-        let refs = References {
-            z: self.depth,
-            u: self.speed,
-            phi: 0.0,
-            track,
-        };
-        let c = self
-            .ap
-            .step(&y, &refs, self.dt)
-            .map_err(|e| e.to_string())?;
         let fins = [c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
         if !(fins.iter().all(|f| f.is_finite()) && c.n_rpm.is_finite()) {
             return Err(format!("non-finite command at t = {t:.3} s"));
         }
+        let dt = self.cl.dt;
+        let depth = self.cl.guided.depth;
         if self.time_to_complete.is_none() {
-            let e = track.cross_track;
+            let e = sample.track.cross_track;
             self.sum_sq += e * e;
             self.cross_track_max = self.cross_track_max.max(e.abs());
             if t - self.t0 >= 60.0 {
                 self.depth_error_max_after_60s = self
                     .depth_error_max_after_60s
-                    .max((y.position[2] - self.depth).abs());
+                    .max((y.position[2] - depth).abs());
             }
             let p = &self.vehicle;
             let ns = c.n_rpm / 60.0;
             let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
-            self.energy += (thrust * y.nu_r[0]).abs() * self.dt;
+            self.energy += (thrust * y.nu_r[0]).abs() * dt;
             self.steps += 1;
         }
-        self.sim.set_controls(c);
         self.commands = c;
-        self.theta_ref = self.ap.theta_ref();
-        self.psi_cmd = self.ap.psi_ref();
-        self.cross_track = track.cross_track;
+        self.theta_ref = self.cl.guided.ap.theta_ref();
+        self.psi_cmd = self.cl.guided.ap.psi_ref();
+        self.cross_track = sample.track.cross_track;
         self.ticks += 1;
         Ok(())
+    }
+
+    /// Checks a restored run: plant and autopilot state.
+    pub fn validate(&self) -> Result<(), String> {
+        self.cl.validate()
     }
 
     /// Advances by `h` > 0, taking every control instant on the way (one that coincides with
@@ -193,30 +175,30 @@ impl MissionRun {
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
         // The same bound as the plant's: a step needing more internal steps would hang the
         // master instead of failing.
-        let steps = h / self.sim.config().h;
+        let steps = h / self.cl.sim.config().h;
         if steps > auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE {
             return Err(format!(
                 "communicationStepSize {h} s is {steps:.3e} internal steps of h = {} s, more than {:e} per doStep: use shorter steps",
-                self.sim.config().h,
+                self.cl.sim.config().h,
                 auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE
             ));
         }
-        let t_end = self.sim.time() + h;
-        let snap = 1e-9 * self.dt;
+        let t_end = self.cl.sim.time() + h;
+        let snap = 1e-9 * self.cl.dt;
         loop {
-            let next = self.t0 + self.ticks as f64 * self.dt;
+            let next = self.t0 + self.ticks as f64 * self.cl.dt;
             if next <= t_end + snap {
-                self.sim
-                    .advance(next - self.sim.time())
+                self.cl.sim
+                    .advance(next - self.cl.sim.time())
                     .map_err(|e| e.to_string())?;
                 self.tick()?;
             } else {
-                self.sim
-                    .advance(t_end - self.sim.time())
+                self.cl.sim
+                    .advance(t_end - self.cl.sim.time())
                     .map_err(|e| e.to_string())?;
                 return Ok(());
             }
-            if (t_end - self.sim.time()).abs() <= snap {
+            if (t_end - self.cl.sim.time()).abs() <= snap {
                 return Ok(());
             }
         }
@@ -232,7 +214,7 @@ pub struct MissionModel {
 }
 
 /// Bumped whenever the serialised layout of [`MissionModel`] changes.
-const STATE_FORMAT: u32 = 1;
+const STATE_FORMAT: u32 = 2;
 
 impl MissionModel {
     /// An instance at its start values (what fmi2Instantiate makes).
@@ -284,9 +266,9 @@ impl Model for MissionModel {
             return Ok(self.settings.control_dt);
         }
         let r = self.run()?;
-        let s = r.sim.state();
+        let s = r.cl.sim.state();
         let c = &r.commands;
-        let y = || r.sim.outputs();
+        let y = || r.cl.sim.outputs();
         Ok(match v {
             plant_vr::X..=plant_vr::Z => s[(v - plant_vr::X) as usize],
             plant_vr::U_R..=plant_vr::R => s[7 + (v - plant_vr::U_R) as usize],
@@ -405,8 +387,7 @@ impl Model for MissionModel {
             return Err(invalid(format!("control_dt = {}", s.control_dt)));
         }
         if let Some(r) = &restored.run {
-            r.sim
-                .validate()
+            r.validate()
                 .map_err(|e| ModelError::error(format!("serialized state: {e}")))?;
         }
         *self = restored;

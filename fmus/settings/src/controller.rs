@@ -34,6 +34,32 @@ impl Default for ControllerSettings {
     }
 }
 
+/// The gains the autopilot designs for its sample time (`Gains::from_sample_time`); setting
+/// one of them switches the design off for all.
+pub const DESIGNED: [&str; 21] = [
+    "gains.k_pd",
+    "gains.k_id",
+    "gains.k_pp",
+    "gains.k_dp",
+    "gains.k_w",
+    "gains.k_ms",
+    "gains.k_py",
+    "gains.k_iy",
+    "gains.k_ppsi",
+    "gains.k_dpsi",
+    "gains.k_v",
+    "gains.k_mr",
+    "gains.k_pphi",
+    "gains.k_dphi",
+    "gains.k_ma",
+    "gains.smc_pitch.gamma1",
+    "gains.smc_pitch.gamma2",
+    "gains.smc_pitch.phi",
+    "gains.smc_yaw.gamma1",
+    "gains.smc_yaw.gamma2",
+    "gains.smc_yaw.phi",
+];
+
 fn gain_index(v: u32) -> Option<usize> {
     let i = v.checked_sub(vr::GAINS)? as usize;
     (i < GAINS.len()).then_some(i)
@@ -82,6 +108,10 @@ impl ControllerSettings {
         }
         if let Some(i) = gain_index(v) {
             (GAINS[i].set)(&mut self.gains, value);
+            // A loop gain set by hand is used as given: no design for the sample time.
+            if DESIGNED.contains(&GAINS[i].name) {
+                self.gains.from_sample_time = false;
+            }
         } else if let Some(i) = lawnmower_index(v) {
             let mut survey = self.survey;
             (LAWNMOWER[i].4)(&mut survey, value);
@@ -145,6 +175,7 @@ impl ControllerSettings {
     /// Checks restored (deserialised) settings: every gain finite and within its bounds, a
     /// lawnmower that makes a path.
     pub fn validate(&self) -> Result<(), String> {
+        self.gains.validate()?;
         for g in &GAINS {
             let x = (g.get)(&self.gains);
             if !x.is_finite() || g.min.is_some_and(|m| x < m) {

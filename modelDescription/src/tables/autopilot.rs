@@ -68,11 +68,12 @@ pub mod vr {
 }
 
 /// The plant outputs the autopilot reads, by their plant names: position and attitude
-/// (control and guidance), ground velocity (the path's course rate), u_r and speed (speed
-/// loop, roll feed-forward), rates p, q, r (carried in the measurement record; the present
-/// laws differentiate filtered errors instead).
-pub const MEASUREMENTS: [&str; 14] = [
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "p", "q", "r", "speed",
+/// (control and guidance), ground velocity (the path's course rate), velocity through the
+/// water u_r, v_r, w_r (speed loop, roll feed-forward, the heave and sway feedback), rates
+/// p, q, r (the loops' derivative action) and speed.
+pub const MEASUREMENTS: [&str; 16] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "v_r", "w_r", "p", "q", "r",
+    "speed",
 ];
 
 /// The plant inputs the autopilot drives, in `Controls` order.
@@ -111,7 +112,7 @@ const POS: Option<f64> = Some(f64::MIN_POSITIVE);
 
 /// Every Real field of [`Gains`] (the heading law is the Enumeration `gains.heading_law` with
 /// the Real `gains.los_lookahead`).
-pub const GAINS: [GainParam; 29] = [
+pub const GAINS: [GainParam; 33] = [
     gain!(
         "z_ref_tau",
         "s",
@@ -123,15 +124,15 @@ pub const GAINS: [GainParam; 29] = [
         "k_pd",
         "rad/m",
         None,
-        "Outer depth PD: proportional gain",
+        "Depth: theta_ref per m of depth error",
         k_pd
     ),
     gain!(
-        "k_dd",
-        "rad.s/m",
+        "k_id",
+        "rad/(m.s)",
         None,
-        "Outer depth PD: derivative gain",
-        k_dd
+        "Depth integral: theta_ref per m s of depth error (anti-windup: inside 2 m, term within theta_ref_limit / 2)",
+        k_id
     ),
     gain!(
         "theta_ref_limit",
@@ -144,29 +145,29 @@ pub const GAINS: [GainParam; 29] = [
         "k_pp",
         "",
         None,
-        "Inner pitch PD: proportional gain (rad/rad)",
+        "Pitch loop: stern plane per rad of pitch error (rad/rad)",
         k_pp
     ),
     gain!(
         "k_dp",
         "s",
         None,
-        "Inner pitch PD: derivative gain (rad s/rad)",
+        "Pitch loop: stern plane per rad/s of measured q (rad s/rad)",
         k_dp
     ),
     gain!(
         "k_py",
         "rad/m",
         None,
-        "Outer cross-track PD: proportional gain",
+        "Cross-track: psi_ref per m of cross-track error",
         k_py
     ),
     gain!(
-        "k_dy",
-        "rad.s/m",
+        "k_iy",
+        "rad/(m.s)",
         None,
-        "Outer cross-track PD: derivative gain",
-        k_dy
+        "Cross-track integral: psi_ref per m s of cross-track error (anti-windup: inside 5 m, term within intercept_limit / 2)",
+        k_iy
     ),
     gain!(
         "intercept_limit",
@@ -179,14 +180,14 @@ pub const GAINS: [GainParam; 29] = [
         "k_ppsi",
         "",
         None,
-        "Inner yaw PD: proportional gain (rad/rad)",
+        "Yaw loop: rudder per rad of heading error (rad/rad)",
         k_ppsi
     ),
     gain!(
         "k_dpsi",
         "s",
         None,
-        "Inner yaw PD: derivative gain (rad s/rad)",
+        "Yaw loop: rudder per rad/s of measured r - r_ref (rad s/rad)",
         k_dpsi
     ),
     gain!(
@@ -214,14 +215,14 @@ pub const GAINS: [GainParam; 29] = [
         "k_pphi",
         "",
         None,
-        "Roll PD: proportional gain (rad/rad)",
+        "Roll loop: fin per rad of roll error (rad/rad)",
         k_pphi
     ),
     gain!(
         "k_dphi",
         "s",
         None,
-        "Roll PD: derivative gain (rad s/rad)",
+        "Roll loop: fin per rad/s of measured p, subtracted (rad s/rad)",
         k_dphi
     ),
     gain!(
@@ -291,15 +292,15 @@ pub const GAINS: [GainParam; 29] = [
         "t_f",
         "s",
         NONNEG,
-        "Derivative filter time constant of the inner loops (pitch, yaw, roll, speed)",
+        "Derivative filter time constant of the speed loop",
         t_f
     ),
     gain!(
-        "t_f_outer",
-        "s",
-        NONNEG,
-        "Derivative filter time constant of the outer loops (depth, cross-track)",
-        t_f_outer
+        "k_w",
+        "s/m",
+        None,
+        "Pitch loop: stern plane per m/s of heave w_r (rad s/m)",
+        k_w
     ),
     gain!(
         "fin_limit",
@@ -314,6 +315,34 @@ pub const GAINS: [GainParam; 29] = [
         POS,
         "Propeller limit the autopilot respects",
         rpm_limit
+    ),
+    gain!(
+        "k_ms",
+        "",
+        None,
+        "Pitch loop: gain on its own previous command (the coupling delay state)",
+        k_ms
+    ),
+    gain!(
+        "k_v",
+        "s/m",
+        None,
+        "Yaw loop: rudder per m/s of sway v_r (rad s/m)",
+        k_v
+    ),
+    gain!(
+        "k_mr",
+        "",
+        None,
+        "Yaw loop: gain on its own previous command (the coupling delay state)",
+        k_mr
+    ),
+    gain!(
+        "k_ma",
+        "",
+        None,
+        "Roll loop: gain on its own previous command (the coupling delay state)",
+        k_ma
     ),
 ];
 

@@ -9,22 +9,11 @@ depend on same-instant inputs (no direct feedthrough).
   plant's step over the same interval): the loop of run_mission/AUVMission exactly, so the
   positions agree to round-off (asserted <= 1e-9 m over the whole survey).
 - Jacobi master (plain exchange at communication points, both stepped on the values read at
-  t): the plant receives c_{k-1} instead of c_k over [t_k, t_k+1], i.e. the reference loop
-  driven by the input disturbance d_k = c_{k-1} - c_k, minus the per-step command increment.
-  Derived tolerance: in steady straight flight the rudder must return to trim, so a constant
-  rudder disturbance d is balanced by a heading error d / K_ppsi, which the outer cross-track
-  PD holds with a cross-track offset d / (K_ppsi K_py) (the DC gain, 1.38 m/rad with the
-  default gains); likewise depth d / (K_pp K_pd) (1.46 m/rad). For a bounded sequence the
-  peak response is at most the l1 norm of the closed-loop impulse response, which for these
-  loops (damping >= 0.5, docs/autopilot-design.md) is below twice the DC gain (1.39 for a
-  second-order loop with zeta = 0.5). So, with D_r and D_s the largest per-step increments of
-  the mean rudder and stern commands measured in the Jacobi run:
-      distance of the Jacobi track from AUVMission's track <= L = 2 D_r / (K_ppsi K_py)
-      |z_Jacobi - z_AUVMission|                              <= 2 D_s / (K_pp K_pd)
-      |cross-track RMSE difference|                          <= L
-  Along the track nothing holds the position (no along-track loop), so the equal-time
-  distance also collects the path-length change of the 5 semicircles flown up to L off
-  (pi L each) and one step of travel U h: |p_J(t) - p_M(t)| <= L (1 + 5 pi) + U h.
+  t): the plant receives c_{k-1} instead of c_k over [t_k, t_k+1], one sample of transport
+  delay. The autopilot is designed for it (docs/autopilot-design.md): the coupled loop must
+  hold issue 9's bounds (roll <= 1 deg on the straight legs, fin-rate RMS <= 2 deg/s, RMSE
+  within 2x AUVMission's at the same step, depth within 0.1 m) at every supported step and in
+  both Gauss-Seidel orders too (tests/python/coupled.py).
 """
 
 from __future__ import annotations
@@ -38,8 +27,8 @@ from fmpy.validation import validate_fmu
 
 from plant_master import Plant
 
-MEAS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "p", "q", "r", "speed"]
-CMD = ["n_prop", "delta_s1", "delta_s2", "delta_r1", "delta_r2"]
+import coupled
+from coupled import CMD, MEAS
 DT = 0.05
 FMI2_ERROR = 3
 PAPER_NOMINAL = {"conventional": 0.504, "smc": 1.614}
@@ -117,25 +106,11 @@ def coupled_track(fmus, n, order):
                 else:
                     errors.append(a.fmu.getReal([ct])[0])
         rows.append(list(p.fmu.getReal(pm)[:3]) + [np.nan, np.nan])
-        gains = dict(zip(["kp_psi", "k_py", "kp_theta", "k_pd"],
-                         a.get("gains.k_ppsi", "gains.k_py", "gains.k_pp", "gains.k_pd")))
     finally:
         p.close()
         a.close()
     rmse = math.sqrt(np.mean(np.square(errors)))
-    return np.array(rows), rmse, complete_at, gains
-
-
-def distance_to_track(points, track, window=400):
-    """Distance of each point to the polyline `track`, searching segments near the same index."""
-    out = np.empty(len(points))
-    for i, q in enumerate(points):
-        lo, hi = max(0, i - window), min(len(track) - 1, i + window)
-        a, b = track[lo:hi], track[lo + 1:hi + 1]
-        ab = b - a
-        s = np.clip(((q - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-30), 0.0, 1.0)
-        out[i] = np.sqrt(((a + s[:, None] * ab - q) ** 2).sum(1)).min()
-    return out
+    return np.array(rows), rmse, complete_at
 
 
 @pytest.fixture(scope="module")
@@ -148,36 +123,42 @@ def survey_runs(fmus):
 
 def test_gauss_seidel_coupling_is_the_mission_loop(fmus, survey_runs):
     n, mission, mission_rmse = survey_runs
-    rows, rmse, complete_at, _ = coupled_track(fmus, n, "gauss-seidel")
+    rows, rmse, complete_at = coupled_track(fmus, n, "gauss-seidel")
     worst = float(np.abs(rows[:, :3] - mission).max())
     assert worst <= 1e-9, f"Gauss-Seidel plant + autopilot differ from AUVMission by {worst:.3e} m"
     assert complete_at == pytest.approx(775.6, abs=1.0)
     assert rmse == pytest.approx(mission_rmse, abs=1e-9)
 
 
-def test_jacobi_coupling_stays_within_the_derived_bound(fmus, survey_runs):
-    n, mission, mission_rmse = survey_runs
-    rows, rmse, complete_at, g = coupled_track(fmus, n, "jacobi")
-    d_s = float(np.nanmax(np.abs(np.diff(rows[:-1, 3]))))
-    d_r = float(np.nanmax(np.abs(np.diff(rows[:-1, 4]))))
-    lateral_bound = 2.0 * d_r / (g["kp_psi"] * g["k_py"])
-    depth_bound = 2.0 * d_s / (g["kp_theta"] * g["k_pd"])
-    speed = 4 * 1852 / 3600
-    position_bound = lateral_bound * (1 + 5 * math.pi) + speed * DT
+# Issue 9: the coupled loop holds at every supported communication step, in every order.
+# Jacobi at all four steps, Gauss-Seidel in both orders at the two coarsest (where a delay
+# or an ordering effect would show first).
+COUPLED_CASES = [(h, "jacobi") for h in [0.01, 0.02, 0.05, 0.1]] + [
+    (h, order) for h in [0.05, 0.1] for order in ["autopilot-first", "plant-first"]
+]
 
-    lateral = float(distance_to_track(rows[:, :2], mission[:, :2]).max())
-    depth = float(np.abs(rows[:, 2] - mission[:, 2]).max())
-    position = float(np.hypot(rows[:, 0] - mission[:, 0], rows[:, 1] - mission[:, 1]).max())
-    print(f"\nJacobi vs AUVMission: D_r {d_r:.4f} rad, D_s {d_s:.4f} rad; track distance {lateral:.4f} m"
-          f" (bound {lateral_bound:.4f}), depth {depth:.4f} m (bound {depth_bound:.4f}), equal-time position"
-          f" {position:.4f} m (bound {position_bound:.4f}), RMSE {rmse:.5f} vs {mission_rmse:.5f} m")
-    assert lateral <= lateral_bound
-    assert depth <= depth_bound
-    assert position <= position_bound
-    assert abs(rmse - mission_rmse) <= lateral_bound
-    assert complete_at is not None
-    # The delay is real: the Jacobi run is not the mission loop.
-    assert position > 1e-6
+
+@pytest.mark.parametrize("controller", ["conventional", "smc"])
+@pytest.mark.parametrize("h,order", COUPLED_CASES)
+def test_coupled_loop_holds(fmus, h, order, controller):
+    """From a trim at depth: roll, fin activity, track and depth over a two-leg survey."""
+    r, complete_at = coupled.run_coupled(fmus, h, controller, order)
+    assert complete_at is not None, "the survey was not completed"
+    m = coupled.metrics(r, h)
+    coupled.check(m, coupled.mission_reference(fmus, h, controller), f"own {order} h={h} {controller}")
+
+
+def test_steps_above_the_supported_maximum_are_refused_by_name(fmus):
+    a = Plant(fmus["AUVAutopilot"], instance_name="autopilot")
+    try:
+        a.initialize()
+        with pytest.raises(FMICallException):
+            a.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.2)
+        assert any("0.1 s" in m for m in a.texts()), a.texts()
+        # The instance stays usable at a supported step.
+        a.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.1)
+    finally:
+        a.close()
 
 
 @pytest.mark.parametrize("controller", ["conventional", "smc"])

@@ -129,7 +129,7 @@ pub const GAINS: [GainParam; 33] = [
     ),
     gain!(
         "k_id",
-        "rad/(m.s)",
+        "rad/m/s",
         None,
         "Depth integral: theta_ref per m s of depth error (anti-windup: inside 2 m, term within theta_ref_limit / 2)",
         k_id
@@ -164,7 +164,7 @@ pub const GAINS: [GainParam; 33] = [
     ),
     gain!(
         "k_iy",
-        "rad/(m.s)",
+        "rad/m/s",
         None,
         "Cross-track integral: psi_ref per m s of cross-track error (anti-windup: inside 5 m, term within intercept_limit / 2)",
         k_iy

@@ -7,14 +7,14 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Autopilot, ControllerKind, Gains, References};
-use crate::dynamics::Controls;
-use crate::guidance::TrackReference;
-use crate::sim::Outputs;
 use crate::current::{CurrentParams, OceanCurrent};
+use crate::dynamics::Controls;
 use crate::dynamics::Plant;
 use crate::error::ModelError;
+use crate::guidance::TrackReference;
 use crate::guidance::{Lawnmower, Path, PathFollower};
 use crate::params::VehicleParams;
+use crate::sim::Outputs;
 use crate::sim::{Simulator, StepConfig};
 use crate::trim::trim;
 

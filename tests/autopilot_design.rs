@@ -59,8 +59,11 @@ fn margin_table() -> String {
 #[test]
 fn the_documented_margins_are_the_codes() {
     let table = margin_table();
-    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/autopilot-design.md"))
-        .unwrap();
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/autopilot-design.md"
+    ))
+    .unwrap();
     assert!(
         doc.contains(&table),
         "docs/autopilot-design.md does not hold the margin table the code gives; it should read:\n{table}"

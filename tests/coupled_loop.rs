@@ -27,7 +27,8 @@ pub fn metrics(s: &MissionSummary, dt: f64, depth: f64) -> Metrics {
     let tr = &s.trajectory;
     let on_leg = |k: usize| {
         let seg = tr[k].segment;
-        seg % 2 == 0 && (0..=k).rev().take_while(|&j| tr[j].segment == seg).count() as f64 * dt > 10.0
+        seg % 2 == 0
+            && (0..=k).rev().take_while(|&j| tr[j].segment == seg).count() as f64 * dt > 10.0
     };
     let mut max_phi: f64 = 0.0;
     let mut max_q: f64 = 0.0;
@@ -131,8 +132,14 @@ fn integral_action_removes_the_side_current_and_cg_offsets() {
     for leg in [0usize, 2] {
         let on: Vec<&Sample> = tr.iter().filter(|x| x.segment == leg).collect();
         let second_half = &on[on.len() / 2..];
-        let ct = second_half.iter().map(|x| x.cross_track.abs()).fold(0.0, f64::max);
-        let dz = second_half.iter().map(|x| (x.z - 60.0).abs()).fold(0.0, f64::max);
+        let ct = second_half
+            .iter()
+            .map(|x| x.cross_track.abs())
+            .fold(0.0, f64::max);
+        let dz = second_half
+            .iter()
+            .map(|x| (x.z - 60.0).abs())
+            .fold(0.0, f64::max);
         eprintln!("leg {leg}: max |e_ct| {ct:.4} m, max depth error {dz:.4} m");
         assert!(ct <= 0.05 && dz <= 0.05, "leg {leg}: {ct} m, {dz} m");
     }

@@ -98,6 +98,7 @@ fn component_xml(element: &str, table: &ModelTable, names: &[&str], out: &mut St
 /// `SystemStructure.ssd`.
 pub fn ssd_xml() -> String {
     let (plant, autopilot) = (plant_table(), autopilot_table());
+    let experiment = &autopilot.default_experiment;
     let cons = connections();
     let ends = |element: &str| -> Vec<&str> {
         cons.iter()
@@ -153,7 +154,19 @@ pub fn ssd_xml() -> String {
             html_escape(u.name)
         ));
     }
-    x.push_str("  </ssd:Units>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"800.0\"/>\n");
+    // The default experiment is AUVAutopilot's (its modelDescription says the same), and the
+    // communication step the system is designed for is stated in an annotation: SSP 1.0 has no
+    // step-size attribute, and fmpy's simulate_ssp ignores the default experiment anyway.
+    x.push_str(&format!(
+        "  </ssd:Units>\n  <ssd:DefaultExperiment startTime=\"{}\" stopTime=\"{}\">\n",
+        format_f64(experiment.start_time),
+        format_f64(experiment.stop_time)
+    ));
+    x.push_str(&format!(
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.auv-fmu.communication-step\">\n        <auv:CommunicationStep xmlns:auv=\"urn:auv-fmu\" designed=\"{}\" largest=\"{}\" unit=\"s\"/>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n",
+        format_f64(experiment.step_size),
+        format_f64(model_description::tables::autopilot::MAX_SAMPLE_TIME)
+    ));
     x.push_str("</ssd:SystemStructureDescription>\n");
     x
 }

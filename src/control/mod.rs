@@ -186,16 +186,48 @@ impl Gains {
     pub fn validate(&self) -> Result<(), String> {
         let g = self;
         let all = [
-            g.z_ref_tau, g.k_pd, g.k_id, g.theta_ref_limit, g.k_pp, g.k_dp, g.k_w, g.k_ms,
-            g.k_py, g.k_iy, g.intercept_limit, g.k_ppsi, g.k_dpsi, g.k_v, g.k_mr, g.k_rff,
-            g.k_ps, g.k_ds, g.k_pphi, g.k_dphi, g.k_ma, g.kappa, g.t_f, g.fin_limit,
-            g.rpm_limit, g.smc_pitch.gamma1, g.smc_pitch.gamma2, g.smc_pitch.gamma3,
-            g.smc_pitch.phi, g.smc_yaw.gamma1, g.smc_yaw.gamma2, g.smc_yaw.gamma3, g.smc_yaw.phi,
+            g.z_ref_tau,
+            g.k_pd,
+            g.k_id,
+            g.theta_ref_limit,
+            g.k_pp,
+            g.k_dp,
+            g.k_w,
+            g.k_ms,
+            g.k_py,
+            g.k_iy,
+            g.intercept_limit,
+            g.k_ppsi,
+            g.k_dpsi,
+            g.k_v,
+            g.k_mr,
+            g.k_rff,
+            g.k_ps,
+            g.k_ds,
+            g.k_pphi,
+            g.k_dphi,
+            g.k_ma,
+            g.kappa,
+            g.t_f,
+            g.fin_limit,
+            g.rpm_limit,
+            g.smc_pitch.gamma1,
+            g.smc_pitch.gamma2,
+            g.smc_pitch.gamma3,
+            g.smc_pitch.phi,
+            g.smc_yaw.gamma1,
+            g.smc_yaw.gamma2,
+            g.smc_yaw.gamma3,
+            g.smc_yaw.phi,
         ];
         if all.iter().any(|v| !v.is_finite()) {
             return Err("a gain is not finite".into());
         }
-        if !(g.fin_limit > 0.0 && g.rpm_limit > 0.0 && g.theta_ref_limit > 0.0 && g.intercept_limit > 0.0) {
+        if !(g.fin_limit > 0.0
+            && g.rpm_limit > 0.0
+            && g.theta_ref_limit > 0.0
+            && g.intercept_limit > 0.0)
+        {
             return Err("a limit is not positive".into());
         }
         Ok(())
@@ -308,7 +340,15 @@ pub fn mix_fins(delta_s: f64, delta_r: f64, delta_a: f64, kappa: f64, fin_limit:
 /// Conditional integration (anti-windup): integrate `e` only inside `band` and while the
 /// reference it drives is not held at its limit in the direction the error pushes; the
 /// integral term itself is held within `term_limit`.
-fn integrate(int: f64, e: f64, dt: f64, band: f64, pushing_limit: bool, k: f64, term_limit: f64) -> f64 {
+fn integrate(
+    int: f64,
+    e: f64,
+    dt: f64,
+    band: f64,
+    pushing_limit: bool,
+    k: f64,
+    term_limit: f64,
+) -> f64 {
     if e.abs() > band || pushing_limit {
         return int;
     }
@@ -387,7 +427,15 @@ impl Autopilot {
         self.gains.validate()?;
         let g = &self.gains;
         let s = &self.state;
-        let finite = [s.int_z, s.int_y, s.mu_s, s.mu_r, s.mu_a, self.theta_ref, self.psi_ref];
+        let finite = [
+            s.int_z,
+            s.int_y,
+            s.mu_s,
+            s.mu_r,
+            s.mu_a,
+            self.theta_ref,
+            self.psi_ref,
+        ];
         if finite.iter().any(|v| !v.is_finite()) {
             return Err("autopilot state is not finite".into());
         }
@@ -397,7 +445,11 @@ impl Autopilot {
         {
             return Err("autopilot integrator beyond its anti-windup limit".into());
         }
-        if [s.mu_s, s.mu_r].iter().any(|m| m.abs() > 2.0 * g.fin_limit * tol) || s.mu_a.abs() > 4.0 * g.fin_limit * tol {
+        if [s.mu_s, s.mu_r]
+            .iter()
+            .any(|m| m.abs() > 2.0 * g.fin_limit * tol)
+            || s.mu_a.abs() > 4.0 * g.fin_limit * tol
+        {
             return Err("autopilot previous command beyond the fin range".into());
         }
         Ok(())
@@ -405,7 +457,9 @@ impl Autopilot {
 
     /// Designs the loop gains for sample time `dt` (s) if they follow the sample time.
     fn tune(&mut self, dt: f64) -> Result<(), ModelError> {
-        if !self.gains.from_sample_time || self.tuned_dt == Some(dt) {
+        // A master's t + h - t is h only to round-off: re-design only for a real change.
+        let same = |t: f64| (t - dt).abs() <= 1e-9 * dt;
+        if !self.gains.from_sample_time || self.tuned_dt.is_some_and(same) {
             return Ok(());
         }
         let t = trim(&self.speed.design, self.u_design)?;
@@ -433,7 +487,15 @@ impl Autopilot {
         let outer_z = |int: f64| g.k_pd * e_z + g.k_id * int;
         let lim = g.theta_ref_limit;
         let pushing = outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0;
-        st.int_z = integrate(st.int_z, e_z, dt, INTEGRAL_BAND_Z, pushing, g.k_id, lim / 2.0);
+        st.int_z = integrate(
+            st.int_z,
+            e_z,
+            dt,
+            INTEGRAL_BAND_Z,
+            pushing,
+            g.k_id,
+            lim / 2.0,
+        );
         self.theta_ref = self.theta_trim - outer_z(st.int_z).clamp(-lim, lim);
         let e_theta = theta - self.theta_ref;
         let ds_dev = g.k_w * w_e
@@ -446,7 +508,10 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let ds_dev = ds_dev.clamp(-g.fin_limit - self.delta_s_trim, g.fin_limit - self.delta_s_trim);
+        let ds_dev = ds_dev.clamp(
+            -g.fin_limit - self.delta_s_trim,
+            g.fin_limit - self.delta_s_trim,
+        );
         st.mu_s = ds_dev;
         let ds = self.delta_s_trim + ds_dev;
 
@@ -459,7 +524,15 @@ impl Autopilot {
             HeadingLaw::Los { lookahead } => -los_heading(0.0, e_y, lookahead) + g.k_iy * int,
         };
         let pushing = outer_y(st.int_y).abs() >= ilim && outer_y(st.int_y) * e_y > 0.0;
-        st.int_y = integrate(st.int_y, e_y, dt, INTEGRAL_BAND_Y, pushing, g.k_iy, ilim / 2.0);
+        st.int_y = integrate(
+            st.int_y,
+            e_y,
+            dt,
+            INTEGRAL_BAND_Y,
+            pushing,
+            g.k_iy,
+            ilim / 2.0,
+        );
         // In a steady turn the heading lies inside the course by the side-slip v / U.
         let v_ff = self.v_per_r * tr.course_rate;
         self.psi_ref = wrap_pi(
@@ -479,7 +552,10 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let dr_dev = dr_dev.clamp(-g.fin_limit - self.delta_r_trim, g.fin_limit - self.delta_r_trim);
+        let dr_dev = dr_dev.clamp(
+            -g.fin_limit - self.delta_r_trim,
+            g.fin_limit - self.delta_r_trim,
+        );
         st.mu_r = dr_dev - g.k_rff * tr.course_rate;
         let dr = self.delta_r_trim + dr_dev;
 
@@ -595,11 +671,15 @@ mod tests {
             // memory gain belongs to the controller and is not scaled); well past it, not.
             let k = 10f64.powf(m.gain_db / 20.0);
             for s in [k.powf(0.95), k.powf(-0.95)] {
-                assert!(spectral_radius(&model.closed_loop(&f, s, 1)) < 1.0, "{which:?} {s}");
+                assert!(
+                    spectral_radius(&model.closed_loop(&f, s, 1)) < 1.0,
+                    "{which:?} {s}"
+                );
             }
             let past = [k.powf(1.05), k.powf(-1.05)];
             assert!(
-                past.iter().any(|&s| spectral_radius(&model.closed_loop(&f, s, 1)) > 1.0),
+                past.iter()
+                    .any(|&s| spectral_radius(&model.closed_loop(&f, s, 1)) > 1.0),
                 "{which:?}: the gain margin {} dB is not where the loop goes unstable",
                 m.gain_db
             );

@@ -156,12 +156,16 @@ impl SampledLoop {
     pub fn loop_transfer(&self, f: &[f64], delay: usize, w: f64) -> Complex<f64> {
         let n = self.n();
         let z = Complex::from_polar(1.0, w * self.h);
-        let mut zi = DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| Complex::new(-self.phi[(i, j)], 0.0));
+        let mut zi =
+            DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| Complex::new(-self.phi[(i, j)], 0.0));
         for i in 0..n {
             zi[(i, i)] += z;
         }
         let g = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(self.gamma[i], 0.0));
-        let x = zi.lu().solve(&g).unwrap_or_else(|| DVector::from_element(n, Complex::new(f64::INFINITY, 0.0)));
+        let x = zi
+            .lu()
+            .solve(&g)
+            .unwrap_or_else(|| DVector::from_element(n, Complex::new(f64::INFINITY, 0.0)));
         let m = self.c.nrows();
         let mut v = Complex::new(0.0, 0.0);
         for i in 0..m {
@@ -516,13 +520,18 @@ pub fn design_loop(lin: &Linearization, which: Loop, kappa: f64, h: f64) -> Opti
                     }
                     let delayed = model.margins(&f, 1);
                     let direct = model.margins(&f, 0);
-                    let worst =
-                        |m: &Margins| (m.gain_db / DESIGN_GAIN_DB).min(m.phase_deg / DESIGN_PHASE_DEG);
+                    let worst = |m: &Margins| {
+                        (m.gain_db / DESIGN_GAIN_DB).min(m.phase_deg / DESIGN_PHASE_DEG)
+                    };
                     let score = worst(&delayed).min(worst(&direct));
                     let ok = score >= 1.0;
                     // Feasible beats infeasible; among feasible, the fastest and then the best
                     // margins; among infeasible, the best margins.
-                    let key = if ok { omega * 1e3 + score.min(10.0) } else { score };
+                    let key = if ok {
+                        omega * 1e3 + score.min(10.0)
+                    } else {
+                        score
+                    };
                     let better = match &best {
                         None => true,
                         Some((bok, bkey, _)) => (ok && !bok) || (ok == *bok && key > *bkey),
@@ -561,7 +570,10 @@ pub fn design_gains(
     }
     let get = |which| {
         design_loop(lin, which, base.kappa, h).ok_or_else(|| {
-            ModelError::input("sample time", format!("no stable {which:?} design at {h} s"))
+            ModelError::input(
+                "sample time",
+                format!("no stable {which:?} design at {h} s"),
+            )
         })
     };
     let (roll, depth, track) = (get(Loop::Roll)?, get(Loop::Depth)?, get(Loop::Track)?);
@@ -600,7 +612,21 @@ pub fn design_gains(
 pub fn feedback_of(g: &Gains, which: Loop) -> Vec<f64> {
     match which {
         Loop::Roll => vec![-g.k_pphi, -g.k_dphi, g.k_ma],
-        Loop::Depth => vec![g.k_pp, g.k_dp, -g.k_pd * g.k_pp, g.k_w, -g.k_id * g.k_pp, g.k_ms],
-        Loop::Track => vec![g.k_ppsi, g.k_dpsi, g.k_py * g.k_ppsi, g.k_v, g.k_iy * g.k_ppsi, g.k_mr],
+        Loop::Depth => vec![
+            g.k_pp,
+            g.k_dp,
+            -g.k_pd * g.k_pp,
+            g.k_w,
+            -g.k_id * g.k_pp,
+            g.k_ms,
+        ],
+        Loop::Track => vec![
+            g.k_ppsi,
+            g.k_dpsi,
+            g.k_py * g.k_ppsi,
+            g.k_v,
+            g.k_iy * g.k_ppsi,
+            g.k_mr,
+        ],
     }
 }

@@ -153,3 +153,85 @@ def plot(r: dict, path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def from_columns(t, get, h: float) -> dict:
+    """The columns `metrics` reads from a master's result: get(component, name) -> array."""
+    return columns({
+        "t": t, "x": get("plant", "x"), "y": get("plant", "y"), "z": get("plant", "z"),
+        "phi": get("plant", "phi"), "theta": get("plant", "theta"), "q": get("plant", "q"),
+        "ds1": get("autopilot", "delta_s1"), "ds2": get("autopilot", "delta_s2"),
+        "dr1": get("autopilot", "delta_r1"), "dr2": get("autopilot", "delta_r2"),
+        "ct": get("autopilot", "cross_track_error"),
+    })
+
+
+def ssp_metrics(r: dict, h: float, leg_length: float = 200.0) -> dict:
+    """`metrics` for a run from the SSP's defaults (released at the surface, full survey
+    geometry): the straight-leg samples are those on the first leg's x range after the depth
+    was reached, when the dive's pitch transient is over."""
+    dz = np.abs(r["z"] - DEPTH)
+    reached = np.flatnonzero(dz <= DEPTH_TOLERANCE_M / 2)
+    t_reached = r["t"][reached[0]] if len(reached) else np.inf
+    m = metrics({**r, "t": r["t"] - t_reached + 10.0}, h, leg_length)
+    return m
+
+
+RECORDED = {"plant": ["x", "y", "z", "phi", "theta", "q"],
+            "autopilot": ["delta_s1", "delta_s2", "delta_r1", "delta_r2", "cross_track_error"]}
+
+
+def run_fmpy_ssp(ssp, h, controller, stop_time):
+    import types
+
+    from fmpy.ssp.simulation import simulate_ssp
+
+    # fmpy's simulate_ssp ignores the SSD's parameter bindings; it takes a ParameterSet-like
+    # object instead.
+    ps = types.SimpleNamespace(parameters=[types.SimpleNamespace(name="autopilot.controller",
+                                                                 value=CONTROLLER[controller])])
+    res = simulate_ssp(str(ssp), stop_time=stop_time, step_size=h, parameter_set=ps)
+    return from_columns(res["time"], lambda c, n: res[f"{c}.{n}"], h)
+
+
+def run_libcosim(ssp, h, controller, stop_time):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(h * 1e9)))  # ns
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    index = {c: ex.slave_index_from_instance_name(c) for c in RECORDED}
+    refs = {c: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for c, i in index.items()}
+    # An Integer parameter: libcosim does not expose FMI Enumerations.
+    assert ex.integer_initial_value(index["autopilot"], refs["autopilot"]["controller"], CONTROLLER[controller])
+    out = {(c, n): [] for c, names in RECORDED.items() for n in names}
+    t = []
+    for k in range(int(round(stop_time / h))):
+        assert ex.step(1)
+        t.append((k + 1) * h)
+        for c, names in RECORDED.items():
+            values = obs.last_real_values(index[c], [refs[c][n] for n in names])
+            for n, v in zip(names, values):
+                out[(c, n)].append(v)
+    return from_columns(t, lambda c, n: out[(c, n)], h)
+
+
+def run_ecos(ssp, h, controller, stop_time):
+    from ecospy import EcosSimulation
+
+    sim = EcosSimulation(ssp_path=str(ssp), step_size=h)
+    try:
+        sim.set_integer("autopilot::controller", CONTROLLER[controller])
+        sim.init()
+        out = {(c, n): [] for c, names in RECORDED.items() for n in names}
+        t = []
+        for _ in range(int(round(stop_time / h))):
+            t.append(sim.step())
+            for c, names in RECORDED.items():
+                for n in names:
+                    out[(c, n)].append(sim.get_real(f"{c}::{n}"))
+        return from_columns(t, lambda c, n: out[(c, n)], h)
+    finally:
+        sim.terminate()
+        sim.free()

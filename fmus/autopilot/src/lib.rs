@@ -10,8 +10,8 @@
 
 use auv_fmu::control::{Autopilot, References, MAX_SAMPLE_TIME};
 use auv_fmu::guidance::TrackReference;
-use auv_fmu::mission::GuidedAutopilot;
 use auv_fmu::kinematics::rotation_zyx;
+use auv_fmu::mission::GuidedAutopilot;
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::tables::autopilot::{autopilot_table, vr, MEASUREMENTS};
@@ -98,14 +98,7 @@ pub fn outputs_from(m: &[f64; MEASUREMENTS.len()]) -> Outputs {
         position: Vector3::new(at("x"), at("y"), at("z")),
         euler: Vector3::new(at("phi"), at("theta"), at("psi")),
         velocity_ground: Vector3::new(at("u"), at("v"), at("w")),
-        nu_r: Vector6::new(
-            at("u_r"),
-            at("v_r"),
-            at("w_r"),
-            at("p"),
-            at("q"),
-            at("r"),
-        ),
+        nu_r: Vector6::new(at("u_r"), at("v_r"), at("w_r"), at("p"), at("q"), at("r")),
         speed: at("speed"),
         alpha: 0.0,
         beta: 0.0,

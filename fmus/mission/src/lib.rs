@@ -188,12 +188,14 @@ impl MissionRun {
         loop {
             let next = self.t0 + self.ticks as f64 * self.cl.dt;
             if next <= t_end + snap {
-                self.cl.sim
+                self.cl
+                    .sim
                     .advance(next - self.cl.sim.time())
                     .map_err(|e| e.to_string())?;
                 self.tick()?;
             } else {
-                self.cl.sim
+                self.cl
+                    .sim
                     .advance(t_end - self.cl.sim.time())
                     .map_err(|e| e.to_string())?;
                 return Ok(());

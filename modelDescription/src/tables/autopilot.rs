@@ -25,6 +25,7 @@
 use std::sync::OnceLock;
 
 use auv_fmu::control::Gains;
+pub use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::guidance::Lawnmower;
 use auv_fmu::KNOT_MPS;
 
@@ -516,11 +517,9 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     let mut v = vec![discrete(
         "controller",
         vr::CONTROLLER,
-        Kind::Enumeration {
-            type_name: "Controller",
-        },
+        CHOICE,
         Start::Integer(1),
-        "Inner pitch and yaw laws",
+        "Inner pitch and yaw laws: 1 conventional (linear, the sampled design), 2 smc (sliding mode)",
     )];
     v.push(discrete(
         "lawnmower.legs",
@@ -554,11 +553,9 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     v.push(discrete(
         "gains.heading_law",
         vr::HEADING_LAW,
-        Kind::Enumeration {
-            type_name: "HeadingLaw",
-        },
+        CHOICE,
         Start::Integer(1),
-        "Outer heading law: cross-track PD (paper eq. eyacl) or line of sight",
+        "Outer heading law: 1 cross_track_pd (cross-track PI, paper eq. eyacl plus integral), 2 los (line of sight, lookahead gains.los_lookahead)",
     ));
     v.push(with_min(
         real(
@@ -587,32 +584,18 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     v
 }
 
-/// The enumerations of the controller parameters.
+/// The choices (controller, heading law, guidance) are Integer parameters with their codes in
+/// the description, not FMI Enumerations: DNV's libcosim does not expose Enumeration
+/// variables at all (its users could not choose the controller), while every master sets an
+/// Integer. The codes are the former enumeration items.
+const CHOICE: Kind = Kind::Integer {
+    min: Some(1),
+    max: Some(2),
+};
+
+/// The enumerations of the controller parameters: none (see [`CHOICE`]).
 pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
-    vec![
-        Enumeration {
-            name: "Controller",
-            items: vec![
-                ("conventional", 1, "PD inner loops (paper eqs. epcl, eycl)"),
-                (
-                    "smc",
-                    2,
-                    "Sliding-mode inner loops (paper eqs. eslidsurp-esliduy)",
-                ),
-            ],
-        },
-        Enumeration {
-            name: "HeadingLaw",
-            items: vec![
-                (
-                    "cross_track_pd",
-                    1,
-                    "PD on the cross-track error (paper eq. eyacl)",
-                ),
-                ("los", 2, "Line of sight, lookahead gains.los_lookahead"),
-            ],
-        },
-    ]
+    vec![]
 }
 
 /// Collects the units of `variables`.
@@ -688,11 +671,9 @@ fn variables() -> Vec<Variable> {
     v.push(discrete(
         "guidance",
         vr::GUIDANCE,
-        Kind::Enumeration {
-            type_name: "Guidance",
-        },
+        CHOICE,
         Start::Integer(2),
-        "Where the references come from: the u_ref, z_ref, psi_ref inputs, or the built-in lawnmower",
+        "Where the references come from: 1 references (the u_ref, z_ref, psi_ref inputs), 2 lawnmower (the built-in survey from the origin heading north, lawnmower.*)",
     ));
     v.push(with_min(
         real(
@@ -723,14 +704,7 @@ pub fn autopilot_table() -> &'static ModelTable {
             })
             .collect();
         outputs.sort_by_key(|d| d.vr);
-        let mut enumerations = controller_enumerations();
-        enumerations.push(Enumeration {
-            name: "Guidance",
-            items: vec![
-                ("references", 1, "Use the u_ref, z_ref, psi_ref inputs directly"),
-                ("lawnmower", 2, "Built-in lawnmower survey from the origin heading north (lawnmower.*)"),
-            ],
-        });
+        let enumerations = controller_enumerations();
         ModelTable {
             model_name: "AUVAutopilot",
             model_identifier: "AUVAutopilot",
@@ -747,9 +721,11 @@ pub fn autopilot_table() -> &'static ModelTable {
             },
             units: units_of(&variables),
             enumerations,
+            // The standard survey (~776 s) at the step the defaults are designed for; the same
+            // as AUVSystem.ssp's default experiment.
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
-                stop_time: 60.0,
+                stop_time: 800.0,
                 tolerance: 1e-6,
                 step_size: 0.05,
             },

@@ -75,6 +75,10 @@ pub const MAX_SAMPLE_TIME: f64 = 0.1;
 pub const INTEGRAL_BAND_Z: f64 = 2.0;
 pub const INTEGRAL_BAND_Y: f64 = 5.0;
 
+/// Distance of the filtered depth reference from the commanded one below which it counts as
+/// settled (the depth integrator runs only then), m.
+pub const REFERENCE_SETTLED_M: f64 = 0.05;
+
 /// Every gain and limit of the autopilot (SI units, rad). `Default` is the sampled design at
 /// 0.05 s and 4 kn (docs/autopilot-design.md, checked by the unit tests below); with
 /// `from_sample_time` (the default) the loop gains are recomputed for the sample time the
@@ -481,12 +485,24 @@ impl Autopilot {
         let mut st = self.state;
 
         // Depth and pitch.
-        let zf = self.z_filter.step(r.z, dt);
+        // The depth reference is low-passed and rate-limited to a depth rate the vehicle
+        // makes well inside its pitch limit (0.7 U sin(limit / 2)), so that a long dive (from
+        // the surface) is a ramp the loop follows in its linear range; the integrator holds
+        // while the reference moves, so the ramp's lag does not wind it up into an overshoot.
+        let z_prev = self.z_filter.value();
+        let mut zf = self.z_filter.step(r.z, dt);
+        if let Some(z0) = z_prev {
+            let max_rate = 0.7 * self.u_design * (g.theta_ref_limit / 2.0).sin();
+            zf = z0 + (zf - z0).clamp(-max_rate * dt, max_rate * dt);
+            self.z_filter.reset(zf);
+        }
+        let ref_moving = (r.z - zf).abs() > REFERENCE_SETTLED_M;
         let e_z = zf - y.position[2];
         let w_e = y.nu_r[2] - self.w_trim;
         let outer_z = |int: f64| g.k_pd * e_z + g.k_id * int;
         let lim = g.theta_ref_limit;
-        let pushing = outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0;
+        let pushing =
+            ref_moving || (outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0);
         st.int_z = integrate(
             st.int_z,
             e_z,

@@ -82,14 +82,15 @@ def run_coupled(fmus, h, controller, order, limit=400.0, plant_parameters=None, 
     return columns(rows), complete_at
 
 
-def mission_reference(fmus, h, controller):
-    """AUVMission's cross-track RMSE over the same survey at control_dt = h."""
+def mission_reference(fmus, h, controller, survey=SHORT_SURVEY, duration=400.0):
+    """AUVMission's cross-track RMSE over the same survey at control_dt = h (until complete or
+    `duration` s)."""
     m = Plant(fmus["AUVMission"], instance_name="mission")
     try:
-        m.initialize({"controller": CONTROLLER[controller], "control_dt": h, **SHORT_SURVEY})
+        m.initialize({"controller": CONTROLLER[controller], "control_dt": h, **survey})
         done = m.vr("mission_complete")
-        while not m.fmu.getBoolean([done])[0] and m.time < 400.0:
-            m.step(5.0)
+        while not m.fmu.getBoolean([done])[0] and m.time < duration - 1e-9:
+            m.step(min(5.0, duration - m.time))
         return m.get("cross_track_rmse")[0]
     finally:
         m.close()
@@ -166,15 +167,11 @@ def from_columns(t, get, h: float) -> dict:
     })
 
 
-def ssp_metrics(r: dict, h: float, leg_length: float = 200.0) -> dict:
-    """`metrics` for a run from the SSP's defaults (released at the surface, full survey
-    geometry): the straight-leg samples are those on the first leg's x range after the depth
-    was reached, when the dive's pitch transient is over."""
-    dz = np.abs(r["z"] - DEPTH)
-    reached = np.flatnonzero(dz <= DEPTH_TOLERANCE_M / 2)
-    t_reached = r["t"][reached[0]] if len(reached) else np.inf
-    m = metrics({**r, "t": r["t"] - t_reached + 10.0}, h, leg_length)
-    return m
+def ssp_metrics(r: dict, h: float) -> dict:
+    """`metrics` for a run from the SSP's defaults: released at the surface on the full survey
+    geometry (200 m legs); straight legs from t = 10 s on (so during the dive too), the depth
+    error from the first time the vehicle is within 0.05 m of it."""
+    return metrics(r, h, leg_length=200.0)
 
 
 RECORDED = {"plant": ["x", "y", "z", "phi", "theta", "q"],
@@ -235,3 +232,18 @@ def run_ecos(ssp, h, controller, stop_time):
     finally:
         sim.terminate()
         sim.free()
+
+
+def ensure_libtbb() -> None:
+    """Ecos needs Debian's libtbb12 (oneTBB): installed with apt-get when missing and running as
+    root (as `cargo xtask test` installs libclang-dev), else the test fails saying so."""
+    import ctypes.util
+    import os
+    import subprocess
+
+    if ctypes.util.find_library("tbb"):
+        return
+    if os.geteuid() != 0:
+        raise RuntimeError("ecospy needs libtbb12: apt-get install libtbb12")
+    subprocess.run(["apt-get", "update", "-qq"], check=False, capture_output=True)
+    subprocess.run(["apt-get", "install", "-y", "-qq", "libtbb12"], check=True, capture_output=True)

@@ -21,6 +21,8 @@ from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 
+import coupled
+
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -108,3 +110,37 @@ def test_system_dives_and_follows_the_first_leg(ssp):
     assert x[-1] > 80.0
     assert np.abs(y).max() < 2.0
     assert not result["autopilot.mission_complete"][-1]
+
+
+# Issue 9: the shipped system from its defaults (released at the surface, the full survey
+# geometry) in three external masters, every supported step, both controllers. 250 s covers
+# the dive, the first leg, the first turn and most of the second leg.
+SSP_DURATION = 250.0
+MASTERS = {"fmpy": coupled.run_fmpy_ssp, "libcosim": coupled.run_libcosim, "ecos": coupled.run_ecos}
+
+
+@pytest.fixture(scope="module")
+def mission_rmse(dist_dir):
+    """AUVMission's RMSE over the same time on the same geometry, per (step, controller)."""
+    fmus = {"AUVMission": dist_dir / "AUVMission.fmu"}
+    cache = {}
+
+    def get(h, controller):
+        if (h, controller) not in cache:
+            cache[(h, controller)] = coupled.mission_reference(fmus, h, controller, survey={},
+                                                               duration=SSP_DURATION)
+        return cache[(h, controller)]
+
+    return get
+
+
+@pytest.mark.parametrize("controller", ["conventional", "smc"])
+@pytest.mark.parametrize("h", [0.01, 0.02, 0.05, 0.1])
+@pytest.mark.parametrize("master", list(MASTERS))
+def test_system_holds_in_external_masters(ssp, mission_rmse, master, h, controller, tmp_path):
+    if master == "ecos":
+        coupled.ensure_libtbb()
+    r = MASTERS[master](ssp, h, controller, SSP_DURATION)
+    assert np.all(np.isfinite(r["z"])) and r["t"][-1] >= SSP_DURATION - h - 1e-9
+    m = coupled.ssp_metrics(r, h)
+    coupled.check(m, mission_rmse(h, controller), f"{master} h={h} {controller}")

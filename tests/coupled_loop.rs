@@ -23,6 +23,8 @@ pub struct Metrics {
 
 /// Metrics over the straight legs' samples (the first 10 s of each leg excluded: the turn's
 /// roll and fin transients are not a limit cycle) and the whole run's RMSE.
+// `%` instead of is_multiple_of: the workspace's rust-version is 1.80.
+#[allow(unknown_lints, clippy::manual_is_multiple_of)]
 pub fn metrics(s: &MissionSummary, dt: f64, depth: f64) -> Metrics {
     let tr = &s.trajectory;
     let on_leg = |k: usize| {

@@ -118,9 +118,9 @@ impl SampledLoop {
         let mu = n + ni;
         // v = row . X
         let mut row = DVector::zeros(big);
-        for i in 0..m {
+        for (i, fi) in f.iter().take(m).enumerate() {
             for j in 0..n {
-                row[j] += scale * f[i] * self.c[(i, j)];
+                row[j] += scale * fi * self.c[(i, j)];
             }
         }
         if ni == 1 {
@@ -168,9 +168,9 @@ impl SampledLoop {
             .unwrap_or_else(|| DVector::from_element(n, Complex::new(f64::INFINITY, 0.0)));
         let m = self.c.nrows();
         let mut v = Complex::new(0.0, 0.0);
-        for i in 0..m {
+        for (i, fi) in f.iter().take(m).enumerate() {
             for j in 0..n {
-                v += x[j] * (f[i] * self.c[(i, j)]);
+                v += x[j] * (fi * self.c[(i, j)]);
             }
         }
         if let Some(ci) = &self.c_i {

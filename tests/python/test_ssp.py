@@ -102,8 +102,9 @@ def test_system_dives_and_follows_the_first_leg(ssp):
         if result.dtype[name].kind == "f":
             assert np.all(np.isfinite(result[name])), name
     # Released at the surface (z0 = 0) with the survey depth 60 m as reference: it dives,
-    # steadily, and does not overshoot.
-    assert z[-1] > 20.0, z[-1]
+    # steadily, and does not overshoot. The depth reference ramps at 0.7 U sin(10 deg) =
+    # 0.25 m/s (src/control/mod.rs), so after 60 s the vehicle is 10-15 m down.
+    assert 10.0 < z[-1] < 15.5, z[-1]
     assert np.all(np.diff(z[t > 5.0]) > -1e-3)
     assert z.max() < 61.0
     # Up the first leg (north along y = 0), close to it.
@@ -113,9 +114,10 @@ def test_system_dives_and_follows_the_first_leg(ssp):
 
 
 # Issue 9: the shipped system from its defaults (released at the surface, the full survey
-# geometry) in three external masters, every supported step, both controllers. 250 s covers
-# the dive, the first leg, the first turn and most of the second leg.
-SSP_DURATION = 250.0
+# geometry) in three external masters, every supported step, both controllers. 330 s covers
+# the dive (a 0.25 m/s ramp of the depth reference), the first leg, the first turn, the second
+# leg and the second turn.
+SSP_DURATION = 330.0
 MASTERS = {"fmpy": coupled.run_fmpy_ssp, "libcosim": coupled.run_libcosim, "ecos": coupled.run_ecos}
 
 

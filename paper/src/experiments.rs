@@ -209,6 +209,8 @@ impl Variation {
             Variation::Combined => combined(&mut cfg),
             Variation::SmcSign => {
                 cfg.controller = ControllerKind::Smc;
+                // The paper's sign function: no boundary layer, so not the sampled design's.
+                cfg.gains.from_sample_time = false;
                 cfg.gains.smc_pitch.phi = 0.0;
                 cfg.gains.smc_yaw.phi = 0.0;
             }

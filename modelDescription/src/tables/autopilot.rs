@@ -708,7 +708,7 @@ pub fn autopilot_table() -> &'static ModelTable {
         ModelTable {
             model_name: "AUVAutopilot",
             model_identifier: "AUVAutopilot",
-            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading cascades, speed, roll; PD or sliding-mode inner loops) with optional lawnmower guidance; one control step per communication step",
+            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading loops with integral action, speed, roll; linear or sliding-mode inner loops, designed in discrete time for the communication step with a Jacobi master's one-step delay) with optional lawnmower guidance; one control step per communication step, steps up to 0.1 s",
             version: env!("CARGO_PKG_VERSION"),
             author: "auv-fmu",
             copyright: "auv-fmu contributors",

@@ -98,17 +98,21 @@ fn variables() -> Vec<Variable> {
     ));
     v.extend(plant_parameters().cloned());
     v.extend(controller_parameters());
-    v.push(with_min(
+    let mut dt = with_min(
         real(
             "control_dt",
             vr::CONTROL_DT,
             Parameter,
             "s",
             Start::Real(0.05),
-            "Controller period: the autopilot and guidance run at t0 + k control_dt, commands held in between",
+            "Controller period: the autopilot and guidance run at t0 + k control_dt, commands held in between; at most 0.1 s, the largest sample time the autopilot is designed for",
         ),
         Some(1e-4),
-    ));
+    );
+    if let Kind::Real { max, .. } = &mut dt.kind {
+        *max = Some(auv_fmu::control::MAX_SAMPLE_TIME);
+    }
+    v.push(dt);
     v
 }
 

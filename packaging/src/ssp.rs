@@ -189,6 +189,7 @@ pub fn write_ssp(dist: &Path) -> Result<PathBuf, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use model_description::tables::autopilot::MEASUREMENTS;
 
     #[test]
     fn every_command_and_needed_measurement_is_connected() {
@@ -224,7 +225,7 @@ mod tests {
             );
             assert_eq!(s.kind, e.kind, "{}: type and unit", s.name);
         }
-        assert_eq!(cons.len(), 5 + 14);
+        assert_eq!(cons.len(), 5 + MEASUREMENTS.len());
     }
 
     #[test]

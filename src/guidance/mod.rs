@@ -383,7 +383,8 @@ pub struct TrackReference {
     /// Signed cross-track error, m (positive: vehicle to starboard of the path).
     pub cross_track: f64,
     /// Its rate from the measured ground velocity (its component along the starboard normal),
-    /// m/s: the autopilot's derivative action, no differencing.
+    /// m/s, without differencing (a diagnostic: the present laws damp the track with the sway
+    /// v_r instead, which a current does not bias).
     #[serde(default)]
     pub cross_track_rate: f64,
     /// Path course at the nearest point, rad.

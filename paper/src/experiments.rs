@@ -31,17 +31,18 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             legs: 6,
-            step_duration: 200.0,
+            // The autopilot ramps its depth reference at 0.25 m/s: 60 m take 240 s.
+            step_duration: 360.0,
         }
     }
 }
 
 impl Settings {
-    /// Two legs (one turn, ~250 s) and 120 s depth steps.
+    /// Two legs (one turn, ~250 s) and 260 s depth steps (long enough for the 240 s ramp).
     pub fn quick() -> Self {
         Settings {
             legs: 2,
-            step_duration: 120.0,
+            step_duration: 260.0,
         }
     }
 }
@@ -108,6 +109,10 @@ pub fn depth_step(
         // Heading north, starboard is east: the signed cross-track error to y_ref = 0 is +y.
         let track = TrackReference {
             cross_track: y.position[1],
+            cross_track_rate: {
+                let rot = auv_fmu::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+                (rot * y.velocity_ground)[1]
+            },
             course: 0.0,
             course_rate: 0.0,
         };
@@ -205,6 +210,8 @@ impl Variation {
             Variation::Combined => combined(&mut cfg),
             Variation::SmcSign => {
                 cfg.controller = ControllerKind::Smc;
+                // The paper's sign function: no boundary layer, so not the sampled design's.
+                cfg.gains.from_sample_time = false;
                 cfg.gains.smc_pitch.phi = 0.0;
                 cfg.gains.smc_yaw.phi = 0.0;
             }

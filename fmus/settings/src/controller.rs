@@ -5,6 +5,7 @@
 
 use auv_fmu::control::{ControllerKind, Gains};
 use auv_fmu::guidance::{HeadingLaw, Lawnmower};
+use auv_fmu::mission::GuidedAutopilot;
 use fmi2::{check_integer, check_real, ModelError, Var};
 use model_description::tables::autopilot::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
 use serde::{Deserialize, Serialize};
@@ -49,6 +50,32 @@ fn legs_bounds() -> (usize, usize) {
     }
 }
 
+/// The gains the autopilot designs for its sample time (`Gains::from_sample_time`); setting
+/// one of them switches the design off for all.
+pub const DESIGNED: [&str; 21] = [
+    "gains.k_pd",
+    "gains.k_id",
+    "gains.k_pp",
+    "gains.k_dp",
+    "gains.k_w",
+    "gains.k_ms",
+    "gains.k_py",
+    "gains.k_iy",
+    "gains.k_ppsi",
+    "gains.k_dpsi",
+    "gains.k_v",
+    "gains.k_mr",
+    "gains.k_pphi",
+    "gains.k_dphi",
+    "gains.k_ma",
+    "gains.smc_pitch.gamma1",
+    "gains.smc_pitch.gamma2",
+    "gains.smc_pitch.phi",
+    "gains.smc_yaw.gamma1",
+    "gains.smc_yaw.gamma2",
+    "gains.smc_yaw.phi",
+];
+
 fn gain_index(v: u32) -> Option<usize> {
     let i = v.checked_sub(vr::GAINS)? as usize;
     (i < GAINS.len()).then_some(i)
@@ -60,6 +87,20 @@ fn lawnmower_index(v: u32) -> Option<usize> {
 }
 
 impl ControllerSettings {
+    /// A restored autopilot and path follower: built from these settings and within their
+    /// own run-time limits. Gains designed for the sample time differ from the settings' by
+    /// design, so they are held only to the autopilot's own checks.
+    pub fn check_restored(&self, g: &GuidedAutopilot) -> Result<(), String> {
+        let set = self.gains();
+        if g.ap.kind != self.kind || (!set.from_sample_time && g.ap.gains != set) {
+            return Err("the autopilot's gains differ from the controller settings".into());
+        }
+        g.ap.validate().map_err(|e| format!("autopilot: {e}"))?;
+        g.follower
+            .validate()
+            .map_err(|e| format!("path follower: {e}"))
+    }
+
     /// The gains the autopilot is built with (heading law included).
     pub fn gains(&self) -> Gains {
         let mut g = self.gains;
@@ -97,6 +138,10 @@ impl ControllerSettings {
         }
         if let Some(i) = gain_index(v) {
             (GAINS[i].set)(&mut self.gains, value);
+            // A loop gain set by hand is used as given: no design for the sample time.
+            if DESIGNED.contains(&GAINS[i].name) {
+                self.gains.from_sample_time = false;
+            }
         } else if let Some(i) = lawnmower_index(v) {
             let mut survey = self.survey;
             (LAWNMOWER[i].4)(&mut survey, value);
@@ -160,6 +205,7 @@ impl ControllerSettings {
     /// Checks restored (deserialised) settings: every gain finite and within its bounds, a
     /// lawnmower that makes a path.
     pub fn validate(&self) -> Result<(), String> {
+        self.gains.validate()?;
         for g in &GAINS {
             let x = (g.get)(&self.gains);
             if !x.is_finite() || g.min.is_some_and(|m| x < m) {

@@ -23,6 +23,7 @@
 //! are used by the `AUVMission` table too.
 
 use auv_fmu::control::Gains;
+pub use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::guidance::Lawnmower;
 use auv_fmu::KNOT_MPS;
 
@@ -66,11 +67,12 @@ pub mod vr {
 }
 
 /// The plant outputs the autopilot reads, by their plant names: position and attitude
-/// (control and guidance), ground velocity (the path's course rate), u_r and speed (speed
-/// loop, roll feed-forward), rates p, q, r (carried in the measurement record; the present
-/// laws differentiate filtered errors instead).
-pub const MEASUREMENTS: [&str; 14] = [
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "p", "q", "r", "speed",
+/// (control and guidance), ground velocity (the path's course rate), velocity through the
+/// water u_r, v_r, w_r (speed loop, roll feed-forward, the heave and sway feedback), rates
+/// p, q, r (the loops' derivative action) and speed.
+pub const MEASUREMENTS: [&str; 16] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "u_r", "v_r", "w_r", "p", "q", "r",
+    "speed",
 ];
 
 /// The plant inputs the autopilot drives, in `Controls` order.
@@ -109,7 +111,7 @@ const POS: Option<f64> = Some(f64::MIN_POSITIVE);
 
 /// Every Real field of [`Gains`] (the heading law is the Enumeration `gains.heading_law` with
 /// the Real `gains.los_lookahead`).
-pub const GAINS: [GainParam; 29] = [
+pub const GAINS: [GainParam; 33] = [
     gain!(
         "z_ref_tau",
         "s",
@@ -121,15 +123,15 @@ pub const GAINS: [GainParam; 29] = [
         "k_pd",
         "rad/m",
         None,
-        "Outer depth PD: proportional gain",
+        "Depth: theta_ref per m of depth error",
         k_pd
     ),
     gain!(
-        "k_dd",
-        "rad.s/m",
+        "k_id",
+        "rad/m/s",
         None,
-        "Outer depth PD: derivative gain",
-        k_dd
+        "Depth integral: theta_ref per m s of depth error (anti-windup: inside 2 m, term within theta_ref_limit / 2)",
+        k_id
     ),
     gain!(
         "theta_ref_limit",
@@ -142,29 +144,29 @@ pub const GAINS: [GainParam; 29] = [
         "k_pp",
         "",
         None,
-        "Inner pitch PD: proportional gain (rad/rad)",
+        "Pitch loop: stern plane per rad of pitch error (rad/rad)",
         k_pp
     ),
     gain!(
         "k_dp",
         "s",
         None,
-        "Inner pitch PD: derivative gain (rad s/rad)",
+        "Pitch loop: stern plane per rad/s of measured q (rad s/rad)",
         k_dp
     ),
     gain!(
         "k_py",
         "rad/m",
         None,
-        "Outer cross-track PD: proportional gain",
+        "Cross-track: psi_ref per m of cross-track error",
         k_py
     ),
     gain!(
-        "k_dy",
-        "rad.s/m",
+        "k_iy",
+        "rad/m/s",
         None,
-        "Outer cross-track PD: derivative gain",
-        k_dy
+        "Cross-track integral: psi_ref per m s of cross-track error (anti-windup: inside 5 m, term within intercept_limit / 2)",
+        k_iy
     ),
     gain!(
         "intercept_limit",
@@ -177,14 +179,14 @@ pub const GAINS: [GainParam; 29] = [
         "k_ppsi",
         "",
         None,
-        "Inner yaw PD: proportional gain (rad/rad)",
+        "Yaw loop: rudder per rad of heading error (rad/rad)",
         k_ppsi
     ),
     gain!(
         "k_dpsi",
         "s",
         None,
-        "Inner yaw PD: derivative gain (rad s/rad)",
+        "Yaw loop: rudder per rad/s of measured r - r_ref (rad s/rad)",
         k_dpsi
     ),
     gain!(
@@ -212,14 +214,14 @@ pub const GAINS: [GainParam; 29] = [
         "k_pphi",
         "",
         None,
-        "Roll PD: proportional gain (rad/rad)",
+        "Roll loop: fin per rad of roll error (rad/rad)",
         k_pphi
     ),
     gain!(
         "k_dphi",
         "s",
         None,
-        "Roll PD: derivative gain (rad s/rad)",
+        "Roll loop: fin per rad/s of measured p, subtracted (rad s/rad)",
         k_dphi
     ),
     gain!(
@@ -289,15 +291,15 @@ pub const GAINS: [GainParam; 29] = [
         "t_f",
         "s",
         NONNEG,
-        "Derivative filter time constant of the inner loops (pitch, yaw, roll, speed)",
+        "Derivative filter time constant of the speed loop",
         t_f
     ),
     gain!(
-        "t_f_outer",
-        "s",
-        NONNEG,
-        "Derivative filter time constant of the outer loops (depth, cross-track)",
-        t_f_outer
+        "k_w",
+        "s/m",
+        None,
+        "Pitch loop: stern plane per m/s of heave w_r (rad s/m)",
+        k_w
     ),
     gain!(
         "fin_limit",
@@ -312,6 +314,34 @@ pub const GAINS: [GainParam; 29] = [
         POS,
         "Propeller limit the autopilot respects",
         rpm_limit
+    ),
+    gain!(
+        "k_ms",
+        "",
+        None,
+        "Pitch loop: gain on its own previous command (the coupling delay state)",
+        k_ms
+    ),
+    gain!(
+        "k_v",
+        "s/m",
+        None,
+        "Yaw loop: rudder per m/s of sway v_r (rad s/m)",
+        k_v
+    ),
+    gain!(
+        "k_mr",
+        "",
+        None,
+        "Yaw loop: gain on its own previous command (the coupling delay state)",
+        k_mr
+    ),
+    gain!(
+        "k_ma",
+        "",
+        None,
+        "Roll loop: gain on its own previous command (the coupling delay state)",
+        k_ma
     ),
 ];
 
@@ -485,11 +515,9 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     let mut v = vec![discrete(
         "controller",
         vr::CONTROLLER,
-        Kind::Enumeration {
-            type_name: "Controller",
-        },
+        CHOICE,
         Start::Integer(1),
-        "Inner pitch and yaw laws",
+        "Inner pitch and yaw laws: 1 conventional (linear, the sampled design), 2 smc (sliding mode)",
     )];
     v.push(discrete(
         "lawnmower.legs",
@@ -523,11 +551,9 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     v.push(discrete(
         "gains.heading_law",
         vr::HEADING_LAW,
-        Kind::Enumeration {
-            type_name: "HeadingLaw",
-        },
+        CHOICE,
         Start::Integer(1),
-        "Outer heading law: cross-track PD (paper eq. (67)) or line of sight",
+        "Outer heading law: 1 cross_track_pd (cross-track PI, paper eq. (67) plus integral), 2 los (line of sight, lookahead gains.los_lookahead)",
     ));
     v.push(with_min(
         real(
@@ -556,28 +582,18 @@ pub(crate) fn controller_parameters() -> Vec<Variable> {
     v
 }
 
-/// The enumerations of the controller parameters.
+/// The choices (controller, heading law, guidance) are Integer parameters with their codes in
+/// the description, not FMI Enumerations: DNV's libcosim does not expose Enumeration
+/// variables at all (its users could not choose the controller), while every master sets an
+/// Integer. The codes are the former enumeration items.
+const CHOICE: Kind = Kind::Integer {
+    min: Some(1),
+    max: Some(2),
+};
+
+/// The enumerations of the controller parameters: none (see [`CHOICE`]).
 pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
-    vec![
-        Enumeration {
-            name: "Controller",
-            items: vec![
-                ("conventional", 1, "PD inner loops (paper eqs. (64), (66))"),
-                ("smc", 2, "Sliding-mode inner loops (paper eqs. (72)-(77))"),
-            ],
-        },
-        Enumeration {
-            name: "HeadingLaw",
-            items: vec![
-                (
-                    "cross_track_pd",
-                    1,
-                    "PD on the cross-track error (paper eq. (67))",
-                ),
-                ("los", 2, "Line of sight, lookahead gains.los_lookahead"),
-            ],
-        },
-    ]
+    vec![]
 }
 
 /// Collects the units of `variables`.
@@ -653,11 +669,9 @@ fn variables() -> Vec<Variable> {
     v.push(discrete(
         "guidance",
         vr::GUIDANCE,
-        Kind::Enumeration {
-            type_name: "Guidance",
-        },
+        CHOICE,
         Start::Integer(2),
-        "Where the references come from: the u_ref, z_ref, psi_ref inputs, or the built-in lawnmower",
+        "Where the references come from: 1 references (the u_ref, z_ref, psi_ref inputs), 2 lawnmower (the built-in survey from the origin heading north, lawnmower.*)",
     ));
     v.push(with_min(
         real(
@@ -688,18 +702,11 @@ pub fn autopilot_table() -> &'static ModelTable {
             })
             .collect();
         outputs.sort_by_key(|d| d.vr);
-        let mut enumerations = controller_enumerations();
-        enumerations.push(Enumeration {
-            name: "Guidance",
-            items: vec![
-                ("references", 1, "Use the u_ref, z_ref, psi_ref inputs directly"),
-                ("lawnmower", 2, "Built-in lawnmower survey from the origin heading north (lawnmower.*)"),
-            ],
-        });
+        let enumerations = controller_enumerations();
         ModelTable {
             model_name: "AUVAutopilot",
             model_identifier: "AUVAutopilot",
-            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading cascades, speed, roll; PD or sliding-mode inner loops) with optional lawnmower guidance; one control step per communication step",
+            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading loops with integral action, speed, roll; linear or sliding-mode inner loops, designed in discrete time for the communication step with a Jacobi master's one-step delay) with optional lawnmower guidance; one control step per communication step, steps up to 0.1 s",
             version: env!("CARGO_PKG_VERSION"),
             author: "auv-fmu",
             copyright: "auv-fmu contributors",
@@ -712,9 +719,11 @@ pub fn autopilot_table() -> &'static ModelTable {
             },
             units: units_of(&variables),
             enumerations,
+            // The standard survey (~776 s) at the step the defaults are designed for; the same
+            // as AUVSystem.ssp's default experiment.
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
-                stop_time: 60.0,
+                stop_time: 800.0,
                 tolerance: 1e-6,
                 step_size: 0.05,
             },

@@ -39,10 +39,36 @@ pub fn unit_of(text: &str) -> Option<([i32; 8], f64)> {
             for i in 0..8 {
                 exps[i] += base[i] * power;
             }
-            factor *= f.powi(power);
+            factor *= integer_power(f, power);
         }
     }
     Some((exps, factor))
+}
+
+/// `base^power` by repeated squaring, then one division for a negative power: only IEEE-754
+/// multiplications and divisions, each correctly rounded, so the factor (and with it the
+/// GUID) is the same bits on every platform. (`f64::powi` is documented as of unspecified
+/// precision, free to differ between platforms.) The operation order is that of the usual
+/// `__powidf2`, so the factors are the ones `powi` gave on linux64.
+fn integer_power(base: f64, power: i32) -> f64 {
+    let mut result = 1.0;
+    let mut square = base;
+    let mut n = power.unsigned_abs();
+    loop {
+        if n & 1 == 1 {
+            result *= square;
+        }
+        n >>= 1;
+        if n == 0 {
+            break;
+        }
+        square *= square;
+    }
+    if power < 0 {
+        1.0 / result
+    } else {
+        result
+    }
 }
 
 /// The display unit of a unit text: angles and angular rates are shown in degrees.
@@ -103,6 +129,9 @@ mod tests {
         let (rpm, f) = unit_of("rpm").unwrap();
         assert_eq!(rpm, [0, 0, -1, 0, 0, 0, 0, 1]);
         assert!((f - 2.0 * PI / 60.0).abs() < 1e-15);
+        for (base, power) in [(60.0, -1), (60.0, -2), (2.0 * PI, 3), (1.5, 7), (10.0, 0)] {
+            assert_eq!(integer_power(base, power), base.powi(power), "{base}^{power}");
+        }
         assert_eq!(unit_of("1/s").unwrap().0, [0, 0, -1, 0, 0, 0, 0, 0]);
         assert_eq!(unit_of("furlong"), None);
     }

@@ -130,7 +130,11 @@ mod tests {
         assert_eq!(rpm, [0, 0, -1, 0, 0, 0, 0, 1]);
         assert!((f - 2.0 * PI / 60.0).abs() < 1e-15);
         for (base, power) in [(60.0, -1), (60.0, -2), (2.0 * PI, 3), (1.5, 7), (10.0, 0)] {
-            assert_eq!(integer_power(base, power), base.powi(power), "{base}^{power}");
+            assert_eq!(
+                integer_power(base, power),
+                base.powi(power),
+                "{base}^{power}"
+            );
         }
         assert_eq!(unit_of("1/s").unwrap().0, [0, 0, -1, 0, 0, 0, 0, 0]);
         assert_eq!(unit_of("furlong"), None);

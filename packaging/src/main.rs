@@ -5,6 +5,7 @@
 //! - `cargo xtask test`: `cargo test --workspace`, `dist`, the Python venv, pytest, then the
 //!   `fmi`-crate import tests of `tests/fmi-import` (see [`fmi_import`]).
 
+mod cross;
 mod fmi_import;
 mod fmus;
 mod package;
@@ -32,6 +33,10 @@ enum Cmd {
         /// Skip the smoke check.
         #[arg(long)]
         no_smoke: bool,
+        /// The platforms to build, comma-separated (linux64 always): a platform left out here
+        /// is reported as left out, like one whose toolchain cannot be installed.
+        #[arg(long, value_delimiter = ',', default_value = "linux64,win64,darwin64")]
+        platforms: Vec<String>,
     },
     /// Run every test: cargo test --workspace, dist, the Python tests in tests/python, then the
     /// fmi-crate import tests in tests/fmi-import (installs libclang-dev if missing).
@@ -83,24 +88,83 @@ fn run(mut cmd: Command, what: &str) -> Result<(), String> {
     }
 }
 
+/// The platforms named by `--platforms` (linux64 always).
+fn wanted_platforms(names: &[String]) -> Result<Vec<package::Platform>, String> {
+    let mut out = vec![package::LINUX64];
+    for name in names {
+        let p = package::PLATFORMS
+            .into_iter()
+            .find(|p| p.dir == name.trim())
+            .ok_or_else(|| {
+                format!("unknown platform {name:?} (known: linux64, win64, darwin64)")
+            })?;
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
 /// `cargo xtask dist`.
-fn dist(smoke_check: bool) -> Result<Vec<PathBuf>, String> {
+fn dist(smoke_check: bool, platforms: &[String]) -> Result<Vec<PathBuf>, String> {
     let root = root();
-    // cargo-zigbuild for glibc 2.17: the shipped binaries load on old Linux distributions.
+    let wanted = wanted_platforms(platforms)?;
+    let target = target_dir(&root);
     let packages: Vec<&str> = fmus::FMUS.iter().map(|f| f.package).collect();
-    let release = package::build_portable(&root, &target_dir(&root), &packages)?;
+    // cargo-zigbuild for glibc 2.17: the shipped binaries load on old Linux distributions.
+    let start = std::time::Instant::now();
+    let linux = package::build_portable(&root, &target, &packages)?;
+    let mut built = vec![(package::LINUX64, linux)];
+    let mut timings = vec![format!("linux64 {:.0} s", start.elapsed().as_secs_f64())];
+    let mut left_out = Vec::new();
+    for b in cross::build_all(&root, &target, &packages, &wanted) {
+        match b.result {
+            Ok(dir) => {
+                built.push((b.platform, dir));
+                timings.push(format!("{} {:.0} s", b.platform.dir, b.seconds));
+            }
+            Err(why) => left_out.push(format!("{}: {why}", b.platform.dir)),
+        }
+    }
+    for p in package::PLATFORMS {
+        if !wanted.contains(&p) {
+            left_out.push(format!("{}: not asked for (--platforms)", p.dir));
+        }
+    }
 
     let dist = root.join("dist");
     remove_stale_fmus(&dist)?;
     let mut written = Vec::new();
     for f in fmus::FMUS {
         let table = (f.table)();
-        let so = release.join(format!("lib{}.so", f.lib_stem));
-        let fmu = package::write_fmu(table, &so, &dist)?;
+        let libs: Vec<(package::Platform, PathBuf)> = built
+            .iter()
+            .map(|(p, dir)| (*p, dir.join(p.cargo_lib(f.lib_stem))))
+            .collect();
+        let fmu = package::write_fmu(table, &libs, &dist)?;
         println!("wrote {}", fmu.display());
         written.push(fmu);
     }
     println!("wrote {}", ssp::write_ssp(&dist)?.display());
+    let dirs: Vec<&str> = built.iter().map(|(p, _)| p.dir).collect();
+    println!(
+        "platforms in every FMU: {} (build times: {})",
+        dirs.join(", "),
+        timings.join(", ")
+    );
+    if !left_out.is_empty() {
+        let bar = "!".repeat(78);
+        eprintln!(
+            "\n{bar}\n!! THE FMUS IN dist/ LACK {} PLATFORM(S):",
+            left_out.len()
+        );
+        for why in &left_out {
+            eprintln!("!! - {why}");
+        }
+        eprintln!(
+            "!! Users on those platforms cannot load them; the platform tests fail.\n{bar}\n"
+        );
+    }
     if smoke_check {
         for (f, fmu) in fmus::FMUS.iter().zip(&written) {
             let table = (f.table)();
@@ -135,28 +199,40 @@ fn has_python_tests(dir: &Path) -> bool {
     })
 }
 
+fn all_platforms() -> Vec<String> {
+    package::PLATFORMS
+        .iter()
+        .map(|p| p.dir.to_string())
+        .collect()
+}
+
 /// `cargo xtask test`.
 fn test() -> Result<(), String> {
     let root = root();
 
-    heading("1/5 cargo test --workspace");
+    heading("1/6 cargo test --workspace");
     let mut t = cargo();
     t.args(["test", "--workspace"]);
     run(t, "cargo test --workspace")?;
 
-    heading("2/5 cargo xtask dist");
-    dist(true)?;
+    heading("2/6 cargo xtask dist");
+    dist(true, &all_platforms())?;
 
-    heading("3/5 Python venv (.venv) and requirements-test.txt");
+    heading("3/6 test-only win64 binaries of the platform tests (target/probes)");
+    let probes = target_dir(&root).join("probes");
+    cross::build_win64_probes(&root, &target_dir(&root), &probes)?;
+
+    heading("4/6 Python venv (.venv) and requirements-test.txt");
     let python = venv::ensure_venv(&root)?;
 
-    heading("4/5 pytest tests/python");
+    heading("5/6 pytest tests/python");
     let tests = root.join("tests/python");
     let status = Command::new(&python)
         .args(["-m", "pytest"])
         .arg(&tests)
         .arg("-q")
         .env("AUV_FMU_DIST", root.join("dist"))
+        .env("AUV_FMU_PROBES", &probes)
         .current_dir(&root)
         .status()
         .map_err(|e| format!("pytest: could not start: {e}"))?;
@@ -169,14 +245,17 @@ fn test() -> Result<(), String> {
         _ => return Err(format!("pytest failed ({status})")),
     }
 
-    heading("5/5 fmi-crate import tests (tests/fmi-import)");
+    heading("6/6 fmi-crate import tests (tests/fmi-import)");
     fmi_import::run_tests(&root, &root.join("dist"))
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Cmd::Dist { no_smoke } => dist(!no_smoke).map(|_| ()),
+        Cmd::Dist {
+            no_smoke,
+            platforms,
+        } => dist(!no_smoke, &platforms).map(|_| ()),
         Cmd::Test => test(),
         Cmd::Paper => paper::paper(),
     };

@@ -1,4 +1,5 @@
-//! Writing `.fmu` archives: deterministic zips of the generated files and the cdylib.
+//! Writing `.fmu` archives: deterministic zips of the generated files and the cdylibs of every
+//! platform built, and the glibc-2.17 build of the linux64 binaries.
 
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
@@ -8,8 +9,52 @@ use model_description::{check_table, documentation_html, model_description_xml, 
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-/// The FMI platform directory of this build.
-pub const PLATFORM: &str = "linux64";
+/// One FMI 2.0 platform an FMU carries a binary for (FMI 2.0 section 2.1: `binaries/<dir>/`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Platform {
+    /// The directory under `binaries/`, as the FMI tools look it up.
+    pub dir: &'static str,
+    /// The file name cargo gives the cdylib of crate stem `s` is `{lib_prefix}{s}.{ext}`; in
+    /// the FMU it is `<modelIdentifier>.{ext}`.
+    pub lib_prefix: &'static str,
+    pub ext: &'static str,
+}
+
+impl Platform {
+    /// The file name of the cdylib cargo builds for the crate stem `stem`.
+    pub fn cargo_lib(&self, stem: &str) -> String {
+        format!("{}{stem}.{}", self.lib_prefix, self.ext)
+    }
+
+    /// The archive path of the binary of `model_identifier`.
+    pub fn entry(&self, model_identifier: &str) -> String {
+        format!("binaries/{}/{model_identifier}.{}", self.dir, self.ext)
+    }
+}
+
+/// Linux x86_64 (glibc 2.17 and later).
+pub const LINUX64: Platform = Platform {
+    dir: "linux64",
+    lib_prefix: "lib",
+    ext: "so",
+};
+/// Windows x86_64.
+pub const WIN64: Platform = Platform {
+    dir: "win64",
+    lib_prefix: "",
+    ext: "dll",
+};
+/// macOS: one universal Mach-O (x86_64 and arm64) in the directory FMI 2.0 tools use on both.
+pub const DARWIN64: Platform = Platform {
+    dir: "darwin64",
+    lib_prefix: "lib",
+    ext: "dylib",
+};
+/// Every platform, in archive order.
+pub const PLATFORMS: [Platform; 3] = [LINUX64, WIN64, DARWIN64];
+
+/// The linux64 platform directory (the one the smoke check loads).
+pub const PLATFORM: &str = LINUX64.dir;
 
 /// Zips `entries` (archive path, contents) in the given order, with a fixed timestamp
 /// (1980-01-01 00:00, the zip epoch), fixed permissions (0644) and fixed compression, so the
@@ -32,36 +77,42 @@ pub fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>, String> {
     Ok(cursor.into_inner())
 }
 
-/// The entries of the FMU of `table` with the shared library `so` (the built cdylib), in
-/// archive order.
-pub fn fmu_entries(table: &ModelTable, so: Vec<u8>) -> Vec<(String, Vec<u8>)> {
-    vec![
-        (
-            "modelDescription.xml".to_string(),
-            model_description_xml(table).into_bytes(),
-        ),
-        (
-            format!("binaries/{PLATFORM}/{}.so", table.model_identifier),
-            so,
-        ),
-        (
-            "documentation/index.html".to_string(),
-            documentation_html(table).into_bytes(),
-        ),
-    ]
+/// The entries of the FMU of `table` with one shared library per platform (the built
+/// cdylibs), in archive order: one `modelDescription.xml` serves every binary.
+pub fn fmu_entries(table: &ModelTable, libs: Vec<(Platform, Vec<u8>)>) -> Vec<(String, Vec<u8>)> {
+    let mut entries = vec![(
+        "modelDescription.xml".to_string(),
+        model_description_xml(table).into_bytes(),
+    )];
+    for (platform, bytes) in libs {
+        entries.push((platform.entry(table.model_identifier), bytes));
+    }
+    entries.push((
+        "documentation/index.html".to_string(),
+        documentation_html(table).into_bytes(),
+    ));
+    entries
 }
 
-/// Checks `table`, then writes `<dist>/<modelIdentifier>.fmu` from it and the cdylib at
-/// `so_path`. Returns the path written.
-pub fn write_fmu(table: &ModelTable, so_path: &Path, dist: &Path) -> Result<PathBuf, String> {
+/// Checks `table`, then writes `<dist>/<modelIdentifier>.fmu` from it and the cdylibs at
+/// `libs` (platform, path). Returns the path written.
+pub fn write_fmu(
+    table: &ModelTable,
+    libs: &[(Platform, PathBuf)],
+    dist: &Path,
+) -> Result<PathBuf, String> {
     check_table(table).map_err(|e| {
         format!(
             "the variable table of {} is invalid:\n{e}",
             table.model_identifier
         )
     })?;
-    let so = std::fs::read(so_path).map_err(|e| format!("reading {}: {e}", so_path.display()))?;
-    let bytes = zip_entries(&fmu_entries(table, so))?;
+    let mut binaries = Vec::new();
+    for (platform, path) in libs {
+        let bytes = std::fs::read(path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+        binaries.push((*platform, bytes));
+    }
+    let bytes = zip_entries(&fmu_entries(table, binaries))?;
     std::fs::create_dir_all(dist).map_err(|e| format!("creating {}: {e}", dist.display()))?;
     let out = dist.join(format!("{}.fmu", table.model_identifier));
     std::fs::write(&out, bytes).map_err(|e| format!("writing {}: {e}", out.display()))?;
@@ -110,7 +161,9 @@ pub fn build_portable(
     }
 }
 
-fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf, String> {
+/// Makes sure `target/zig-venv` holds zig and cargo-zigbuild (pinned wheels, or cargo-zigbuild
+/// built with `cargo install` if its wheel cannot be had); returns the venv's `bin`.
+pub fn zig_tools(target_dir: &Path) -> Result<PathBuf, String> {
     let venv = target_dir.join("zig-venv");
     let bin = venv.join("bin");
     let python = bin.join("python");
@@ -160,9 +213,7 @@ fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf
             )?;
         }
     }
-    let zigbuild = if bin.join("cargo-zigbuild").exists() {
-        bin.join("cargo-zigbuild")
-    } else {
+    if !bin.join("cargo-zigbuild").exists() {
         println!("portable build: cargo install cargo-zigbuild --locked (no wheel)");
         run_tool(
             Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
@@ -170,8 +221,13 @@ fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf
                 .arg(&venv),
             "cargo install cargo-zigbuild",
         )?;
-        bin.join("cargo-zigbuild")
-    };
+    }
+    Ok(bin)
+}
+
+fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf, String> {
+    let bin = zig_tools(target_dir)?;
+    let zigbuild = bin.join("cargo-zigbuild");
     // zig comes from the venv (`python -m ziglang`, which cargo-zigbuild finds through PATH).
     let path = std::env::join_paths(std::iter::once(bin.clone()).chain(std::env::split_paths(
         &std::env::var_os("PATH").unwrap_or_default(),
@@ -212,7 +268,11 @@ mod tests {
     fn entries() -> Vec<(String, Vec<u8>)> {
         fmu_entries(
             &model_description::sample_table(),
-            b"\x7fELF not really".to_vec(),
+            vec![
+                (LINUX64, b"\x7fELF not really".to_vec()),
+                (WIN64, b"MZ not really".to_vec()),
+                (DARWIN64, b"\xca\xfe\xba\xbe not really".to_vec()),
+            ],
         )
     }
 
@@ -223,7 +283,7 @@ mod tests {
         let b = zip_entries(&entries()).unwrap();
         assert_eq!(a, b);
         let mut other = entries();
-        other[2].1.push(b' ');
+        other[4].1.push(b' ');
         assert_ne!(a, zip_entries(&other).unwrap());
     }
 
@@ -237,6 +297,8 @@ mod tests {
             [
                 "modelDescription.xml",
                 "binaries/linux64/sample.so",
+                "binaries/win64/sample.dll",
+                "binaries/darwin64/sample.dylib",
                 "documentation/index.html"
             ]
         );
@@ -256,7 +318,8 @@ mod tests {
         let mut table = model_description::sample_table();
         table.variables[2].start = model_description::Start::None;
         let dir = std::env::temp_dir().join(format!("xtask-test-{}", std::process::id()));
-        let err = write_fmu(&table, Path::new("/nonexistent.so"), &dir).unwrap_err();
+        let libs = [(LINUX64, PathBuf::from("/nonexistent.so"))];
+        let err = write_fmu(&table, &libs, &dir).unwrap_err();
         assert!(err.contains("variable u: needs a start value"), "{err}");
         assert!(!dir.join("sample.fmu").exists());
     }

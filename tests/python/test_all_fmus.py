@@ -20,5 +20,7 @@ def test_every_fmu_validates(dist_dir):
         identifiers = {i.modelIdentifier for i in (md.coSimulation, md.modelExchange) if i}
         assert identifiers == {fmu.stem}, (fmu.name, identifiers)
         files = fmu_files(fmu)
+        # One modelDescription.xml for the binaries of every platform (tests/python/test_platforms.py).
         assert files == ["modelDescription.xml", f"binaries/linux64/{fmu.stem}.so",
+                         f"binaries/win64/{fmu.stem}.dll", f"binaries/darwin64/{fmu.stem}.dylib",
                          "documentation/index.html"], files

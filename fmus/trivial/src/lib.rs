@@ -20,6 +20,10 @@ use model_description::tables::trivial::trivial_table;
 pub use model_description::tables::trivial::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
 use model_description::ModelTable;
 
+/// The input that makes `doStep` panic in a build with the `panic-probe` feature (a test
+/// build; the shipped FMU has no such input).
+pub const PANIC_PROBE_U: f64 = -12345.0;
+
 /// The table accessor (the table itself lives in `model_description::tables::trivial`).
 pub fn model_table() -> &'static ModelTable {
     trivial_table()
@@ -77,6 +81,10 @@ impl Model for TrivialModel {
 
     #[inline]
     fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> ModelResult {
+        #[cfg(feature = "panic-probe")]
+        if self.u == PANIC_PROBE_U {
+            panic!("panic probe: doStep with u = {PANIC_PROBE_U} (panic-probe test build)");
+        }
         self.x = self.u + (self.x - self.u) * (-self.k * h).exp();
         Ok(Status::Ok)
     }

@@ -1,0 +1,255 @@
+//! The cross builds of the FMU crates from a Linux machine: `win64` with MinGW-w64 and
+//! `darwin64` (one universal Mach-O, x86_64 + arm64) with zig.
+//!
+//! rustup cannot add targets on the machines this project is built on (no download of
+//! rust-std), so both use Debian's Rust (`rustc-web`, `cargo-web`) and build the standard
+//! library from its source (`rust-web-src`) with `-Zbuild-std`, which a stable compiler
+//! allows under `RUSTC_BOOTSTRAP=1`. The main (linux64) build stays on the default toolchain;
+//! Debian's cargo and rustc are called by path, into their own target directory
+//! (`target/cross`), so the two toolchains never share artefacts. Missing Debian packages are
+//! installed with apt-get when running as root; otherwise the platform is left out with the
+//! reason, which `cargo xtask dist` prints.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use crate::package::{Platform, DARWIN64, WIN64};
+
+/// Debian's Rust: the compiler, cargo and the standard library's source.
+const DEBIAN_RUST: [&str; 3] = ["rustc-web", "cargo-web", "rust-web-src"];
+const RUSTC: &str = "/usr/bin/rustc";
+const CARGO: &str = "/usr/bin/cargo";
+/// Where `rust-web-src` puts the standard library (`-Zbuild-std` finds it through the
+/// sysroot of /usr/bin/rustc, `/usr`).
+const STD_SOURCE: &str = "/usr/lib/rustlib/src/rust/library/Cargo.lock";
+/// The MinGW-w64 C compiler, the linker of `x86_64-pc-windows-gnu`.
+const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+const MINGW_PACKAGE: &str = "gcc-mingw-w64-x86-64";
+const WIN64_TRIPLE: &str = "x86_64-pc-windows-gnu";
+/// cargo-zigbuild's pseudo-target: builds both Apple targets and merges them into one
+/// universal (fat) Mach-O.
+const DARWIN_TARGET: &str = "universal2-apple-darwin";
+/// The standard library crates built from source: std and the unwinding panic runtime, so
+/// that the FMI layer's `catch_unwind` works as in the linux64 build.
+const BUILD_STD: &str = "-Zbuild-std=std,panic_unwind";
+
+/// A cross platform's outcome: the directory holding its cdylibs, or why it was left out.
+pub struct Built {
+    pub platform: Platform,
+    pub result: Result<PathBuf, String>,
+    pub seconds: f64,
+}
+
+extern "C" {
+    fn geteuid() -> u32;
+}
+
+fn installed(package: &str) -> bool {
+    Command::new("dpkg-query")
+        .args(["-W", "-f=${Status}", package])
+        .output()
+        .is_ok_and(|o| {
+            o.status.success() && String::from_utf8_lossy(&o.stdout) == "install ok installed"
+        })
+}
+
+/// Installs the Debian `packages` that are missing (root only), printing each command.
+fn apt_install(packages: &[&str], why: &str) -> Result<(), String> {
+    let missing: Vec<&str> = packages.iter().copied().filter(|p| !installed(p)).collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let hint = format!("{why}: apt-get install {}", missing.join(" "));
+    if !Path::new("/usr/bin/apt-get").exists() {
+        return Err(format!("not a Debian system (no apt-get); {hint}"));
+    }
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    if unsafe { geteuid() } != 0 {
+        return Err(format!("not root, so not installing; {hint}"));
+    }
+    let mut install = vec!["install", "-y", "-q", "--no-install-recommends"];
+    install.extend(&missing);
+    for args in [&["update", "-q"][..], &install[..]] {
+        println!("$ apt-get {}", args.join(" "));
+        let status = Command::new("apt-get")
+            .args(args)
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .status()
+            .map_err(|e| format!("apt-get: {e}; {hint}"))?;
+        if !status.success() {
+            return Err(format!("apt-get {} failed ({status}); {hint}", args[0]));
+        }
+    }
+    Ok(())
+}
+
+fn debian_rust() -> Result<(), String> {
+    apt_install(
+        &DEBIAN_RUST,
+        "the win64 and darwin64 builds need Debian's Rust and the standard library's source",
+    )?;
+    for path in [RUSTC, CARGO, STD_SOURCE] {
+        if !Path::new(path).exists() {
+            return Err(format!(
+                "{path} is missing after installing {DEBIAN_RUST:?}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Debian's cargo with Debian's rustc, `-Zbuild-std` allowed, into `target/cross`.
+fn cross_cargo(root: &Path, target_dir: &Path) -> Command {
+    let mut cargo = Command::new(CARGO);
+    cargo
+        .current_dir(root)
+        .env("RUSTC", RUSTC)
+        .env("RUSTC_BOOTSTRAP", "1")
+        .env("CARGO_TARGET_DIR", target_dir.join("cross"))
+        // The outer cargo's and rustup's variables would point Debian's cargo at the rustup
+        // toolchain.
+        .env_remove("CARGO")
+        .env_remove("RUSTUP_TOOLCHAIN")
+        .env_remove("RUSTC_WRAPPER");
+    cargo
+}
+
+/// `cargo build --release -Zbuild-std --target x86_64-pc-windows-gnu`, linked by MinGW-w64.
+fn win64_cargo(root: &Path, target_dir: &Path) -> Command {
+    let mut cargo = cross_cargo(root, target_dir);
+    let linker_var = format!(
+        "CARGO_TARGET_{}_LINKER",
+        WIN64_TRIPLE.to_uppercase().replace('-', "_")
+    );
+    cargo.env(linker_var, MINGW_GCC).args([
+        "build",
+        "--release",
+        BUILD_STD,
+        "--target",
+        WIN64_TRIPLE,
+    ]);
+    cargo
+}
+
+fn run(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("{what}: could not start: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// `cargo build --release --target x86_64-pc-windows-gnu` of `packages` with MinGW-w64 as
+/// the linker; returns the directory of the DLLs. `features` are passed on (the panic-probe
+/// test build).
+pub fn build_win64(
+    root: &Path,
+    target_dir: &Path,
+    packages: &[&str],
+    features: &[&str],
+) -> Result<PathBuf, String> {
+    debian_rust()?;
+    apt_install(&[MINGW_PACKAGE], "the win64 build links with MinGW-w64")?;
+    let mut cargo = win64_cargo(root, target_dir);
+    for p in packages {
+        cargo.args(["-p", p]);
+    }
+    for f in features {
+        cargo.args(["--features", f]);
+    }
+    println!("win64 build: {CARGO} build --release {BUILD_STD} --target {WIN64_TRIPLE} (MinGW-w64 linker)");
+    run(&mut cargo, "win64 build")?;
+    Ok(target_dir.join("cross").join(WIN64_TRIPLE).join("release"))
+}
+
+/// `cargo zigbuild --release --target universal2-apple-darwin` of `packages` (zig links
+/// against its own libSystem stubs: no macOS SDK needed); returns the directory of the
+/// universal dylibs.
+pub fn build_darwin64(
+    root: &Path,
+    target_dir: &Path,
+    packages: &[&str],
+) -> Result<PathBuf, String> {
+    debian_rust()?;
+    let bin = crate::package::zig_tools(target_dir)?;
+    // cargo-zigbuild runs `cargo` and `rustc` from PATH: Debian's (in /usr/bin) first.
+    let path = std::env::join_paths([bin.clone(), PathBuf::from("/usr/bin")].into_iter().chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
+    .map_err(|e| format!("PATH: {e}"))?;
+    let mut zigbuild = cross_cargo(root, target_dir);
+    zigbuild
+        .env("PATH", path)
+        .env("CARGO", CARGO)
+        .arg("zigbuild")
+        .args(["--release", BUILD_STD, "--target", DARWIN_TARGET]);
+    // cargo finds `cargo-zigbuild` as a subcommand on PATH.
+    for p in packages {
+        zigbuild.args(["-p", p]);
+    }
+    println!("darwin64 build: {CARGO} zigbuild --release {BUILD_STD} --target {DARWIN_TARGET}");
+    run(&mut zigbuild, "darwin64 build")?;
+    Ok(target_dir.join("cross").join(DARWIN_TARGET).join("release"))
+}
+
+/// Builds every cross platform in `wanted`, timing each; a failure leaves that platform out
+/// with its reason (the caller reports it).
+pub fn build_all(
+    root: &Path,
+    target_dir: &Path,
+    packages: &[&str],
+    wanted: &[Platform],
+) -> Vec<Built> {
+    let mut out = Vec::new();
+    for platform in [WIN64, DARWIN64] {
+        if !wanted.contains(&platform) {
+            continue;
+        }
+        let start = Instant::now();
+        let result = if platform == WIN64 {
+            build_win64(root, target_dir, packages, &[])
+        } else {
+            build_darwin64(root, target_dir, packages)
+        };
+        out.push(Built {
+            platform,
+            result,
+            seconds: start.elapsed().as_secs_f64(),
+        });
+    }
+    out
+}
+
+/// The test-only win64 binaries of the platform tests (tests/python/test_platforms.py), into
+/// `out/win64`: `Trivial.dll` built with the `panic-probe` feature (doStep panics on one input)
+/// with `Trivial.guid`, and `every_model_description.exe` (prints every table's XML, to compare
+/// with the XML written on Linux). Never packaged.
+pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<(), String> {
+    let dir = build_win64(root, target_dir, &["trivial-fmu"], &["panic-probe"])?;
+    let out = out.join("win64");
+    std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
+    let copy = |from: PathBuf, to: &str| {
+        std::fs::copy(&from, out.join(to))
+            .map(|_| ())
+            .map_err(|e| format!("copying {}: {e}", from.display()))
+    };
+    copy(dir.join(WIN64.cargo_lib("trivial_fmu")), "Trivial.dll")?;
+    let guid = model_description::guid(model_description::tables::trivial::trivial_table());
+    std::fs::write(out.join("Trivial.guid"), guid).map_err(|e| format!("Trivial.guid: {e}"))?;
+    let mut cargo = win64_cargo(root, target_dir);
+    cargo.args([
+        "-p",
+        "auv-fmu-model-description",
+        "--example",
+        "every_model_description",
+    ]);
+    run(&mut cargo, "win64 build of every_model_description")?;
+    copy(
+        dir.join("examples/every_model_description.exe"),
+        "every_model_description.exe",
+    )
+}

@@ -1,0 +1,199 @@
+"""Every FMU carries linux64, win64 and darwin64 binaries, and each is checked where it can be:
+
+- linux64 and win64 run the same sessions of the portable C master `platforms/fmi_master.c`
+  (built with gcc, and with MinGW-w64 for Wine): Co-Simulation of every FMU, Model Exchange
+  where offered, FMU state get/set and serialise/deserialise replays, part of the bad-input
+  list. The printed results must agree to 1e-12 (relative, floor 1e-12 absolute): not bit for
+  bit, because the two binaries call different math libraries (glibc's libm on Linux, the
+  MinGW CRT and Rust's own on Windows), whose sin/cos/exp may differ in the last bit. Error
+  statuses and messages, and the state replays (bit-identical within each binary), must be
+  the same on both.
+- win64 catches a panic: a test build of Trivial (`panic-probe` feature, built by
+  `cargo xtask test` into AUV_FMU_PROBES) panics in doStep on a given input; the call must
+  return fmi2Fatal with the panic message logged, and the DLL must stay usable.
+- The GUID and the start values do not depend on the platform: the example
+  `every_model_description` built for win64 prints, under Wine, exactly the modelDescription.xml
+  inside the FMUs (written on Linux).
+- win64 and darwin64 structurally: exactly the fmi2* functions exported, only system
+  libraries imported; darwin64 one universal Mach-O with x86_64 and arm64 slices, linked only
+  against libSystem (macOS binaries cannot run here).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from hardening.fmi2c import dist_fmus
+from hardening.native import ensure_tool
+from platforms import Binaries, build_masters, ensure_wine, run_master, wine_env
+
+PLATFORM_FILES = {"linux64": "so", "win64": "dll", "darwin64": "dylib"}
+REL_TOL = 1e-12
+# What a Rust cdylib for x86_64-pc-windows-gnu may import: Windows' own DLLs (the C runtime
+# msvcrt.dll ships with every Windows), no MinGW runtime (libgcc_s_seh, libwinpthread).
+WIN64_SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "bcryptprimitives.dll", "advapi32.dll",
+                     "ws2_32.dll", "userenv.dll", "api-ms-win-core-synch-l1-2-0.dll",
+                     "api-ms-win-core-winrt-error-l1-1-0.dll"}
+DARWIN_SYSTEM = {"/usr/lib/libSystem.B.dylib"}
+
+
+def fmus():
+    dist = os.environ.get("AUV_FMU_DIST")
+    return dist_fmus(Path(dist)) if dist else []
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    return tmp_path_factory.mktemp("platforms")
+
+
+@pytest.fixture(scope="module")
+def masters(work):
+    return build_masters(work)
+
+
+@pytest.fixture(params=fmus(), ids=lambda p: p.stem)
+def fmu(request, work):
+    return Binaries(request.param, work / request.param.stem)
+
+
+def test_every_fmu_and_the_ssp_carry_every_platform(dist_dir):
+    found = fmus()
+    assert found
+    archives = [(p.name, zipfile.ZipFile(p)) for p in found]
+    with zipfile.ZipFile(dist_dir / "AUVSystem.ssp") as ssp:
+        for name in ssp.namelist():
+            if name.endswith(".fmu"):
+                archives.append((f"AUVSystem.ssp:{name}", zipfile.ZipFile(ssp.open(name))))
+    assert len(archives) == len(found) + 2
+    for name, zf in archives:
+        ident = Path(name.split(":")[-1]).stem
+        for platform, ext in PLATFORM_FILES.items():
+            entry = f"binaries/{platform}/{ident}.{ext}"
+            assert entry in zf.namelist(), (
+                f"{name} lacks {entry}: `cargo xtask dist` left {platform} out (its output says why)")
+
+
+def session(fmu: Binaries, masters, platform, work):
+    h, steps = fmu.step
+    nx = fmu.info.n_states if fmu.info.me else 0
+    args = ["session", str(fmu.lib[platform]), fmu.info.guid, fmu.in_vrs, fmu.out_vrs, str(nx), str(steps),
+            repr(h)]
+    p = run_master(platform, masters[platform], args, fmu.lib[platform].parent, work / "wineprefix")
+    assert p.returncode == 0, f"{platform} {fmu.info.model_identifier}: exit {p.returncode}\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}"
+    return p.stdout.splitlines()
+
+
+def place_shim(masters, fmu: Binaries):
+    """Wine 8 lacks bcryptprimitives.dll (real Windows has it): the test-only shim goes beside
+    the DLL, which the master loads with LOAD_WITH_ALTERED_SEARCH_PATH."""
+    shim = masters["win64"].parent / "bcryptprimitives.dll"
+    (fmu.lib["win64"].parent / shim.name).write_bytes(shim.read_bytes())
+
+
+def test_win64_sessions_equal_linux64(fmu, masters, work):
+    place_shim(masters, fmu)
+    lin = session(fmu, masters, "linux64", work)
+    win = session(fmu, masters, "win64", work)
+    assert len(lin) == len(win), (len(lin), len(win))
+    assert any(line.startswith("cs ") for line in lin)
+    assert (fmu.info.me and fmu.info.n_states > 0) == any(line.startswith("me-x ") for line in lin)
+    assert sum(line.startswith("bad ") for line in lin) >= 4
+    worst, identical, total = 0.0, 0, 0
+    for a, b in zip(lin, win):
+        ta, tb = a.split(), b.split()
+        if ta[0] in ("cs", "me-x", "me-dx"):
+            assert ta[:2] == tb[:2] and len(ta) == len(tb), (a, b)
+            for x, y in zip(map(float, ta[2:]), map(float, tb[2:])):
+                assert math.isfinite(x) and math.isfinite(y), (a, b)
+                total += 1
+                identical += x == y
+                err = abs(x - y) / max(1.0, abs(x))
+                worst = max(worst, err)
+                assert err <= REL_TOL, f"{fmu.info.model_identifier}: linux64 {x!r} vs win64 {y!r}\n{a}\n{b}"
+        else:
+            # bad-input statuses and messages, state replays: the same on both
+            assert a == b
+    print(f"{fmu.info.model_identifier}: {total} numbers, {identical} bit-identical, "
+          f"worst relative difference {worst:.2e}")
+
+
+def objdump(*args) -> str:
+    tool = ensure_tool("llvm-objdump", "llvm")
+    return subprocess.run([tool, *args], capture_output=True, text=True, check=True).stdout
+
+
+def test_win64_exports_only_fmi2_and_imports_only_system_dlls(fmu):
+    dll = fmu.lib["win64"]
+    text = objdump("-p", str(dll))
+    imported = {m.lower() for m in re.findall(r"DLL Name: (\S+)", text)}
+    assert imported <= WIN64_SYSTEM_DLLS, f"{dll.name} imports {sorted(imported - WIN64_SYSTEM_DLLS)}"
+    exports = text.split("Export Table:")[1].split("\n\n")[0] if "Export Table:" in text else ""
+    names = re.findall(r"^\s+\d+\s+0x[0-9a-f]+\s+(\S+)$", exports, re.M)
+    assert names and all(n.startswith("fmi2") for n in names), names
+    linux = subprocess.run([ensure_tool("nm", "binutils"), "-D", "--defined-only", str(fmu.lib["linux64"])],
+                           capture_output=True, text=True, check=True).stdout.split()
+    assert set(names) == {s for s in linux if s.startswith("fmi2")}
+
+
+def test_darwin64_is_universal_exports_only_fmi2_and_links_only_libsystem(fmu):
+    dylib = fmu.lib["darwin64"]
+    lipo = ensure_tool("llvm-lipo", "llvm")
+    archs = subprocess.run([lipo, "-archs", str(dylib)], capture_output=True, text=True, check=True).stdout.split()
+    assert sorted(archs) == ["arm64", "x86_64"], archs
+    nm = ensure_tool("llvm-nm", "llvm")
+    linux = subprocess.run([ensure_tool("nm", "binutils"), "-D", "--defined-only", str(fmu.lib["linux64"])],
+                           capture_output=True, text=True, check=True).stdout.split()
+    fmi2 = {s for s in linux if s.startswith("fmi2")}
+    for arch in archs:
+        out = subprocess.run([nm, "--arch", arch, "-gU", "-j", str(dylib)], capture_output=True, text=True,
+                             check=True).stdout.split()
+        assert {s.removeprefix("_") for s in out} == fmi2, (arch, sorted(out)[:20])
+        libs = objdump("--macho", f"--arch={arch}", "--dylibs-used", str(dylib)).splitlines()[1:]
+        used = {line.split(" (")[0].strip() for line in libs if line.strip()}
+        assert used <= DARWIN_SYSTEM, (arch, used)
+        header = objdump("--macho", f"--arch={arch}", "--private-header", str(dylib))
+        assert "DYLIB" in header, header
+
+
+def probes() -> Path:
+    value = os.environ.get("AUV_FMU_PROBES")
+    if not value:
+        pytest.fail("AUV_FMU_PROBES is not set: `cargo xtask test` builds the test-only binaries there")
+    return Path(value)
+
+
+def test_win64_catches_a_panic(masters, work):
+    dll = probes() / "win64" / "Trivial.dll"
+    assert dll.is_file(), dll
+    guid = (probes() / "win64" / "Trivial.guid").read_text().strip()
+    shim = masters["win64"].parent / "bcryptprimitives.dll"
+    (dll.parent / shim.name).write_bytes(shim.read_bytes())
+    p = run_master("win64", masters["win64"], ["panic", str(dll), guid, "0", "-12345"], dll.parent,
+                   work / "wineprefix")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "panic status=4 logged=1 message=fmi2DoStep: panic in the model: panic probe" in p.stdout, p.stdout
+    assert "panic then-usable step=ok" in p.stdout
+
+
+def test_model_descriptions_are_the_same_on_win64(dist_dir, work):
+    """Run on Windows, the table code gives the very modelDescription.xml written on Linux."""
+    exe = probes() / "win64" / "every_model_description.exe"
+    p = subprocess.run([ensure_wine(), str(exe)], capture_output=True, text=True,
+                       env=wine_env(work / "wineprefix"), timeout=600)
+    assert p.returncode == 0, p.stderr
+    blocks = re.split(r"^==== (\S+) (\S+)\n", p.stdout.replace("\r\n", "\n"), flags=re.M)[1:]
+    assert len(blocks) == 3 * 4
+    for ident, guid, xml in zip(blocks[0::3], blocks[1::3], blocks[2::3]):
+        with zipfile.ZipFile(dist_dir / f"{ident}.fmu") as zf:
+            shipped = zf.read("modelDescription.xml").decode()
+        assert f'guid="{guid}"' in shipped, (ident, guid)
+        assert xml == shipped, f"{ident}: modelDescription.xml computed on win64 differs from the shipped one"
+

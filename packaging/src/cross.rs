@@ -26,6 +26,8 @@ const STD_SOURCE: &str = "/usr/lib/rustlib/src/rust/library/Cargo.lock";
 /// The MinGW-w64 C compiler, the linker of `x86_64-pc-windows-gnu`.
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 const MINGW_PACKAGE: &str = "gcc-mingw-w64-x86-64";
+/// binutils-mingw-w64-x86-64, a dependency of [`MINGW_PACKAGE`].
+const MINGW_STRIP: &str = "x86_64-w64-mingw32-strip";
 const WIN64_TRIPLE: &str = "x86_64-pc-windows-gnu";
 /// cargo-zigbuild's pseudo-target: builds both Apple targets and merges them into one
 /// universal (fat) Mach-O.
@@ -163,7 +165,24 @@ pub fn build_win64(
     }
     println!("win64 build: {CARGO} build --release {BUILD_STD} --target {WIN64_TRIPLE} (MinGW-w64 linker)");
     run(&mut cargo, "win64 build")?;
-    Ok(target_dir.join("cross").join(WIN64_TRIPLE).join("release"))
+    let release = target_dir.join("cross").join(WIN64_TRIPLE).join("release");
+    // MinGW's linker keeps the symbol table (1.3 MB of a 3.7 MB DLL; exports are in .edata):
+    // strip copies, leaving cargo's artefacts alone. Unwinding uses .pdata/.xdata, which stay.
+    let stripped = target_dir.join("cross").join("win64-stripped");
+    std::fs::create_dir_all(&stripped)
+        .map_err(|e| format!("creating {}: {e}", stripped.display()))?;
+    for p in packages {
+        let name = WIN64.cargo_lib(&p.replace('-', "_"));
+        run(
+            Command::new(MINGW_STRIP)
+                .arg("--strip-unneeded")
+                .arg("-o")
+                .arg(stripped.join(&name))
+                .arg(release.join(&name)),
+            &format!("{MINGW_STRIP} {name}"),
+        )?;
+    }
+    Ok(stripped)
 }
 
 /// `cargo zigbuild --release --target universal2-apple-darwin` of `packages` (zig links
@@ -230,6 +249,7 @@ pub fn build_all(
 /// with the XML written on Linux). Never packaged.
 pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<(), String> {
     let dir = build_win64(root, target_dir, &["trivial-fmu"], &["panic-probe"])?;
+    let release = target_dir.join("cross").join(WIN64_TRIPLE).join("release");
     let out = out.join("win64");
     std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
     let copy = |from: PathBuf, to: &str| {
@@ -249,7 +269,7 @@ pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<
     ]);
     run(&mut cargo, "win64 build of every_model_description")?;
     copy(
-        dir.join("examples/every_model_description.exe"),
+        release.join("examples/every_model_description.exe"),
         "every_model_description.exe",
     )
 }

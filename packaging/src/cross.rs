@@ -29,6 +29,8 @@ const MINGW_PACKAGE: &str = "gcc-mingw-w64-x86-64";
 /// binutils-mingw-w64-x86-64, a dependency of [`MINGW_PACKAGE`].
 const MINGW_STRIP: &str = "x86_64-w64-mingw32-strip";
 const WIN64_TRIPLE: &str = "x86_64-pc-windows-gnu";
+const LLVM_PACKAGE: &str = "llvm";
+const LLVM_OBJCOPY: &str = "/usr/bin/llvm-objcopy";
 /// cargo-zigbuild's pseudo-target: builds both Apple targets and merges them into one
 /// universal (fat) Mach-O.
 const DARWIN_TARGET: &str = "universal2-apple-darwin";
@@ -195,8 +197,21 @@ pub fn build_darwin64(
 ) -> Result<PathBuf, String> {
     debian_rust()?;
     let bin = crate::package::zig_tools(target_dir)?;
+    // rustc strips Apple binaries with `rust-objcopy`, which rustup ships and Debian's Rust
+    // does not: LLVM's objcopy under that name, first on PATH.
+    apt_install(
+        &[LLVM_PACKAGE],
+        "the darwin64 build strips with llvm-objcopy",
+    )?;
+    let tools = target_dir.join("cross").join("tools");
+    std::fs::create_dir_all(&tools).map_err(|e| format!("creating {}: {e}", tools.display()))?;
+    let objcopy = tools.join("rust-objcopy");
+    if !objcopy.exists() {
+        std::os::unix::fs::symlink(LLVM_OBJCOPY, &objcopy)
+            .map_err(|e| format!("linking {}: {e}", objcopy.display()))?;
+    }
     // cargo-zigbuild runs `cargo` and `rustc` from PATH: Debian's (in /usr/bin) first.
-    let path = std::env::join_paths([bin.clone(), PathBuf::from("/usr/bin")].into_iter().chain(
+    let path = std::env::join_paths([tools, bin, PathBuf::from("/usr/bin")].into_iter().chain(
         std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
     ))
     .map_err(|e| format!("PATH: {e}"))?;

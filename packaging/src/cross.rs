@@ -264,7 +264,6 @@ pub fn build_all(
 /// with the XML written on Linux). Never packaged.
 pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<(), String> {
     let dir = build_win64(root, target_dir, &["trivial-fmu"], &["panic-probe"])?;
-    let release = target_dir.join("cross").join(WIN64_TRIPLE).join("release");
     let out = out.join("win64");
     std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
     let copy = |from: PathBuf, to: &str| {
@@ -273,6 +272,23 @@ pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<
             .map_err(|e| format!("copying {}: {e}", from.display()))
     };
     copy(dir.join(WIN64.cargo_lib("trivial_fmu")), "Trivial.dll")?;
+    // A cdylib's file name has no feature hash, so the probe build overwrote the Trivial DLL
+    // cargo keeps for the normal build, which cargo would still think fresh: remove every copy,
+    // so the next `dist` links the real one again.
+    let release = target_dir.join("cross").join(WIN64_TRIPLE).join("release");
+    let name = WIN64.cargo_lib("trivial_fmu");
+    for stale in [
+        dir.join(&name),
+        release.join(&name),
+        release.join("deps").join(&name),
+    ] {
+        std::fs::remove_file(&stale)
+            .or_else(|e| match e.kind() {
+                std::io::ErrorKind::NotFound => Ok(()),
+                _ => Err(e),
+            })
+            .map_err(|e| format!("removing {}: {e}", stale.display()))?;
+    }
     let guid = model_description::guid(model_description::tables::trivial::trivial_table());
     std::fs::write(out.join("Trivial.guid"), guid).map_err(|e| format!("Trivial.guid: {e}"))?;
     let mut cargo = win64_cargo(root, target_dir);

@@ -110,6 +110,12 @@ pub fn write_fmu(
     let mut binaries = Vec::new();
     for (platform, path) in libs {
         let bytes = std::fs::read(path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+        if contains(&bytes, PROBE_MARKER) {
+            return Err(format!(
+                "{} is a panic-probe test build (feature panic-probe of trivial-fmu): not packaged",
+                path.display()
+            ));
+        }
         binaries.push((*platform, bytes));
     }
     let bytes = zip_entries(&fmu_entries(table, binaries))?;
@@ -117,6 +123,13 @@ pub fn write_fmu(
     let out = dist.join(format!("{}.fmu", table.model_identifier));
     std::fs::write(&out, bytes).map_err(|e| format!("writing {}: {e}", out.display()))?;
     Ok(out)
+}
+
+/// Text only a `panic-probe` test build of Trivial holds (its panic message).
+const PROBE_MARKER: &[u8] = b"panic-probe test build";
+
+fn contains(haystack: &[u8], needle: &[u8]) -> bool {
+    haystack.windows(needle.len()).any(|w| w == needle)
 }
 
 /// The glibc baseline of the shipped binaries: they must load on glibc 2.17 and later.
@@ -311,6 +324,19 @@ mod tests {
             f.read_to_end(&mut data).unwrap();
             assert_eq!(data, entries()[i].1);
         }
+    }
+
+    #[test]
+    fn a_panic_probe_build_is_not_packaged() {
+        let dir = std::env::temp_dir().join(format!("xtask-probe-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let dll = dir.join("trivial_fmu.dll");
+        std::fs::write(&dll, b"MZ ... panic probe: (panic-probe test build) ...").unwrap();
+        let table = model_description::sample_table();
+        let err = write_fmu(&table, &[(WIN64, dll)], &dir).unwrap_err();
+        assert!(err.contains("panic-probe test build"), "{err}");
+        assert!(!dir.join("sample.fmu").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -174,6 +174,7 @@ pub fn build_win64(
     std::fs::create_dir_all(&stripped)
         .map_err(|e| format!("creating {}: {e}", stripped.display()))?;
     for p in packages {
+        // The cdylib stem is the package name with `_` for `-` (as cargo names it).
         let name = WIN64.cargo_lib(&p.replace('-', "_"));
         run(
             Command::new(MINGW_STRIP)

@@ -50,3 +50,64 @@ fn xml_and_guid_are_reproducible() {
         assert!(!u.name.contains('^'), "{}", u.name);
     }
 }
+
+/// DNV's libcosim does not expose FMI Enumeration variables, so every choice (the plant's and
+/// the mission's `integrator`, the autopilot's `controller`, `guidance`, `gains.heading_law`)
+/// is a bounded Integer whose description lists its codes.
+#[test]
+fn choices_are_bounded_integers_not_enumerations() {
+    use model_description::tables::{autopilot, mission, trivial};
+    let tables = [
+        plant_table(),
+        autopilot::autopilot_table(),
+        mission::mission_table(),
+        trivial::trivial_table(),
+    ];
+    for t in tables {
+        assert!(
+            t.enumerations.is_empty(),
+            "{} declares enumerations",
+            t.model_name
+        );
+        for v in &t.variables {
+            assert!(
+                !matches!(v.kind, Kind::Enumeration { .. }),
+                "{}.{} is an Enumeration",
+                t.model_name,
+                v.name
+            );
+        }
+    }
+    for (t, name, codes) in [
+        (plant_table(), "integrator", ["1 rk4", "2 dopri5"]),
+        (
+            mission::mission_table(),
+            "integrator",
+            ["1 rk4", "2 dopri5"],
+        ),
+        (
+            autopilot::autopilot_table(),
+            "controller",
+            ["1 conventional", "2 smc"],
+        ),
+    ] {
+        let v = t.variables.iter().find(|v| v.name == name).unwrap();
+        assert_eq!(
+            v.kind,
+            Kind::Integer {
+                min: Some(1),
+                max: Some(2)
+            },
+            "{}.{name}",
+            t.model_name
+        );
+        for c in codes {
+            assert!(
+                v.description.contains(c),
+                "{}.{name}: {}",
+                t.model_name,
+                v.description
+            );
+        }
+    }
+}

@@ -191,7 +191,10 @@ def run_fmpy_ssp(ssp, h, controller, stop_time):
     return from_columns(res["time"], lambda c, n: res[f"{c}.{n}"], h)
 
 
-def run_libcosim(ssp, h, controller, stop_time):
+def run_libcosim(ssp, h, controller, stop_time, plant_integers=None):
+    """libcosim's run of the SSP; `plant_integers` sets Integer parameters of AUVPlant (e.g.
+    {"integrator": 2}). The result also holds the plant's Integer parameters as libcosim reads
+    them back after the run (key ("plant", name))."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
 
@@ -202,6 +205,8 @@ def run_libcosim(ssp, h, controller, stop_time):
     refs = {c: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for c, i in index.items()}
     # An Integer parameter: libcosim does not expose FMI Enumerations.
     assert ex.integer_initial_value(index["autopilot"], refs["autopilot"]["controller"], CONTROLLER[controller])
+    for name, value in (plant_integers or {}).items():
+        assert ex.integer_initial_value(index["plant"], refs["plant"][name], value), name
     out = {(c, n): [] for c, names in RECORDED.items() for n in names}
     t = []
     for k in range(int(round(stop_time / h))):
@@ -211,7 +216,10 @@ def run_libcosim(ssp, h, controller, stop_time):
             values = obs.last_real_values(index[c], [refs[c][n] for n in names])
             for n, v in zip(names, values):
                 out[(c, n)].append(v)
-    return from_columns(t, lambda c, n: out[(c, n)], h)
+    r = from_columns(t, lambda c, n: out[(c, n)], h)
+    for name in plant_integers or {}:
+        r[("plant", name)] = obs.last_integer_values(index["plant"], [refs["plant"][name]])[0]
+    return r
 
 
 def run_ecos(ssp, h, controller, stop_time):

@@ -253,6 +253,31 @@ def test_physically_impossible_parameters_are_refused_by_name(plant, rec, name, 
         plant.FreeInstance(c)
 
 
+@pytest.mark.parametrize("model", ["AUVPlant", "AUVMission"])
+@pytest.mark.parametrize("code", [0, 3, -1, 2**31 - 1])
+def test_integrator_code_outside_its_range_is_refused_by_name(dist_dir, rec, model, code):
+    """`integrator` is a bounded Integer (1 rk4, 2 dopri5; not an Enumeration, which libcosim
+    drops): any other code is an error naming it, the setting is unchanged, and a valid code
+    is then accepted, read back and simulated with."""
+    f = Fmu(dist_dir / f"{model}.fmu")
+    c = init_mode(f, rec)
+    try:
+        var = f.info.by_name("integrator")
+        vr = (C.c_uint * 1)(var.vr)
+        expect(rec, f.SetInteger(c, vr, 1, (C.c_int * 1)(code)), ERROR, "integrator")
+        got = (C.c_int * 1)()
+        assert f.GetInteger(c, vr, 1, got) == OK and got[0] == 1, got[0]
+        assert f.SetInteger(c, vr, 1, (C.c_int * 1)(2)) == OK
+        assert f.GetInteger(c, vr, 1, got) == OK and got[0] == 2
+        assert f.ExitInitializationMode(c) <= 1
+        assert f.DoStep(c, 0.0, 0.05, 1) <= 1
+        s, y = f.get_reals(c, f.outputs())
+        assert s == OK and all(math.isfinite(v) for v in y)
+    finally:
+        f.FreeInstance(c)
+        f.cleanup()
+
+
 @pytest.mark.parametrize("name", ["current_north", "current_east", "current_down", "delta_r2"])
 @pytest.mark.parametrize("value", [NAN, INF, -INF])
 def test_non_finite_inputs_are_refused(plant, rec, name, value):

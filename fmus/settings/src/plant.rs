@@ -110,7 +110,7 @@ impl PlantParameters {
         }))
     }
 
-    /// The value of an Integer/Enumeration plant parameter, `None` if `v` is not one.
+    /// The value of an Integer plant parameter, `None` if `v` is not one.
     pub fn get_integer(&self, v: u32) -> Option<i32> {
         match v {
             vr::CURRENT_SEED => Some(self.current.seed as i32),
@@ -122,7 +122,7 @@ impl PlantParameters {
         }
     }
 
-    /// Sets an Integer/Enumeration plant parameter; `None` if `var` is not one.
+    /// Sets an Integer plant parameter; `None` if `var` is not one.
     pub fn set_integer(&mut self, var: Var, value: i32) -> Option<Result<(), ModelError>> {
         match var.vr {
             vr::CURRENT_SEED => {
@@ -138,7 +138,7 @@ impl PlantParameters {
                     Ok(())
                 }
                 other => Err(ModelError::error(format!(
-                    "integrator = {other}: not an item of Integrator (1 rk4, 2 dopri5)"
+                    "integrator = {other}: not an integrator code (1 rk4, 2 dopri5)"
                 ))),
             }),
             _ => None,

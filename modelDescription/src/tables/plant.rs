@@ -58,7 +58,7 @@ pub mod vr {
     pub const TRIM_SPEED: u32 = 240;
     pub const H: u32 = 241;
     pub const RTOL: u32 = 242;
-    // Integer / Enumeration.
+    // Integer.
     pub const CURRENT_SEED: u32 = 0;
     pub const INTEGRATOR: u32 = 1;
     // Boolean.
@@ -648,11 +648,15 @@ fn variables() -> Vec<Variable> {
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Enumeration {
-            type_name: "Integrator",
+        // An Integer with its codes in the description, not an FMI Enumeration: DNV's libcosim
+        // does not expose Enumeration variables (the autopilot's choices are Integers for the
+        // same reason, tables::autopilot).
+        kind: Kind::Integer {
+            min: Some(1),
+            max: Some(2),
         },
         start: Start::Integer(1),
-        description: "Co-Simulation integrator",
+        description: "Co-Simulation integrator: 1 rk4 (classical Runge-Kutta, fixed step h), 2 dopri5 (Dormand-Prince 5(4), adaptive with rtol, steps <= h)",
         source: "see Interfaces and step sizes",
     });
     v.push(Variable {
@@ -742,13 +746,7 @@ pub fn plant_table() -> &'static ModelTable {
             license: "MIT OR Apache-2.0",
             capabilities: Capabilities::FULL,
             units: units.into_units(),
-            enumerations: vec![Enumeration {
-                name: "Integrator",
-                items: vec![
-                    ("rk4", 1, "Classical Runge-Kutta, fixed step h"),
-                    ("dopri5", 2, "Dormand-Prince 5(4), adaptive (rtol), steps <= h"),
-                ],
-            }],
+            enumerations: vec![],
             // 10 s: long enough to show what the uncontrolled vehicle does from the trim with
             // its inputs at their start values (it departs: model note 8; the page says so),
             // short enough to stay meaningful open loop.

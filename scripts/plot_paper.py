@@ -3,10 +3,17 @@
 Usage: python scripts/plot_paper.py [REPORT_DIR]   (default: report)
 `cargo xtask paper` runs it with the project's venv (.venv, matplotlib pinned in
 requirements-test.txt). Each CSV column carries its unit in its header: "name [unit]".
+
+The coupled-system figure (coupled_ssp.png) is not drawn from report/data: it runs the
+shipped dist/AUVSystem.ssp (`cargo xtask dist` first; AUV_FMU_DIST overrides the folder) in
+fmpy's simulate_ssp, an external Jacobi-type master, and dist/AUVMission.fmu in fmpy's
+simulate_fmu, at communication steps 0.02, 0.05 and 0.1 s.
 """
 
 import csv
+import os
 import sys
+import types
 from pathlib import Path
 
 import matplotlib
@@ -119,7 +126,7 @@ def chattering(data, out):
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax[0].step(t, w["rudder SMC Phi=0 [deg]"], "m-", where="post", lw=0.8, label="SMC, Phi = 0 (sgn)")
     ax[0].set_ylabel("rudder command [deg]")
-    ax[1].plot(t, w["rudder SMC Phi=0.1 [deg]"], "g-", label="SMC, Phi = 0.1 rad/s")
+    ax[1].plot(t, w["rudder SMC designed Phi [deg]"], "g-", label="SMC, designed boundary layer")
     ax[1].plot(t, w["rudder conventional [deg]"], "b--", lw=1, label="conventional")
     ax[1].set_ylabel("rudder command [deg]")
     ax[1].set_xlabel("time t [s] (entry into the first turn)")
@@ -128,6 +135,74 @@ def chattering(data, out):
         x.legend(loc="upper left", fontsize=8)
     fig.suptitle("Nominal lawnmower: rudder command (mean of both rudders) over 20 s")
     save(fig, out / "smc_chattering.png")
+
+
+COUPLED_STEPS = [0.02, 0.05, 0.1]
+# The first lawnmower leg (200 m north at 4 kn: about 97 s), from the level trim at the survey
+# depth in both runs; the first 10 s are the start transient of the Jacobi coupling.
+LEG_TIME = 95.0
+SETTLED = 10.0
+FINS = ["delta_s1", "delta_s2", "delta_r1", "delta_r2"]
+
+
+def fin_rate_rms(t, fins, h):
+    """RMS over the four fins of the command rate between communication points, deg/s, after
+    SETTLED s."""
+    keep = t[1:] >= SETTLED
+    rates = [np.diff(np.degrees(f))[keep] / h for f in fins]
+    return float(np.sqrt(np.mean(np.square(rates))))
+
+
+def coupled_runs(dist, h):
+    """(time, {name: array}) of AUVSystem.ssp in fmpy's simulate_ssp and of AUVMission, both
+    from the trim at 60 m heading north, conventional controller, default parameters."""
+    from fmpy import simulate_fmu
+    from fmpy.ssp.simulation import simulate_ssp
+
+    # simulate_ssp ignores the SSD's parameter bindings and takes a ParameterSet-like object;
+    # the plant's start depth is the survey depth, so both runs start level at 60 m.
+    ps = types.SimpleNamespace(parameters=[types.SimpleNamespace(name="plant.z0", value=60.0)])
+    r = simulate_ssp(str(dist / "AUVSystem.ssp"), stop_time=LEG_TIME, step_size=h, parameter_set=ps)
+    ssp = {n: r[f"plant.{n}"] for n in ["phi", "theta", "x", "y", "z"]}
+    ssp.update({n: r[f"autopilot.{n}"] for n in FINS})
+    m = simulate_fmu(str(dist / "AUVMission.fmu"), stop_time=LEG_TIME, output_interval=h,
+                     start_values={"control_dt": h},
+                     output=["phi", "theta", "x", "y", "z", *FINS])
+    mission = {n: m[n] for n in m.dtype.names if n != "time"}
+    return (r["time"], ssp), (m["time"], mission)
+
+
+def coupled(out):
+    dist = Path(os.environ.get("AUV_FMU_DIST", Path(__file__).resolve().parent.parent / "dist"))
+    if not (dist / "AUVSystem.ssp").is_file():
+        sys.exit(f"{dist / 'AUVSystem.ssp'} is missing: run `cargo xtask dist` first")
+    fig, ax = plt.subplots(4, len(COUPLED_STEPS), figsize=(14, 11), sharex=True, sharey="row")
+    for j, h in enumerate(COUPLED_STEPS):
+        (ts, s), (tm, m) = coupled_runs(dist, h)
+        for run, t, style, name in [(s, ts, "b-", "AUVSystem.ssp, fmpy simulate_ssp"),
+                                    (m, tm, "r--", "AUVMission")]:
+            keep = t >= SETTLED
+            phi_max = float(np.degrees(np.abs(run["phi"][keep]).max()))
+            rate = fin_rate_rms(t, [run[f] for f in FINS], h)
+            label = f"{name}: max|phi| {phi_max:.2f} deg, fin rate RMS {rate:.2f} deg/s"
+            print(f"coupled h={h}: {label}")
+            ax[0, j].plot(t, np.degrees(run["phi"]), style, lw=0.9, label=label)
+            ax[1, j].plot(t, np.degrees(run["theta"]), style, lw=0.9, label=name)
+            ax[2, j].plot(t, np.degrees((run["delta_s1"] + run["delta_s2"]) / 2), style, lw=0.9,
+                          label=name)
+            ax[3, j].plot(t, np.degrees((run["delta_r1"] + run["delta_r2"]) / 2), style, lw=0.9,
+                          label=name)
+        ax[0, j].set_title(f"communication step / control_dt {h} s")
+        ax[3, j].set_xlabel("time t [s]")
+    for i, y in enumerate(["roll phi [deg]", "pitch theta [deg]", "stern (mean) [deg]",
+                           "rudder (mean) [deg]"]):
+        ax[i, 0].set_ylabel(y)
+    for a in ax.flat:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=7)
+    fig.suptitle("First lawnmower leg from the trim at 60 m, conventional controller: AUVPlant + "
+                 "AUVAutopilot coupled by fmpy's simulate_ssp (Jacobi) against AUVMission")
+    save(fig, out / "coupled_ssp.png")
 
 
 def main():
@@ -144,6 +219,7 @@ def main():
         "lawnmower_combined.png",
     )
     chattering(data, report)
+    coupled(report)
 
 
 if __name__ == "__main__":

@@ -36,6 +36,12 @@ pub struct Tables {
 /// Window of the rudder-command figure, s: the entry into the first turn (~97 s).
 pub const RUDDER_WINDOW: (f64, f64) = (90.0, 110.0);
 
+/// Two results the report calls the same: equal to 1e-6 relative, far below the four printed
+/// decimals (SMC inside its boundary layer is the linear law up to rounding).
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
+}
+
 fn f4(v: f64) -> String {
     if v.is_nan() {
         "-".into()
@@ -472,11 +478,12 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          Trend: {}; the roll is nulled from {:.2} deg within {:.1} s and overshoots to {:+.2} \
          deg (the paper's \"minor undershoot\"). The 8 mm CG shift moves the level-flight \
          stern by {d_stern:+.2} deg and the pitch by {d_pitch:+.2} deg (the paper's \"slight \
-         alterations in trim values\") and leaves a steady depth offset of {:.3} m: the depth \
-         loop is a PD with the nominal trim pitch as feed-forward, without integral action. \
-         Unlike the paper's small linear step (stern \"around 5 deg\"), the 60 m dive from the \
-         surface drives the stern to the {:.0} deg limit and the pitch to the 20 deg limit of \
-         theta_ref at the start.\n",
+         alterations in trim values\"); the depth loop's integral action (gains.k_id, with \
+         anti-windup) takes up the trim change, so the depth offset at the end is {:.3} m, at \
+         the cost of a {:.2} m overshoot. The depth reference is rate-limited (0.25 m/s, the \
+         autopilot's dive ramp), so the 60 m dive from the surface stays in the linear range: \
+         the stern reaches {:.1} deg and the pitch {:.1} deg (the 15 deg fin limit and the 20 \
+         deg limit of theta_ref are not reached).\n",
         if reached {
             "as in the paper, both runs reach 60 m"
         } else {
@@ -486,7 +493,9 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         mn[10].1,
         mn[9].1,
         mx[2].1,
-        mn[5].1.max(mx[5].1)
+        mx[1].1,
+        mn[5].1.max(mx[5].1),
+        mn[3].1.max(mx[3].1)
     );
 
     // ---- 4. ocean current ----
@@ -607,12 +616,12 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          Trend: as in the paper, U_c decays from 0.5 to 0.25 m/s within a few seconds and the \
          depth is reached ({:.3} m off at the end). The speed through water is not held as \
          tightly as the paper's \"minute difference\": up to {:.3} m/s off at the current's \
-         onset, then a steady deficit of {:.3} m/s through the 20 deg dive, as large in still \
-         water ({:.3} m/s): the speed PD has no integral action and its feed-forward is the \
-         level trim's n, so it is the dive, not the current. The mostly eastward current leaves \
-         a steady {:.2} m offset from y = 0 (the track PD has no integral action either; the \
-         paper does not show y).\n",
-        rows_c[6].2, rows_c[3].2, rows_c[4].2, still[4], rows_c[9].2
+         onset, then a deficit of {:.3} m/s through the dive, as large in still water ({:.3} \
+         m/s): the speed loop is a PD (no integral action) and its feed-forward is the level \
+         trim's n, so it is the dive, not the current. The mostly eastward current pushes the \
+         vehicle up to {:.2} m off y = 0 during the dive; the integral cross-track law takes it \
+         back to {:.2} m at the end (the paper does not show y).\n",
+        rows_c[6].2, rows_c[3].2, rows_c[4].2, still[4], rows_c[8].2, rows_c[9].2
     );
 
     // ---- 5. lawnmower ----
@@ -649,9 +658,13 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         md,
         "## 5. Lawnmower survey, both controllers (paper figures `fig_smcpidlm`, `fig_smcpid`)\n\n\
          MODEL.md 10: from trim at 60 m heading north, {} legs of 200 m 50 m apart, semicircular \
-         turns of 25 m, 4 kn; cross-track PD guidance with the arc's course rate as \
-         feed-forward; inner pitch and yaw loops PD (conventional) or sliding mode (SMC, boundary \
-         layer Phi = 0.1 rad/s).\n",
+         turns of 25 m, 4 kn, controller period 0.05 s; cross-track PI guidance (integral \
+         cross-track law with anti-windup) with the arc's course rate as feed-forward, an \
+         integral depth law; inner pitch and yaw loops linear (conventional) or sliding mode \
+         (SMC), both from the discrete-time design for the controller period \
+         (docs/autopilot-design.md). The SMC's boundary layer is part of that design \
+         (Phi = gamma3 / K_d): inside it the law is the linear one, so while the sliding \
+         variable stays within the layer SMC and conventional give the same commands.\n",
         r.settings.legs
     );
     let mut rows = Vec::new();
@@ -698,7 +711,17 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         md,
         "![Lawnmower in XY, both controllers](lawnmower.png)\n\n\
          ![Lawnmower in XY, combined case](lawnmower_combined.png)\n\n\
-         Trend: as in the paper both controllers fly the survey. {}\n",
+         Trend: as in the paper both controllers fly the survey. {}{}\n",
+        if same(nom_c.cross_track_rmse, nom_s.cross_track_rmse)
+            && same(comb_c.cross_track_rmse, comb_s.cross_track_rmse)
+        {
+            "Both controllers give the same numbers, nominal and combined (equal to 1e-6, far \
+             below the printed digits): the errors stay inside SMC's boundary layer all survey \
+             long, where SMC is the linear law up to rounding, so the two are one controller \
+             here and the paper's conventional-against-SMC comparison cannot be made. "
+        } else {
+            ""
+        },
         if comb_c.cross_track_rmse > 1.5 * comb_s.cross_track_rmse {
             "As in its figure `fig_smcpid`, the conventional controller drifts more in the \
              combined case."
@@ -822,24 +845,24 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         }
     }
     md_table(&mut md, &header, &rows);
-    let monotone_down = |v: &[f64]| v.windows(2).all(|w| w[1] < w[0]);
+    let trend = |v: &[f64]| {
+        if v.windows(2).all(|w| w[1] < w[0]) {
+            "falls monotonically"
+        } else if v.windows(2).all(|w| w[1] > w[0]) {
+            "rises monotonically"
+        } else {
+            "is not monotone"
+        }
+    };
     let _ = writeln!(
         md,
         "- buoyancy 100 -> 1000 g: paper conventional falls monotonically ({:+.3}), SMC flat \
          ({:+.3}); ours conventional {} ({:+.4}), SMC {} ({:+.4})\n",
         paper::BUOYANCY_VAR_LM[3].1 - paper::BUOYANCY_VAR_LM[0].1,
         paper::BUOYANCY_VAR_LM[3].2 - paper::BUOYANCY_VAR_LM[0].2,
-        if monotone_down(&b_ours[0]) {
-            "falls monotonically"
-        } else {
-            "is not monotone"
-        },
+        trend(&b_ours[0]),
         b_ours[0][3] - b_ours[0][0],
-        if monotone_down(&b_ours[1]) {
-            "falls monotonically"
-        } else {
-            "is not monotone"
-        },
+        trend(&b_ours[1]),
         b_ours[1][3] - b_ours[1][0],
     );
 
@@ -891,24 +914,48 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         ],
     });
     md_table(&mut md, &header, &rows);
-    let smc_tighter = spread(&ours_all[1]) < spread(&ours_all[0]);
+    let same_spread = same(spread(&ours_all[1]), spread(&ours_all[0]));
+    let smc_tighter = !same_spread && spread(&ours_all[1]) < spread(&ours_all[0]);
     let conv_degrades_more = cc / nc > 1.5 * (cs / ns);
     let _ = writeln!(
         md,
         "Trend, honestly: our RMSEs are {:.0}x (conventional) and {:.0}x (SMC) below the \
-         paper's, because the feed-forwards (trim, turn rudder, course rate) do most of the \
-         work and the paper's manoeuvre and gains are unknown; SMC/conventional at nominal is \
-         {:.2} here against the paper's {:.2}. SMC's spread over the variations is {} the conventional one's ({:.4} against \
-         {:.4} m; the paper: {:.3} against {:.3}), {}. The paper's main claim, the conventional \
-         controller degrading much more than SMC in the combined case ({:.1}x against {:.2}x), \
-         is {}: ours go {:.1}x and {:.1}x, because the combined error is the steady offset of \
-         the shared outer cross-track PD against the side current, and SMC replaces only the \
-         inner loops.\n",
+         paper's, because the feed-forwards (trim, turn rudder, course rate) and the integral \
+         laws do most of the work and the paper's manoeuvre and gains are unknown; \
+         SMC/conventional at nominal is {:.2} here against the paper's {:.2}.{} SMC's spread over \
+         the variations is {} the conventional one's ({:.4} against {:.4} m; the paper: {:.3} \
+         against {:.3}), {}. The paper's main claim, the conventional controller degrading much \
+         more than SMC in the combined case ({:.1}x against {:.2}x), is {}: ours go {:.1}x and \
+         {:.1}x. The combined case has a side current, whose cross-track component changes \
+         sign with every leg: the integral cross-track law removes the \
+         steady offset on each straight leg, but it has to rebuild after every turn, and the \
+         RMSE is over the whole survey, turns included. That is the shared outer loop, which \
+         SMC does not replace.\n",
         0.504 / nc,
         1.614 / ns,
         ns / nc,
         1.614 / 0.504,
-        if smc_tighter { "smaller than" } else { "not smaller than" },
+        if ours_all[0]
+            .iter()
+            .zip(&ours_all[1])
+            .all(|(a, b)| same(*a, *b))
+            && same(cc, cs)
+        {
+            " Every row is the same for both controllers (equal to 1e-6): with the sampled \
+             design, SMC's boundary layer makes it the linear law for errors as small as \
+             these, and the errors never leave the layer, so the two columns are one \
+             controller and the comparison with the paper's SMC column says nothing about \
+             sliding mode."
+        } else {
+            ""
+        },
+        if smc_tighter {
+            "smaller than"
+        } else if same_spread {
+            "equal to"
+        } else {
+            "not smaller than"
+        },
         spread(&ours_all[1]),
         spread(&ours_all[0]),
         spread(&paper_all[1]),
@@ -916,7 +963,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         if smc_tighter {
             "the paper's trend, though both are millimetres"
         } else {
-            "against the paper's trend"
+            "not the paper's trend"
         },
         paper::COMBINED.0 / 0.504,
         paper::COMBINED.1 / 1.614,
@@ -945,7 +992,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
     let g = auv_fmu::control::Gains::default();
     let cases = [
         ("SMC, Phi = 0 (sgn)", sgn),
-        ("SMC, Phi = 0.1 rad/s (default)", nom_s),
+        ("SMC, designed boundary layer (default)", nom_s),
         ("conventional (reference)", nom_c),
     ];
     let mut rows = Vec::new();
@@ -993,7 +1040,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             &[
                 "t [s]",
                 "rudder SMC Phi=0 [deg]",
-                "rudder SMC Phi=0.1 [deg]",
+                "rudder SMC designed Phi [deg]",
                 "rudder conventional [deg]",
             ],
             (0..n).map(|i| vec![w0[i].0, w0[i].1, w1[i].1, w2[i].1]),
@@ -1027,14 +1074,45 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         "![Rudder command over 20 s, sgn against boundary layer](smc_chattering.png)\n\n\
          Trend: the sgn law chatters, {:.0}x the fin rate of the boundary layer ({a0:.1} \
          against {a1:.1} deg/s, the fins at their limit {:.0} % of the time), as the paper's \
-         remark on chattering expects; Phi = 0.1 rad/s removes it. The tracking does not \
-         suffer from the chattering (cross-track RMSE {:.4} against {:.4} m): with no fin-rate \
-         limit or actuator lag in the plant, the switching averages out like a very high gain; \
-         on real fins it would cost wear and energy instead.\n",
+         remark on chattering expects; the designed boundary layer (Phi = gamma3 / K_d) \
+         removes it. {} (cross-track RMSE {:.4} against {:.4} m). {}\n",
         a0 / a1.max(1e-12),
         100.0 * sgn.fin_saturation_fraction,
+        if sgn.cross_track_rmse <= nom_s.cross_track_rmse {
+            "The tracking does not suffer from the chattering: with no fin-rate limit or \
+             actuator lag in the plant, the switching averages out like a very high gain; on \
+             real fins it would cost wear and energy instead"
+        } else {
+            "The sgn law also tracks worse than the designed boundary layer"
+        },
         sgn.cross_track_rmse,
-        nom_s.cross_track_rmse
+        nom_s.cross_track_rmse,
+        if same(
+            fin_rate_rms(nom_s, CONTROL_DT).2,
+            fin_rate_rms(nom_c, CONTROL_DT).2
+        ) && same(nom_s.cross_track_rmse, nom_c.cross_track_rmse)
+        {
+            "With the boundary layer SMC's rows equal the conventional ones: the sliding \
+             variable stays inside the layer, where the law is linear with the designed gains."
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        md,
+        "## 8. The coupled system in an external master\n\n\
+         Not in the paper: the shipped `dist/AUVSystem.ssp` (AUVPlant and AUVAutopilot \
+         connected port to port) run in fmpy's `simulate_ssp`, a Jacobi-type master (the plant \
+         receives each command one communication step after the autopilot computed it), next \
+         to AUVMission (plant, autopilot and guidance in one FMU) at the same control period, \
+         over the first lawnmower leg from the level trim at 60 m (the SSP's plant started at \
+         z0 = 60 m), conventional controller, default parameters otherwise, at communication \
+         steps 0.02, 0.05 (the step the SSP is designed for) and 0.1 s (the largest \
+         supported). Drawn by `scripts/plot_paper.py` from the FMUs in `dist/` (so `cargo \
+         xtask dist` first); the legend gives each run's largest |roll| and fin-rate RMS after \
+         the first 10 s. tests/python/test_ssp.py asserts the same behaviour over 330 s in \
+         fmpy, libcosim and Ecos.\n\n\
+         ![Roll, pitch and fins: AUVSystem.ssp in simulate_ssp against AUVMission](coupled_ssp.png)\n"
     );
     write(&out_dir.join("paper.md"), &md)?;
     Ok((t, md))

@@ -105,7 +105,7 @@ fn the_report_is_complete_and_finite() {
             );
         }
     }
-    for section in 1..=7 {
+    for section in 1..=8 {
         assert!(
             md.contains(&format!("\n## {section}. ")),
             "section {section}"
@@ -127,6 +127,7 @@ fn the_report_is_complete_and_finite() {
         "lawnmower.png",
         "lawnmower_combined.png",
         "smc_chattering.png",
+        "coupled_ssp.png",
     ] {
         assert!(
             md.contains(&format!("]({png})")),

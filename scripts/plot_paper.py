@@ -6,8 +6,10 @@ requirements-test.txt). Each CSV column carries its unit in its header: "name [u
 
 The coupled-system figure (coupled_ssp.png) is not drawn from report/data: it runs the
 shipped dist/AUVSystem.ssp (`cargo xtask dist` first; AUV_FMU_DIST overrides the folder) in
-fmpy's simulate_ssp, an external Jacobi-type master, and dist/AUVMission.fmu in fmpy's
-simulate_fmu, at communication steps 0.02, 0.05 and 0.1 s.
+fmpy's simulate_ssp, an external Jacobi-type master, from the SSP's defaults, and
+dist/AUVMission.fmu in fmpy's simulate_fmu, at communication steps 0.02, 0.05 and 0.1 s; it
+shows the third survey leg, the first one the SSP's vehicle (released at the surface) flies
+level at depth.
 """
 
 import csv
@@ -138,38 +140,41 @@ def chattering(data, out):
 
 
 COUPLED_STEPS = [0.02, 0.05, 0.1]
-# The first lawnmower leg (200 m north at 4 kn: about 97 s), from the level trim at the survey
-# depth in both runs; the first 10 s are the start transient of the Jacobi coupling.
-LEG_TIME = 95.0
-SETTLED = 10.0
+# The third lawnmower leg (northbound along y = 100 m): the SSP's vehicle, released at the
+# surface as its defaults say, has finished its dive (a 0.25 m/s depth-reference ramp) and the
+# first two turns by then; 20 m clear of each turn.
+LEG_Y, LEG_X = 100.0, (20.0, 180.0)
+STOP_TIME = 400.0
 FINS = ["delta_s1", "delta_s2", "delta_r1", "delta_r2"]
 
 
-def fin_rate_rms(t, fins, h):
-    """RMS over the four fins of the command rate between communication points, deg/s, after
-    SETTLED s."""
-    keep = t[1:] >= SETTLED
-    rates = [np.diff(np.degrees(f))[keep] / h for f in fins]
+def on_leg(run):
+    return (np.abs(run["y"] - LEG_Y) < 5.0) & (run["x"] >= LEG_X[0]) & (run["x"] <= LEG_X[1])
+
+
+def fin_rate_rms(run, keep, h):
+    """RMS over the four fins of the command rate between consecutive communication points on
+    the leg, deg/s."""
+    both = keep[1:] & keep[:-1]
+    rates = [(np.diff(np.degrees(run[f])) / h)[both] for f in FINS]
     return float(np.sqrt(np.mean(np.square(rates))))
 
 
 def coupled_runs(dist, h):
-    """(time, {name: array}) of AUVSystem.ssp in fmpy's simulate_ssp and of AUVMission, both
-    from the trim at 60 m heading north, conventional controller, default parameters."""
+    """{name: array} of AUVSystem.ssp in fmpy's simulate_ssp (from its defaults: released at the
+    surface, the full survey) and of AUVMission (from the trim at 60 m), conventional
+    controller, over STOP_TIME s."""
     from fmpy import simulate_fmu
     from fmpy.ssp.simulation import simulate_ssp
 
-    # simulate_ssp ignores the SSD's parameter bindings and takes a ParameterSet-like object;
-    # the plant's start depth is the survey depth, so both runs start level at 60 m.
-    ps = types.SimpleNamespace(parameters=[types.SimpleNamespace(name="plant.z0", value=60.0)])
-    r = simulate_ssp(str(dist / "AUVSystem.ssp"), stop_time=LEG_TIME, step_size=h, parameter_set=ps)
+    r = simulate_ssp(str(dist / "AUVSystem.ssp"), stop_time=STOP_TIME, step_size=h)
     ssp = {n: r[f"plant.{n}"] for n in ["phi", "theta", "x", "y", "z"]}
     ssp.update({n: r[f"autopilot.{n}"] for n in FINS})
-    m = simulate_fmu(str(dist / "AUVMission.fmu"), stop_time=LEG_TIME, output_interval=h,
+    m = simulate_fmu(str(dist / "AUVMission.fmu"), stop_time=STOP_TIME, output_interval=h,
                      start_values={"control_dt": h},
                      output=["phi", "theta", "x", "y", "z", *FINS])
     mission = {n: m[n] for n in m.dtype.names if n != "time"}
-    return (r["time"], ssp), (m["time"], mission)
+    return ssp, mission
 
 
 def coupled(out):
@@ -178,30 +183,32 @@ def coupled(out):
         sys.exit(f"{dist / 'AUVSystem.ssp'} is missing: run `cargo xtask dist` first")
     fig, ax = plt.subplots(4, len(COUPLED_STEPS), figsize=(14, 11), sharex=True, sharey="row")
     for j, h in enumerate(COUPLED_STEPS):
-        (ts, s), (tm, m) = coupled_runs(dist, h)
-        for run, t, style, name in [(s, ts, "b-", "AUVSystem.ssp, fmpy simulate_ssp"),
-                                    (m, tm, "r--", "AUVMission")]:
-            keep = t >= SETTLED
+        ssp, mission = coupled_runs(dist, h)
+        for run, style, name in [(ssp, "b-", "AUVSystem.ssp in simulate_ssp"),
+                                 (mission, "r--", "AUVMission")]:
+            keep = on_leg(run)
+            x = run["x"][keep]
             phi_max = float(np.degrees(np.abs(run["phi"][keep]).max()))
-            rate = fin_rate_rms(t, [run[f] for f in FINS], h)
-            label = f"{name}: max|phi| {phi_max:.2f} deg, fin rate RMS {rate:.2f} deg/s"
-            print(f"coupled h={h}: {label}")
-            ax[0, j].plot(t, np.degrees(run["phi"]), style, lw=0.9, label=label)
-            ax[1, j].plot(t, np.degrees(run["theta"]), style, lw=0.9, label=name)
-            ax[2, j].plot(t, np.degrees((run["delta_s1"] + run["delta_s2"]) / 2), style, lw=0.9,
-                          label=name)
-            ax[3, j].plot(t, np.degrees((run["delta_r1"] + run["delta_r2"]) / 2), style, lw=0.9,
-                          label=name)
+            rate = fin_rate_rms(run, keep, h)
+            label = f"{name}: max|phi| {phi_max:.3f} deg, fin rate RMS {rate:.2f} deg/s"
+            print(f"coupled h={h}: {label}, depth {run['z'][keep].min():.3f}-{run['z'][keep].max():.3f} m")
+            ax[0, j].plot(x, np.degrees(run["phi"][keep]), style, lw=0.9, label=label)
+            ax[1, j].plot(x, np.degrees(run["theta"][keep]), style, lw=0.9, label=name)
+            ax[2, j].plot(x, np.degrees((run["delta_s1"] + run["delta_s2"])[keep] / 2), style,
+                          lw=0.9, label=name)
+            ax[3, j].plot(x, np.degrees((run["delta_r1"] + run["delta_r2"])[keep] / 2), style,
+                          lw=0.9, label=name)
         ax[0, j].set_title(f"communication step / control_dt {h} s")
-        ax[3, j].set_xlabel("time t [s]")
+        ax[3, j].set_xlabel("north x along the leg [m]")
     for i, y in enumerate(["roll phi [deg]", "pitch theta [deg]", "stern (mean) [deg]",
                            "rudder (mean) [deg]"]):
         ax[i, 0].set_ylabel(y)
-    for a in ax.flat:
+    for i, a in enumerate(ax.flat):
         a.grid(True, alpha=0.3)
-        a.legend(loc="best", fontsize=7)
-    fig.suptitle("First lawnmower leg from the trim at 60 m, conventional controller: AUVPlant + "
-                 "AUVAutopilot coupled by fmpy's simulate_ssp (Jacobi) against AUVMission")
+        a.legend(loc="lower right" if i < len(COUPLED_STEPS) else "best", fontsize=7)
+    fig.suptitle("Third lawnmower leg (north along y = 100 m at 60 m), conventional controller:\n"
+                 "AUVPlant + AUVAutopilot from AUVSystem.ssp's defaults in fmpy's simulate_ssp "
+                 "(Jacobi) against AUVMission")
     save(fig, out / "coupled_ssp.png")
 
 

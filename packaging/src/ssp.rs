@@ -163,13 +163,24 @@ pub fn ssd_xml() -> String {
         format_f64(experiment.stop_time)
     ));
     x.push_str(&format!(
-        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.auv-fmu.communication-step\">\n        <auv:CommunicationStep xmlns:auv=\"urn:auv-fmu\" designed=\"{}\" largest=\"{}\" unit=\"s\"/>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n",
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.auv-fmu.communication-step\">\n        <auv:CommunicationStep xmlns:auv=\"urn:auv-fmu\" designed=\"{}\" largest=\"{}\" unit=\"s\" plantStepSize=\"{}\" plantNote=\"{}\"/>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n",
         format_f64(experiment.step_size),
-        format_f64(model_description::tables::autopilot::MAX_SAMPLE_TIME)
+        format_f64(model_description::tables::autopilot::MAX_SAMPLE_TIME),
+        format_f64(plant.default_experiment.step_size),
+        html_escape(PLANT_STEP_NOTE)
     ));
     x.push_str("</ssd:SystemStructureDescription>\n");
     x
 }
+
+/// Why AUVPlant's own default experiment has another step than the system's: said in the
+/// SSP's annotation (and the README) so that a user comparing the two is not left guessing.
+const PLANT_STEP_NOTE: &str =
+    "AUVPlant's own DefaultExperiment stepSize is its internal RK4 step h, \
+    not the system's communication step: the plant integrates on a fixed grid of h whatever the \
+    communication step (0.05 s gives the same trajectory), and 0.01 s is also the step a \
+    fixed-step Model Exchange solver needs (explicit Euler is unstable on the roll mode above \
+    1.5 ms, RK4 inaccurate above 0.01 s)";
 
 /// Writes `<dist>/AUVSystem.ssp` from the FMUs already in `dist`.
 pub fn write_ssp(dist: &Path) -> Result<PathBuf, String> {

@@ -1105,12 +1105,16 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          connected port to port) run in fmpy's `simulate_ssp`, a Jacobi-type master (the plant \
          receives each command one communication step after the autopilot computed it), next \
          to AUVMission (plant, autopilot and guidance in one FMU) at the same control period, \
-         over the first lawnmower leg from the level trim at 60 m (the SSP's plant started at \
-         z0 = 60 m), conventional controller, default parameters otherwise, at communication \
-         steps 0.02, 0.05 (the step the SSP is designed for) and 0.1 s (the largest \
-         supported). Drawn by `scripts/plot_paper.py` from the FMUs in `dist/` (so `cargo \
-         xtask dist` first); the legend gives each run's largest |roll| and fin-rate RMS after \
-         the first 10 s. tests/python/test_ssp.py asserts the same behaviour over 330 s in \
+         both from their defaults (conventional controller; the SSP's vehicle is released at \
+         the surface and dives on the depth-reference ramp, AUVMission starts at the trim at \
+         60 m), at communication steps 0.02, 0.05 (the step the SSP is designed for) and 0.1 s \
+         (the largest supported). Shown: roll, pitch and the mean stern and rudder commands \
+         over the third leg (north along y = 100 m, 20 m clear of the turns), the first one \
+         the SSP's vehicle flies level at depth, against the position along the leg so that \
+         the two runs line up. Drawn by `scripts/plot_paper.py` from the FMUs in `dist/` (so `cargo \
+         xtask dist` first); the legend gives each run's largest |roll| and fin-rate RMS on that \
+         leg. The one-step delay of the Jacobi coupling shows only as a slightly different \
+         transient out of the turn; neither run has a fin limit cycle. tests/python/test_ssp.py asserts the same behaviour over 330 s in \
          fmpy, libcosim and Ecos.\n\n\
          ![Roll, pitch and fins: AUVSystem.ssp in simulate_ssp against AUVMission](coupled_ssp.png)\n"
     );

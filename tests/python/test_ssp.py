@@ -146,3 +146,46 @@ def test_system_holds_in_external_masters(ssp, mission_rmse, master, h, controll
     assert np.all(np.isfinite(r["z"])) and r["t"][-1] >= SSP_DURATION - h - 1e-9
     m = coupled.ssp_metrics(r, h)
     coupled.check(m, mission_rmse(h, controller), f"{master} h={h} {controller}")
+
+
+def test_default_experiments_and_the_designed_step_agree(ssp, models):
+    """The SSP's DefaultExperiment is AUVAutopilot's; the annotation states the designed step
+    (the autopilot's stepSize) and, since AUVPlant's own stepSize is its internal RK4 step, says
+    so rather than leaving the difference unexplained."""
+    root = ET.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    de = root.find("ssd:DefaultExperiment", NS)
+    step = de.find(".//{urn:auv-fmu}CommunicationStep")
+    with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(ssp) as zf:
+        md = {}
+        for name in ["AUVPlant", "AUVAutopilot"]:
+            path = Path(tmp) / f"{name}.fmu"
+            path.write_bytes(zf.read(f"resources/{name}.fmu"))
+            md[name] = read_model_description(str(path)).defaultExperiment
+    ap, plant = md["AUVAutopilot"], md["AUVPlant"]
+    assert float(de.get("startTime")) == float(ap.startTime)
+    assert float(de.get("stopTime")) == float(ap.stopTime)
+    assert float(step.get("designed")) == float(ap.stepSize) == 0.05
+    assert float(step.get("largest")) == 0.1
+    assert float(step.get("plantStepSize")) == float(plant.stepSize)
+    if float(plant.stepSize) != float(ap.stepSize):
+        assert "internal RK4 step" in step.get("plantNote")
+
+
+# libcosim drops FMI Enumerations; AUVPlant's integrator is a bounded Integer so that it can be
+# set there too. dopri5 (rtol 1e-6, steps <= h = 0.01 s) and rk4 (h = 0.01 s) are both
+# accurate to better than rtol on this grid, so over 60 s of the dive at 0.05 s the runs must
+# agree within 1e-6 (m, rad), yet not bit for bit (the setting took; measured: 3e-9 rad in
+# phi, 1e-10 m in y).
+INTEGRATOR_TOLERANCE = {"x": 1e-6, "y": 1e-6, "z": 1e-6, "phi": 1e-6, "theta": 1e-6}
+
+
+def test_libcosim_sets_the_plant_integrator(ssp):
+    rk4 = coupled.run_libcosim(ssp, 0.05, "conventional", 60.0, plant_integers={"integrator": 1})
+    dopri5 = coupled.run_libcosim(ssp, 0.05, "conventional", 60.0, plant_integers={"integrator": 2})
+    assert rk4[("plant", "integrator")] == 1 and dopri5[("plant", "integrator")] == 2
+    assert dopri5["z"][-1] > 10.0  # a real dive, not two runs that stayed at the surface
+    diffs = {n: float(np.abs(dopri5[n] - rk4[n]).max()) for n in INTEGRATOR_TOLERANCE}
+    print("libcosim dopri5 - rk4, largest difference over 60 s:", diffs)
+    for n, tol in INTEGRATOR_TOLERANCE.items():
+        assert diffs[n] <= tol, (n, diffs)
+    assert max(diffs.values()) > 1e-12, "integrator = 2 made no difference: not applied"

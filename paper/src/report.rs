@@ -1114,8 +1114,9 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          the two runs line up. Drawn by `scripts/plot_paper.py` from the FMUs in `dist/` (so `cargo \
          xtask dist` first); the legend gives each run's largest |roll| and fin-rate RMS on that \
          leg. The one-step delay of the Jacobi coupling shows only as a slightly different \
-         transient out of the turn; neither run has a fin limit cycle. tests/python/test_ssp.py asserts the same behaviour over 330 s in \
-         fmpy, libcosim and Ecos.\n\n\
+         transient out of the turn; neither run has a fin limit cycle. tests/python/test_ssp.py asserts issue 9's bounds (roll, fin rate, \
+         track, depth) on the first 330 s of the same runs (the dive, two legs and two turns) \
+         in fmpy, libcosim and Ecos, both controllers.\n\n\
          ![Roll, pitch and fins: AUVSystem.ssp in simulate_ssp against AUVMission](coupled_ssp.png)\n"
     );
     write(&out_dir.join("paper.md"), &md)?;

@@ -19,6 +19,7 @@ the seed and i (lhs: and runs), never on how many workers ran the campaign.
 
 from __future__ import annotations
 
+import re
 import difflib
 import hashlib
 import json
@@ -387,6 +388,15 @@ def _distribution(name: str, table, default: float | None, var=None, md=None,
     return made("normal", d.a, d.b, lo, hi)
 
 
+_CHOICE = re.compile(r"(?:^|[:,])\s*(\d+) ([A-Za-z_][A-Za-z0-9_]*)\b")
+
+
+def _choice_codes(var) -> dict:
+    """The named codes of an Integer choice parameter (the FMUs write them in the description,
+    "...: 1 conventional (...), 2 smc (...)", because libcosim drops FMI Enumerations)."""
+    return {name.lower(): int(code) for code, name in _CHOICE.findall(var.description or "")}
+
+
 def _typed_value(where: str, var, value, type_defs: dict):
     """A spec value converted to the type of the FMU variable `var`."""
     t = var.type
@@ -397,6 +407,12 @@ def _typed_value(where: str, var, value, type_defs: dict):
             raise SpecError(f"{where}: {var.name} is Boolean, got {value!r}")
         return value
     if t == "Integer":
+        codes = _choice_codes(var)
+        if isinstance(value, str) and codes:
+            if value.lower() not in codes:
+                raise SpecError(f"{where}: {value!r} is not an item of {var.name} "
+                                f"(items: {', '.join(codes)})")
+            return codes[value.lower()]
         if isinstance(value, bool) or not isinstance(value, int):
             raise SpecError(f"{where}: {var.name} is Integer, got {value!r}")
         return value

@@ -29,6 +29,7 @@
 
 pub mod blocks;
 pub mod design;
+mod design_cache;
 pub mod sampled;
 mod validate;
 
@@ -468,9 +469,22 @@ impl Autopilot {
         if !self.gains.from_sample_time || self.tuned_dt.is_some_and(same) {
             return Ok(());
         }
-        let t = trim(&self.speed.design, self.u_design)?;
-        let lin = linearize(&self.speed.design, &t);
-        self.gains = sampled::design_gains(&self.gains, &lin, dt)?.0;
+        // Every instance designs at its first step; the memo spares repeating the same design.
+        let key = serde_json::to_string(&(&self.speed.design, &self.gains, self.u_design))
+            .ok()
+            .map(|inputs| design_cache::DesignKey::new(&inputs, dt));
+        self.gains = match key.as_ref().and_then(design_cache::lookup) {
+            Some(g) => g,
+            None => {
+                let t = trim(&self.speed.design, self.u_design)?;
+                let lin = linearize(&self.speed.design, &t);
+                let g = sampled::design_gains(&self.gains, &lin, dt)?.0;
+                if let Some(key) = key {
+                    design_cache::remember(key, g);
+                }
+                g
+            }
+        };
         self.tuned_dt = Some(dt);
         Ok(())
     }

@@ -41,7 +41,7 @@ impl DesignKey {
 }
 
 struct Memo {
-    slots: [Option<(DesignKey, Gains)>; SLOTS],
+    slots: [Option<(DesignKey, Option<Gains>)>; SLOTS],
     next: usize,
 }
 
@@ -56,8 +56,9 @@ fn memo() -> std::sync::MutexGuard<'static, Memo> {
     MEMO.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The gains designed earlier for `key`, if still remembered.
-pub(crate) fn lookup(key: &DesignKey) -> Option<Gains> {
+/// The design made earlier for `key`, if still remembered: `Some(None)` when there was no
+/// stable design (remembered too, so that a master repeating such a step is refused at once).
+pub(crate) fn lookup(key: &DesignKey) -> Option<Option<Gains>> {
     memo()
         .slots
         .iter()
@@ -67,7 +68,7 @@ pub(crate) fn lookup(key: &DesignKey) -> Option<Gains> {
 }
 
 /// Remembers `gains` for `key`, replacing the oldest entry when full.
-pub(crate) fn remember(key: DesignKey, gains: Gains) {
+pub(crate) fn remember(key: DesignKey, gains: Option<Gains>) {
     let mut m = memo();
     let i = m.next;
     m.slots[i] = Some((key, gains));
@@ -96,10 +97,10 @@ mod tests {
             .map(|i| DesignKey::new(&format!("memo-test-{i}"), 0.05))
             .collect();
         for k in &keys {
-            remember(*k, g);
+            remember(*k, Some(g));
         }
         // Other tests may use the memo at the same time: only the newest key is certain.
-        assert_eq!(lookup(&keys[SLOTS]), Some(g));
+        assert_eq!(lookup(&keys[SLOTS]), Some(Some(g)));
         assert_eq!(lookup(&DesignKey::new("never stored", 0.05)), None);
     }
 }

@@ -470,19 +470,32 @@ impl Autopilot {
             return Ok(());
         }
         // Every instance designs at its first step; the memo spares repeating the same design.
-        let key = serde_json::to_string(&(&self.speed.design, &self.gains, self.u_design))
-            .ok()
-            .map(|inputs| design_cache::DesignKey::new(&inputs, dt));
+        // The design overwrites every loop gain and reads only the other fields of its base,
+        // so those are the key: after a design at another step the base differs only in
+        // loop gains, and the same design must be found again.
+        let key = serde_json::to_string(&(
+            &self.speed.design,
+            sampled::unlooped(&self.gains),
+            self.u_design,
+        ))
+        .ok()
+        .map(|inputs| design_cache::DesignKey::new(&inputs, dt));
         self.gains = match key.as_ref().and_then(design_cache::lookup) {
-            Some(g) => g,
+            Some(Some(g)) => g,
+            Some(None) => {
+                return Err(ModelError::input(
+                    "sample time",
+                    format!("no stable design at {dt} s"),
+                ))
+            }
             None => {
                 let t = trim(&self.speed.design, self.u_design)?;
                 let lin = linearize(&self.speed.design, &t);
-                let g = sampled::design_gains(&self.gains, &lin, dt)?.0;
+                let designed = sampled::design_gains(&self.gains, &lin, dt);
                 if let Some(key) = key {
-                    design_cache::remember(key, g);
+                    design_cache::remember(key, designed.as_ref().ok().map(|d| d.0));
                 }
-                g
+                designed?.0
             }
         };
         self.tuned_dt = Some(dt);

@@ -607,6 +607,38 @@ pub fn design_gains(
     Ok((g, [roll, depth, track]))
 }
 
+/// `g` with every gain that [`design_gains`] writes set to zero: what a design reads of its
+/// base.
+pub fn unlooped(g: &Gains) -> Gains {
+    let mut g = *g;
+    for k in [
+        &mut g.k_pphi,
+        &mut g.k_dphi,
+        &mut g.k_ma,
+        &mut g.k_pp,
+        &mut g.k_dp,
+        &mut g.k_pd,
+        &mut g.k_w,
+        &mut g.k_id,
+        &mut g.k_ms,
+        &mut g.k_ppsi,
+        &mut g.k_dpsi,
+        &mut g.k_py,
+        &mut g.k_v,
+        &mut g.k_iy,
+        &mut g.k_mr,
+        &mut g.smc_pitch.gamma1,
+        &mut g.smc_pitch.gamma2,
+        &mut g.smc_pitch.phi,
+        &mut g.smc_yaw.gamma1,
+        &mut g.smc_yaw.gamma2,
+        &mut g.smc_yaw.phi,
+    ] {
+        *k = 0.0;
+    }
+    g
+}
+
 /// Feedback vector F of `which` (as [`SampledLoop`] uses it) from the gains: the inverse of
 /// [`design_gains`]' mapping, so a test can compute the margins of any gain set.
 pub fn feedback_of(g: &Gains, which: Loop) -> Vec<f64> {

@@ -14,6 +14,16 @@ impl Autopilot {
                 Err(format!("{name}: limits [{}, {}] out of order", p.lo, p.hi))
             }
         };
-        pd("speed loop", &self.speed.pd)
+        pd("speed loop", &self.speed.pd)?;
+        // The depth reference's ramp limit is made of restored numbers too (`step`): it
+        // must be a positive rate for its clamp.
+        let ramp = 0.7 * self.u_design * (self.gains.theta_ref_limit / 2.0).sin();
+        if !(ramp > 0.0 && ramp.is_finite()) {
+            return Err(format!(
+                "design speed {} m/s and pitch limit {} rad give no positive depth rate",
+                self.u_design, self.gains.theta_ref_limit
+            ));
+        }
+        Ok(())
     }
 }

@@ -156,9 +156,11 @@ def test_mission_long_step_guard_counts_control_instants(fmu_path, rec):
     f = Fmu(fmu_path("AUVMission"))
     try:
         dt = f.info.by_name("control_dt")
-        c = started(f, rec, {"control_dt": dt.min})
+        # Control instants finer than the plant's steps (h = 0.05 s, control_dt at its
+        # minimum): 1e6 s is 1e8 control instants, though only 2e7 plant steps.
+        c = started(f, rec, {"h": 0.05, "control_dt": dt.min})
         t0 = time.perf_counter()
-        s = f.DoStep(c, 0.0, 1e5, 1)
+        s = f.DoStep(c, 0.0, 1e6, 1)
         elapsed = time.perf_counter() - t0
         text = " | ".join(m.text for m in rec.take())
         assert s == ERROR, text

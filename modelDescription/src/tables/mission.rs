@@ -103,9 +103,10 @@ fn variables() -> Vec<Variable> {
             Parameter,
             "s",
             Start::Real(0.05),
-            "Controller period: the autopilot and guidance run at t0 + k control_dt, commands held in between; at most 0.1 s, the largest sample time the autopilot is designed for",
+            "Controller period: the autopilot and guidance run at t0 + k control_dt, commands held in between; from 0.01 s to 0.1 s, the sample times the autopilot is designed for",
         ),
-        Some(1e-4),
+        // Below 0.01 s the sampled design finds no stable loop (measured: none at 1e-4 s).
+        Some(0.01),
     );
     if let Kind::Real { max, .. } = &mut dt.kind {
         *max = Some(auv_fmu::control::MAX_SAMPLE_TIME);

@@ -37,7 +37,7 @@ fn var(
         initial: None,
         kind,
         start,
-        description: "",
+        description: "".into(),
         source: "",
     }
 }

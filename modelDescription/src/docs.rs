@@ -235,7 +235,7 @@ fn io_table(h: &mut String, table: &ModelTable) {
             unit = e(&plain_unit(v)),
             range = e(&valid_range(v)),
             start = e(&value_text(table, v)),
-            desc = link_notes(&e(v.description)),
+            desc = link_notes(&e(&v.description)),
         );
     }
     h.push_str("</table>\n");
@@ -261,7 +261,7 @@ fn parameter_table(h: &mut String, table: &ModelTable) {
             value = e(&value_text(table, v)),
             unit = e(&plain_unit(v)),
             range = e(&valid_range(v)),
-            desc = link_notes(&e(v.description)),
+            desc = link_notes(&e(&v.description)),
             src = link_notes(&e(v.source)),
         );
     }
@@ -386,7 +386,7 @@ fn all_variables(h: &mut String, table: &ModelTable) {
             unit = e(&unit_text(v)),
             start = e(&start_text(table, v)),
             range = e(&range_text(v)),
-            desc = link_notes(&e(v.description)),
+            desc = link_notes(&e(&v.description)),
             src = link_notes(&e(v.source)),
         );
     }

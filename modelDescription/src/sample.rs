@@ -29,7 +29,7 @@ fn real(
             derivative_of: None,
         },
         start,
-        description: "",
+        description: "".into(),
         source: "sample table",
     }
 }
@@ -134,7 +134,7 @@ pub fn sample_table() -> ModelTable {
     if let Kind::Real { display_unit, .. } = &mut vars[7].kind {
         *display_unit = Some("degC");
     }
-    vars[1].description = "Gain <of the lag> & \"rate\"";
+    vars[1].description = "Gain <of the lag> & \"rate\"".into();
     vars.extend([
         Variable {
             name: "count",
@@ -147,7 +147,7 @@ pub fn sample_table() -> ModelTable {
                 max: None,
             },
             start: Start::None,
-            description: "Number of steps taken",
+            description: "Number of steps taken".into(),
             source: "sample table",
         },
         Variable {
@@ -158,7 +158,7 @@ pub fn sample_table() -> ModelTable {
             initial: Some(Initial::Exact),
             kind: Kind::Enumeration { type_name: "Mode" },
             start: Start::Integer(2),
-            description: "Operating mode",
+            description: "Operating mode".into(),
             source: "sample table",
         },
         Variable {
@@ -169,7 +169,7 @@ pub fn sample_table() -> ModelTable {
             initial: None,
             kind: Kind::Boolean,
             start: Start::Boolean(true),
-            description: "",
+            description: "".into(),
             source: "sample table",
         },
         Variable {
@@ -180,7 +180,7 @@ pub fn sample_table() -> ModelTable {
             initial: None,
             kind: Kind::String,
             start: Start::String("lag & <co>"),
-            description: "",
+            description: "".into(),
             source: "sample table",
         },
     ]);

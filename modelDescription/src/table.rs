@@ -6,6 +6,8 @@
 //! references are explicit (never the position in the list), so reordering the table does
 //! not renumber anything.
 
+use std::borrow::Cow;
+
 /// FMI 2.0 causality (FMI 2.0.4 section 2.2.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Causality {
@@ -82,7 +84,9 @@ pub struct Variable {
     pub initial: Option<Initial>,
     pub kind: Kind,
     pub start: Start,
-    pub description: &'static str,
+    /// Owned when built from other text (a library parameter's doc), so that the table, and
+    /// the text with it, is freed when the FMU is unloaded.
+    pub description: Cow<'static, str>,
     /// Where the value or definition comes from (e.g. "paper table tfc", "MODEL.md 6").
     pub source: &'static str,
 }

@@ -345,7 +345,7 @@ fn guid_changes_with_any_field() {
         Box::new(|t| t.default_experiment.step_size = f64::from_bits(0.01f64.to_bits() + 1)),
         Box::new(|t| t.units[2].display_units[0].1 = 10.0),
         Box::new(|t| t.enumerations[0].items[0].2 = "changed"),
-        Box::new(|t| t.variables[1].description = "changed"),
+        Box::new(|t| t.variables[1].description = "changed".into()),
         Box::new(|t| t.variables[1].source = "changed"),
         Box::new(|t| t.variables[2].start = Start::Real(-0.0)),
         Box::new(|t| t.variables[3].initial = Some(Initial::Approx)),

@@ -14,9 +14,8 @@
 //! Tokens: kg, m, s, rad, N, rev (one revolution, 2 pi rad), min (60 s), 1. FMI 2.0 section
 //! 2.2.2: value in base units = factor * value + offset.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
-use std::sync::{Mutex, OnceLock};
 
 use crate::table::Unit;
 
@@ -40,24 +39,41 @@ pub fn modelica_unit(text: &str) -> String {
     out
 }
 
-/// [`modelica_unit`] as a `&'static str` (each distinct text allocated once per process),
-/// for the tables' `&'static` unit fields.
+/// The tables' unit texts whose Modelica form differs, with that form (checked against
+/// [`modelica_unit`] by a test). Constants rather than strings built at run time: a library
+/// that a master loads and unloads again and again must not leave one allocation per unit
+/// behind on each load (a `&'static` made at run time can only be leaked).
+const CONVERTED: &[(&str, &str)] = &[
+    ("N.m.s^2/rev^2", "N.m.s2/rev2"),
+    ("N.s^2/rev^2", "N.s2/rev2"),
+    ("kg.m/rad^2", "kg.m/rad2"),
+    ("kg.m^2", "kg.m2"),
+    ("kg.m^2/rad", "kg.m2/rad"),
+    ("kg.m^2/rad^2", "kg.m2/rad2"),
+    ("kg.m^2/s^2", "kg.m2/s2"),
+    ("kg/m/rad", "kg/(m.rad)"),
+    ("kg/m^3", "kg/m3"),
+    ("m/s^2", "m/s2"),
+    ("rad/m/s", "rad/(m.s)"),
+    ("rad/s^2", "rad/s2"),
+    ("rev.s/min/m", "rev.s/(min.m)"),
+    ("rev.s^2/min/m", "rev.s2/(min.m)"),
+    ("rpm", "rev/min"),
+];
+
+/// [`modelica_unit`] as a `&'static str`, for the tables' `&'static` unit fields. Panics on a
+/// text that needs converting but has no [`CONVERTED`] entry: tables are built from
+/// constants, so that is a programming error the tables' tests catch.
 pub fn modelica_unit_static(text: &'static str) -> &'static str {
+    if let Some((_, to)) = CONVERTED.iter().find(|(from, _)| *from == text) {
+        return to;
+    }
     let converted = modelica_unit(text);
-    if converted == text {
-        return text;
-    }
-    static SEEN: OnceLock<Mutex<BTreeSet<&'static str>>> = OnceLock::new();
-    let mut seen = SEEN
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    if let Some(s) = seen.get(converted.as_str()) {
-        return s;
-    }
-    let leaked: &'static str = Box::leak(converted.into_boxed_str());
-    seen.insert(leaked);
-    leaked
+    assert!(
+        converted == text,
+        "unit text {text:?} (Modelica {converted:?}) needs an entry in units::CONVERTED"
+    );
+    text
 }
 
 /// A token `s2`, `rad-1` or `s^2` as (symbol, power).
@@ -190,6 +206,14 @@ impl UnitSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn converted_units_are_what_the_converter_gives() {
+        for (from, to) in CONVERTED {
+            assert_eq!(modelica_unit(from), *to, "{from}");
+            assert_ne!(from, to);
+        }
+    }
 
     #[test]
     fn parses_compound_units() {

@@ -268,7 +268,7 @@ pub fn model_description_xml_dated(table: &ModelTable, generated: Option<&str>) 
             ("valueReference", v.vr.to_string()),
         ];
         if !v.description.is_empty() {
-            attrs.push(("description", v.description.into()));
+            attrs.push(("description", v.description.to_string()));
         }
         attrs.push(("causality", v.causality.as_str().into()));
         attrs.push(("variability", v.variability.as_str().into()));

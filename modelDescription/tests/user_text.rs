@@ -16,10 +16,10 @@ fn tables() -> [&'static ModelTable; 4] {
 }
 
 /// Every text of `table` a tool shows to a user, with where it stands.
-fn texts(table: &ModelTable) -> Vec<(String, &'static str)> {
+fn texts(table: &ModelTable) -> Vec<(String, &str)> {
     let mut out = vec![("model description".to_string(), table.description)];
     for v in &table.variables {
-        out.push((format!("{} description", v.name), v.description));
+        out.push((format!("{} description", v.name), &v.description));
         out.push((format!("{} source", v.name), v.source));
     }
     for e in &table.enumerations {

@@ -38,6 +38,15 @@ pub struct SampledLoop {
     pub h: f64,
 }
 
+/// The closed-loop characteristic polynomial's coefficients (highest power first) at zero
+/// gains, `a0`, and their change per unit of each gain, `cols` (see
+/// [`SampledLoop::placement_basis`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacementBasis {
+    a0: Vec<f64>,
+    cols: Vec<Vec<f64>>,
+}
+
 /// The controller keeps its own previous command mu_k = v_{k-1} (the delay state of a Jacobi
 /// coupling, known exactly to the autopilot) and feeds it back with the last gain: with it
 /// every closed-loop pole of the delayed loop can be placed.
@@ -191,9 +200,23 @@ impl SampledLoop {
     /// open-loop characteristic polynomials, so L is evaluated from two eigen-decompositions
     /// (the state-space [`SampledLoop::loop_transfer`] is the independent check).
     pub fn margins(&self, f: &[f64], delay: usize) -> Margins {
+        self.margins_of(f, delay, false)
+            .expect("margins are computed for unstable loops too")
+    }
+
+    /// [`SampledLoop::margins`] of a stable closed loop; None (before any frequency response
+    /// is computed) if it is unstable.
+    pub fn margins_if_stable(&self, f: &[f64], delay: usize) -> Option<Margins> {
+        self.margins_of(f, delay, true)
+    }
+
+    fn margins_of(&self, f: &[f64], delay: usize, stable_only: bool) -> Option<Margins> {
         let t = self.closed_loop(f, 1.0, delay);
         let ev: Vec<Complex<f64>> = t.complex_eigenvalues().iter().copied().collect();
         let radius = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        if stable_only && radius >= 1.0 {
+            return None;
+        }
         let c = poly_from_roots(&ev);
         let a = char_poly(&self.closed_loop(f, 0.0, delay));
         let h = self.h;
@@ -244,33 +267,48 @@ impl SampledLoop {
                 gain_db = gain_db.min((20.0 * l.norm().log10()).abs());
             }
         }
-        Margins {
+        Some(Margins {
             stable: radius < 1.0,
             gain_db,
             phase_deg,
             delay_s,
             crossover,
             spectral_radius: radius,
-        }
+        })
     }
 
     /// Gains that give the delayed loop (`delay` samples) the `desired` discrete poles, the
     /// remaining ones free. None if the equations are singular.
     pub fn place(&self, desired: &[Complex<f64>], delay: usize) -> Option<Vec<f64>> {
+        self.place_with(&self.placement_basis(delay), desired)
+    }
+
+    /// The closed-loop characteristic polynomial of the loop with `delay` samples as an
+    /// affine function of the gains, c = a0 + sum F_i n_i: what [`SampledLoop::place`] solves
+    /// with. It depends on the model only, so a search over many targets computes it once.
+    pub fn placement_basis(&self, delay: usize) -> PlacementBasis {
         let m = self.gain_count();
-        let big = self.n() + self.n_i() + 1;
-        if desired.len() != m || m > big {
-            return None;
-        }
         let zero = vec![0.0; m];
         let a0 = char_poly(&self.closed_loop(&zero, 1.0, delay));
-        let mut cols = Vec::with_capacity(m);
-        for i in 0..m {
-            let mut e = zero.clone();
-            e[i] = 1.0;
-            let ci = char_poly(&self.closed_loop(&e, 1.0, delay));
-            cols.push(ci.iter().zip(&a0).map(|(x, y)| x - y).collect::<Vec<_>>());
+        let cols = (0..m)
+            .map(|i| {
+                let mut e = zero.clone();
+                e[i] = 1.0;
+                let ci = char_poly(&self.closed_loop(&e, 1.0, delay));
+                ci.iter().zip(&a0).map(|(x, y)| x - y).collect()
+            })
+            .collect();
+        PlacementBasis { a0, cols }
+    }
+
+    /// [`SampledLoop::place`] on a precomputed [`SampledLoop::placement_basis`].
+    pub fn place_with(&self, basis: &PlacementBasis, desired: &[Complex<f64>]) -> Option<Vec<f64>> {
+        let m = self.gain_count();
+        let big = self.n() + self.n_i() + 1;
+        if desired.len() != m || m > big || basis.cols.len() != m {
+            return None;
         }
+        let (a0, cols) = (&basis.a0, &basis.cols);
         let d = poly_from_roots(desired);
         let free = big - m;
         // c(z) = a0 + sum F_i n_i = D(z) P(z), P monic of degree `free`: coefficients of
@@ -499,8 +537,17 @@ pub fn design_loop(lin: &Linearization, which: Loop, kappa: f64, h: f64) -> Opti
         Loop::Roll => &[0.0],
         _ => &[0.12, 0.2],
     };
+    let placed_for = 1;
+    let basis = model.placement_basis(placed_for);
     let mut best: Option<(bool, f64, LoopDesign)> = None;
     for k in 0..N_OMEGA {
+        // Bandwidths are searched fastest first and a feasible key grows with omega by more
+        // (>= 150 per step of the grid) than the margin term (<= 10) can add, so once a level
+        // has a feasible design no slower level can win: stop there (same result, a tenth of
+        // the work when the fastest bandwidth is feasible).
+        if best.as_ref().is_some_and(|(ok, _, _)| *ok) {
+            break;
+        }
         let omega = hi * (lo / hi).powf(k as f64 / (N_OMEGA - 1) as f64);
         for &zeta in zetas {
             for (&outer, &extra) in outers
@@ -508,22 +555,35 @@ pub fn design_loop(lin: &Linearization, which: Loop, kappa: f64, h: f64) -> Opti
                 .flat_map(|o| EXTRAS.iter().map(move |e| (o, e)))
             {
                 {
-                    let placed_for = 1;
                     let desired = targets(which, omega, zeta, outer, extra, h);
-                    let Some(f) = model.place(&desired, placed_for) else {
+                    let Some(f) = model.place_with(&basis, &desired) else {
                         continue;
                     };
-                    // Cheap screen before the frequency responses.
-                    let stable = |d| spectral_radius(&model.closed_loop(&f, 1.0, d)) < 1.0;
-                    if !(stable(1) && stable(0)) {
+                    // Unstable either way: no frequency responses needed.
+                    let Some(delayed) = model.margins_if_stable(&f, 1) else {
                         continue;
-                    }
-                    let delayed = model.margins(&f, 1);
-                    let direct = model.margins(&f, 0);
+                    };
                     let worst = |m: &Margins| {
                         (m.gain_db / DESIGN_GAIN_DB).min(m.phase_deg / DESIGN_PHASE_DEG)
                     };
-                    let score = worst(&delayed).min(worst(&direct));
+                    // The delayed loop's score bounds the candidate's: skip the second
+                    // frequency response when even that bound cannot beat the best so far.
+                    let bound = worst(&delayed);
+                    let hopeless = !bound.is_nan()
+                        && best.as_ref().is_some_and(|(bok, bkey, _)| {
+                            if *bok {
+                                bound < 1.0 || omega * 1e3 + bound.min(10.0) <= *bkey
+                            } else {
+                                bound < 1.0 && bound <= *bkey
+                            }
+                        });
+                    if hopeless {
+                        continue;
+                    }
+                    let Some(direct) = model.margins_if_stable(&f, 0) else {
+                        continue;
+                    };
+                    let score = bound.min(worst(&direct));
                     let ok = score >= 1.0;
                     // Feasible beats infeasible; among feasible, the fastest and then the best
                     // margins; among infeasible, the best margins.

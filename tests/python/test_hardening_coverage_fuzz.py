@@ -42,14 +42,7 @@ def fuzz_bins():
     return TARGET_DIR / TRIPLE / "release"
 
 
-# The autopilot target steps restored autopilots, and each new parameter set costs one
-# sampled design (~0.3 s, far more in the instrumented build): libFuzzer's 10 s timeout trips
-# on the design, not on a hang. Known weakness (issue 13): a cheap design re-enables it.
-_DESIGN_COST = pytest.mark.xfail(run=False, reason="autopilot design cost trips libFuzzer's timeout")
-
-
-@pytest.mark.parametrize("target", [pytest.param(t, marks=_DESIGN_COST)
-                                    if t == "deserialize_state_autopilot" else t for t in TARGETS])
+@pytest.mark.parametrize("target", TARGETS)
 def test_coverage_guided_fuzz_short_run(fuzz_bins, target, tmp_path):
     corpus, artifacts = tmp_path / "corpus", tmp_path / "artifacts"
     corpus.mkdir()

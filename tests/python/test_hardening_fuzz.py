@@ -52,16 +52,7 @@ def describe(code) -> str:
     return f"exit code {code}"
 
 
-def _designing_not_run(paths):
-    """AUVAutopilot redesigns its loops (~0.3 s each) for every new parameter set and step size
-    the random calls produce, so 12 500 calls exceed the per-child timeout. Known weakness
-    (issue 13): the design must become cheap before this runs again."""
-    reason = "a ~0.3 s autopilot design per random parameter set exceeds the child timeout"
-    return [pytest.param(p, marks=pytest.mark.xfail(run=False, reason=reason))
-            if p.stem == "AUVAutopilot" else p for p in paths]
-
-
-@pytest.mark.parametrize("fmu", _designing_not_run(_fmus()), ids=lambda p: p.stem)
+@pytest.mark.parametrize("fmu", _fmus(), ids=lambda p: p.stem)
 def test_random_call_sequences(fmu, dist_dir):
     others = [p for p in dist_fmus(dist_dir) if p != fmu]
     seeds = [SEED * 100 + i for i in range(CHUNKS)]

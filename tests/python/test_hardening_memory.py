@@ -71,22 +71,7 @@ def rss_growth(driver, fmu, tmp_path, mode: str, cycles: int) -> int:
     return after - before
 
 
-def designing_fmus_not_run(paths):
-    """The FMUs with the sample-time autopilot design marked as not run: every load starts with
-    an empty design memo, so each of the 10 000 cycles pays one design (~0.3 s), hours in all.
-    Known weakness (issue 13): the design must become cheap (or precomputed) before this runs."""
-    reason = "one ~0.3 s autopilot design per load: 10 000 loads exceed the timeout"
-    # AUVPlant (and AUVMission, which takes its parameters) leak ~3.6 KiB per load since the
-    # parameter descriptions are rewritten with Box::leak when the table is built
-    # (modelDescription/src/tables/plant.rs, vehicle_description): measured 36 264 KiB over
-    # 10 000 loads. Known regression; the strings must be owned by the freed table.
-    leak = "vehicle descriptions leaked per table build (~3.6 KiB per load)"
-    marks = {"AUVAutopilot": reason, "AUVMission": reason, "AUVPlant": leak}
-    return [pytest.param(p, marks=pytest.mark.xfail(run=False, reason=marks[p.stem]))
-            if p.stem in marks else p for p in paths]
-
-
-@pytest.mark.parametrize("fmu", designing_fmus_not_run(fmus()), ids=lambda p: p.stem)
+@pytest.mark.parametrize("fmu", fmus(), ids=lambda p: p.stem)
 def test_load_unload_cycles_keep_rss_flat(driver, fmu, tmp_path):
     grown = rss_growth(driver, fmu, tmp_path, "loads", LOAD_CYCLES)
     assert grown <= RSS_BOUND_KIB, f"VmRSS grew by {grown} KiB over {LOAD_CYCLES} load/unload cycles"

@@ -223,5 +223,9 @@ def test_model_descriptions_are_the_same_on_win64(dist_dir, work):
         with zipfile.ZipFile(dist_dir / f"{ident}.fmu") as zf:
             shipped = zf.read("modelDescription.xml").decode()
         assert f'guid="{guid}"' in shipped, (ident, guid)
-        assert xml == shipped, f"{ident}: modelDescription.xml computed on win64 differs from the shipped one"
+        # The build's date (the commit's time, written by the packager) is the one attribute
+        # the table code does not produce; everything computed from floats must match.
+        undated, dates = re.subn(r' generationDateAndTime="[^"]*"', "", shipped, count=1)
+        assert dates == 1, f"{ident}: the shipped modelDescription.xml has no generationDateAndTime"
+        assert xml == undated, f"{ident}: modelDescription.xml computed on win64 differs from the shipped one"
 

@@ -434,7 +434,7 @@ fn discrete(
         initial: Some(Initial::Exact),
         kind,
         start,
-        description,
+        description: description.into(),
         source: SOURCE,
     }
 }
@@ -617,7 +617,7 @@ pub(crate) fn mission_complete(description: &'static str) -> Variable {
         initial: Some(Initial::Calculated),
         kind: Kind::Boolean,
         start: Start::None,
-        description,
+        description: description.into(),
         source: "model note 10",
     }
 }

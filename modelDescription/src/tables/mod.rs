@@ -19,7 +19,7 @@ pub(crate) fn real_variable(
     computed: Variability,
     unit: &'static str,
     start: Start,
-    description: &'static str,
+    description: impl Into<std::borrow::Cow<'static, str>>,
 ) -> Variable {
     let (variability, initial) = match causality {
         Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
@@ -42,7 +42,7 @@ pub(crate) fn real_variable(
             derivative_of: None,
         },
         start,
-        description,
+        description: description.into(),
         source: "",
     }
 }

@@ -141,7 +141,7 @@ fn real(
     c: Causality,
     unit: &'static str,
     start: Start,
-    desc: &'static str,
+    desc: impl Into<std::borrow::Cow<'static, str>>,
 ) -> Variable {
     Variable {
         source: SOURCE_MODEL,
@@ -204,8 +204,8 @@ fn vehicle_source(name: &str) -> &'static str {
 }
 
 /// The user-facing text of a library parameter's documentation: its first sentence, with the
-/// internal citations rewritten ([`crate::refs::readable`]); built once per process.
-fn vehicle_description(info: &ParamInfo) -> &'static str {
+/// internal citations rewritten ([`crate::refs::readable`]); owned by the table (freed at unload).
+fn vehicle_description(info: &ParamInfo) -> String {
     let mut text = crate::refs::readable(info.doc.trim());
     // The unit is the variable's own attribute and the table reference its source: drop
     // them from the text ("Vehicle mass, kg (paper Table 2)." -> "Vehicle mass").
@@ -221,8 +221,7 @@ fn vehicle_description(info: &ParamInfo) -> &'static str {
             }
         }
     }
-    let text = text.trim_end_matches('.').trim().to_string();
-    Box::leak(text.into_boxed_str())
+    text.trim_end_matches('.').trim().to_string()
 }
 
 fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParams) -> Variable {
@@ -639,7 +638,8 @@ fn variables() -> Vec<Variable> {
             max: None,
         },
         start: Start::Integer(0),
-        description: "Seed of the current's noise stream (same seed, same run, on every machine)",
+        description: "Seed of the current's noise stream (same seed, same run, on every machine)"
+            .into(),
         source: "model note 7",
     });
     v.push(Variable {
@@ -656,7 +656,7 @@ fn variables() -> Vec<Variable> {
             max: Some(2),
         },
         start: Start::Integer(1),
-        description: "Co-Simulation integrator: 1 rk4 (classical Runge-Kutta, fixed step h), 2 dopri5 (Dormand-Prince 5(4), adaptive with rtol, steps <= h)",
+        description: "Co-Simulation integrator: 1 rk4 (classical Runge-Kutta, fixed step h), 2 dopri5 (Dormand-Prince 5(4), adaptive with rtol, steps <= h)".into(),
         source: "see Interfaces and step sizes",
     });
     v.push(Variable {
@@ -667,7 +667,7 @@ fn variables() -> Vec<Variable> {
         initial: Some(Initial::Exact),
         kind: Kind::Boolean,
         start: Start::Boolean(true),
-        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0)",
+        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0)".into(),
         source: "model note 8",
     });
     v

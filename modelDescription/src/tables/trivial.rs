@@ -29,7 +29,7 @@ fn real(
         initial: None,
         kind: real_kind(None, None),
         start,
-        description,
+        description: description.into(),
         source: "benchmark floor (no physical model)",
     }
 }

@@ -15,6 +15,7 @@ pub mod cli;
 pub mod control;
 pub mod current;
 pub mod dynamics;
+pub mod eigen;
 pub mod error;
 pub mod guidance;
 pub mod integrate;

@@ -124,11 +124,7 @@ pub struct Subsystems {
 impl Linearization {
     /// Eigenvalues of A, 1/s.
     pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        DMatrix::from_column_slice(12, 12, self.a.as_slice())
-            .complex_eigenvalues()
-            .iter()
-            .copied()
-            .collect()
+        crate::eigen::eigenvalues_or_nan(&DMatrix::from_column_slice(12, 12, self.a.as_slice()))
     }
 
     /// The eigenvalue with the largest real part, if it is real, and its unit eigenvector.

@@ -137,11 +137,7 @@ pub fn inner_poles(lin: &Linearization, plane: Plane, kp: f64, kd: f64) -> Vec<C
     k[2] += kp;
     // u = Kp angle + Kd angle' = k x.
     let acl = a + b * k;
-    DMatrix::from_column_slice(3, 3, acl.as_slice())
-        .complex_eigenvalues()
-        .iter()
-        .copied()
-        .collect()
+    crate::eigen::eigenvalues_or_nan(&DMatrix::from_column_slice(3, 3, acl.as_slice()))
 }
 
 /// The outer law of a cascade, linearised.
@@ -206,11 +202,7 @@ pub fn cascade_poles(
         acl.set_row(4, &(-unit(4) / t_f_outer));
     }
     acl.set_row(5, &y_inner);
-    DMatrix::from_column_slice(N, N, acl.as_slice())
-        .complex_eigenvalues()
-        .iter()
-        .copied()
-        .collect()
+    crate::eigen::eigenvalues_or_nan(&DMatrix::from_column_slice(N, N, acl.as_slice()))
 }
 
 /// Damping ratio of a pole (1 for a real stable pole, negative if unstable).
@@ -278,11 +270,7 @@ pub fn roll_poles(lin: &Linearization, kappa: f64, kp: f64, kd: f64) -> Vec<Comp
     let (a, b) = roll_block(lin, kappa);
     let k = a.row(0) * kd + nalgebra::RowVector2::new(kp, 0.0);
     let acl = a - b * k;
-    DMatrix::from_column_slice(2, 2, acl.as_slice())
-        .complex_eigenvalues()
-        .iter()
-        .copied()
-        .collect()
+    crate::eigen::eigenvalues_or_nan(&DMatrix::from_column_slice(2, 2, acl.as_slice()))
 }
 
 /// Closed-loop pole of the speed loop u' = a u + b n, n = n_ff + K_p e_u + K_d e_u':

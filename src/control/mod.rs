@@ -72,6 +72,11 @@ pub struct SmcGains {
 /// loops lose their margins (docs/autopilot-design.md).
 pub const MAX_SAMPLE_TIME: f64 = 0.1;
 
+/// The smallest sample time the design supports, s: below it the sampled loops are the
+/// identity to within round-off and pole placement is singular (measured: no stable design
+/// at 0.5 ms and below, margins of 57-81 deg at 1 ms).
+pub const MIN_SAMPLE_TIME: f64 = 1e-3;
+
 /// Band of the outer error outside which the integrators hold (anti-windup during captures):
 /// depth m, cross-track m.
 pub const INTEGRAL_BAND_Z: f64 = 2.0;
@@ -469,6 +474,16 @@ impl Autopilot {
         if !self.gains.from_sample_time || self.tuned_dt.is_some_and(same) {
             return Ok(());
         }
+        if !(dt >= MIN_SAMPLE_TIME * (1.0 - 1e-9)) {
+            return Err(ModelError::input(
+                "sample time",
+                format!(
+                    "{dt} s is below the smallest sample time the loop design supports, \
+                     {MIN_SAMPLE_TIME} s: step at {MIN_SAMPLE_TIME} s or more, or set the loop \
+                     gains by hand"
+                ),
+            ));
+        }
         // Every instance designs at its first step; the memo spares repeating the same design.
         // The design overwrites every loop gain and reads only the other fields of its base,
         // so those are the key: after a design at another step the base differs only in
@@ -738,6 +753,44 @@ mod tests {
         let (b, _) = design_gains(&Gains::default(), &lin, 0.1).unwrap();
         assert!(a != b);
         assert!(design_gains(&Gains::default(), &lin, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn designs_at_degenerate_steps_end_with_an_error_instead_of_hanging() {
+        // At 1e-12 s the sampled loop is the identity to round-off: nalgebra's unbounded
+        // Schur iteration never returned here (crate::eigen bounds it).
+        let lin = lin_4kn();
+        for h in [1e-12, 1e-9, 1e-6] {
+            assert!(design_gains(&Gains::default(), &lin, h).is_err(), "{h}");
+        }
+        let (g, loops) = design_gains(&Gains::default(), &lin, MIN_SAMPLE_TIME).unwrap();
+        assert!(loops.iter().all(|d| d.delayed.stable && d.direct.stable));
+        assert!(g.k_pp.is_finite());
+    }
+
+    #[test]
+    fn steps_below_the_design_range_are_refused_naming_it() {
+        let plant = Plant::new(VehicleParams::default()).unwrap();
+        let t = trim(&plant, 4.0 * KNOT_MPS).unwrap();
+        let mut ap = Autopilot::new(
+            ControllerKind::Conventional,
+            Gains::default(),
+            &plant,
+            t.speed,
+        )
+        .unwrap();
+        let y = crate::sim::Outputs::of(&t.state([0.0, 0.0, 60.0], 0.0), &Default::default(), 0.0);
+        let r = References {
+            z: 60.0,
+            u: t.speed,
+            phi: t.phi,
+            track: TrackReference::default(),
+        };
+        for h in [1e-12, 1e-4] {
+            let e = ap.step(&y, &r, h).unwrap_err().to_string();
+            assert!(e.contains("0.001 s"), "{e}");
+        }
+        ap.step(&y, &r, MIN_SAMPLE_TIME).unwrap();
     }
 
     #[test]

@@ -21,6 +21,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::Gains;
+use crate::eigen::eigenvalues;
 use crate::error::ModelError;
 use crate::linearize::Linearization;
 
@@ -212,13 +213,25 @@ impl SampledLoop {
 
     fn margins_of(&self, f: &[f64], delay: usize, stable_only: bool) -> Option<Margins> {
         let t = self.closed_loop(f, 1.0, delay);
-        let ev: Vec<Complex<f64>> = t.complex_eigenvalues().iter().copied().collect();
+        let undetermined = Margins {
+            stable: false,
+            gain_db: f64::NAN,
+            phase_deg: f64::NAN,
+            delay_s: f64::NAN,
+            crossover: f64::NAN,
+            spectral_radius: f64::NAN,
+        };
+        let Some(ev) = eigenvalues(&t) else {
+            return (!stable_only).then_some(undetermined);
+        };
         let radius = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
         if stable_only && radius >= 1.0 {
             return None;
         }
         let c = poly_from_roots(&ev);
-        let a = char_poly(&self.closed_loop(f, 0.0, delay));
+        let Some(a) = char_poly(&self.closed_loop(f, 0.0, delay)) else {
+            return (!stable_only).then_some(undetermined);
+        };
         let h = self.h;
         let l_of = |w: f64| {
             let z = Complex::from_polar(1.0, w * h);
@@ -280,25 +293,25 @@ impl SampledLoop {
     /// Gains that give the delayed loop (`delay` samples) the `desired` discrete poles, the
     /// remaining ones free. None if the equations are singular.
     pub fn place(&self, desired: &[Complex<f64>], delay: usize) -> Option<Vec<f64>> {
-        self.place_with(&self.placement_basis(delay), desired)
+        self.place_with(&self.placement_basis(delay)?, desired)
     }
 
     /// The closed-loop characteristic polynomial of the loop with `delay` samples as an
     /// affine function of the gains, c = a0 + sum F_i n_i: what [`SampledLoop::place`] solves
     /// with. It depends on the model only, so a search over many targets computes it once.
-    pub fn placement_basis(&self, delay: usize) -> PlacementBasis {
+    pub fn placement_basis(&self, delay: usize) -> Option<PlacementBasis> {
         let m = self.gain_count();
         let zero = vec![0.0; m];
-        let a0 = char_poly(&self.closed_loop(&zero, 1.0, delay));
+        let a0 = char_poly(&self.closed_loop(&zero, 1.0, delay))?;
         let cols = (0..m)
             .map(|i| {
                 let mut e = zero.clone();
                 e[i] = 1.0;
-                let ci = char_poly(&self.closed_loop(&e, 1.0, delay));
-                ci.iter().zip(&a0).map(|(x, y)| x - y).collect()
+                let ci = char_poly(&self.closed_loop(&e, 1.0, delay))?;
+                Some(ci.iter().zip(&a0).map(|(x, y)| x - y).collect())
             })
-            .collect();
-        PlacementBasis { a0, cols }
+            .collect::<Option<_>>()?;
+        Some(PlacementBasis { a0, cols })
     }
 
     /// [`SampledLoop::place`] on a precomputed [`SampledLoop::placement_basis`].
@@ -359,12 +372,11 @@ fn bisect(mut a: f64, mut b: f64, g: impl Fn(f64) -> f64) -> f64 {
     0.5 * (a + b)
 }
 
-/// Largest |eigenvalue|.
+/// Largest |eigenvalue| (NaN if the eigenvalues cannot be computed: never "< 1").
 pub fn spectral_radius(t: &DMatrix<f64>) -> f64 {
-    t.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    eigenvalues(t).map_or(f64::NAN, |ev| {
+        ev.iter().map(|z| z.norm()).fold(0.0, f64::max)
+    })
 }
 
 /// Monic polynomial (highest power first) with the given roots (conjugate pairs -> real).
@@ -382,9 +394,9 @@ pub fn poly_from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
 }
 
 /// Characteristic polynomial det(zI - T), highest power first.
-pub fn char_poly(t: &DMatrix<f64>) -> Vec<f64> {
-    let ev: Vec<Complex<f64>> = t.complex_eigenvalues().iter().copied().collect();
-    poly_from_roots(&ev)
+/// None if the eigenvalues cannot be computed ([`crate::eigen`]).
+pub fn char_poly(t: &DMatrix<f64>) -> Option<Vec<f64>> {
+    Some(poly_from_roots(&eigenvalues(t)?))
 }
 
 /// Continuous targets mapped to the z-plane: a pair (omega, zeta) or a real pole -sigma.
@@ -538,7 +550,7 @@ pub fn design_loop(lin: &Linearization, which: Loop, kappa: f64, h: f64) -> Opti
         _ => &[0.12, 0.2],
     };
     let placed_for = 1;
-    let basis = model.placement_basis(placed_for);
+    let basis = model.placement_basis(placed_for)?;
     let mut best: Option<(bool, f64, LoopDesign)> = None;
     for k in 0..N_OMEGA {
         // Bandwidths are searched fastest first and a feasible key grows with omega by more

@@ -769,6 +769,22 @@ mod tests {
     }
 
     #[test]
+    fn designs_on_a_non_finite_or_huge_linearisation_fail_instead_of_hanging() {
+        // A crafted restored design plant gave such a linearisation: nalgebra's matrix
+        // exponential then squared u64::MAX times.
+        for bad in [f64::INFINITY, f64::NAN, 1e300] {
+            let mut lin = lin_4kn();
+            lin.a[(9, 3)] = bad;
+            lin.a[(10, 4)] = bad;
+            lin.a[(11, 5)] = bad;
+            assert!(
+                design_gains(&Gains::default(), &lin, 0.05).is_err(),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
     fn steps_below_the_design_range_are_refused_naming_it() {
         let plant = Plant::new(VehicleParams::default()).unwrap();
         let t = trim(&plant, 4.0 * KNOT_MPS).unwrap();

@@ -71,12 +71,29 @@ pub struct Margins {
     pub spectral_radius: f64,
 }
 
-/// Zero-order-hold discretisation of x' = A x + b u over h.
+/// Largest 1-norm of [A h, b h] that [`zoh`] exponentiates. nalgebra's `exp` squares
+/// log2(norm) times, and a non-finite norm (a crafted restored design plant) makes that
+/// count u64::MAX: an endless loop. 1e6 (about 18 squarings) is far above any vehicle's
+/// (about 10 at 0.1 s for the REMUS 100).
+const ZOH_MAX_NORM: f64 = 1e6;
+
+/// Zero-order-hold discretisation of x' = A x + b u over h; NaN in every entry if A h or b h
+/// is not finite or larger than [`ZOH_MAX_NORM`] (a design on it then fails).
 pub fn zoh(a: &DMatrix<f64>, b: &DVector<f64>, h: f64) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
     let mut m = DMatrix::zeros(n + 1, n + 1);
     m.view_mut((0, 0), (n, n)).copy_from(&(a * h));
     m.view_mut((0, n), (n, 1)).copy_from(&(b * h));
+    let norm = m
+        .column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !(norm <= ZOH_MAX_NORM) {
+        return (
+            DMatrix::from_element(n, n, f64::NAN),
+            DVector::from_element(n, f64::NAN),
+        );
+    }
     let e = m.exp();
     (
         e.view((0, 0), (n, n)).into_owned(),
@@ -539,6 +556,14 @@ const EXTRAS: [f64; 2] = [1.5, f64::INFINITY];
 /// best worst-case margin ratio.
 pub fn design_loop(lin: &Linearization, which: Loop, kappa: f64, h: f64) -> Option<LoopDesign> {
     let model = sampled_loop(lin, which, kappa, h);
+    if !model
+        .phi
+        .iter()
+        .chain(model.gamma.iter())
+        .all(|x| x.is_finite())
+    {
+        return None;
+    }
     let (lo, hi) = omega_range(which);
     const N_OMEGA: usize = 10;
     let zetas: &[f64] = match which {

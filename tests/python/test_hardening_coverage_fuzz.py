@@ -6,7 +6,8 @@ stable toolchain with the sanitizer-coverage flags cargo-fuzz would pass (no nig
 cargo-fuzz install, no AddressSanitizer: the code under test is safe Rust behind one checked
 unsafe layer) and runs each for AUV_COVFUZZ_SECONDS (default 6; the four state deserialisers
 AUV_COVFUZZ_STATE_SECONDS, default 20, since they keep finding new paths longer) with a fixed
-seed from an empty corpus. Long runs with ASan: see the README section "Reliability".
+seed from an empty corpus plus the inputs that found a defect before (fuzz/regressions/<target>/,
+read as seeds: each is run first). Long runs with ASan: see the README section "Reliability".
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 FUZZ = REPO / "fuzz"
 TARGET_DIR = REPO / "target" / "fuzz"
+# Inputs that once crashed or hung a target (e.g. an endless matrix exponential in the
+# autopilot's design on a crafted state), replayed as seeds.
+REGRESSIONS = FUZZ / "regressions"
 TRIPLE = "x86_64-unknown-linux-gnu"
 SECONDS = int(os.environ.get("AUV_COVFUZZ_SECONDS", "6"))
 # The deserialisers have the most paths to find (every field of every model's state): longer.
@@ -50,6 +54,8 @@ def test_coverage_guided_fuzz_short_run(fuzz_bins, target, tmp_path):
     seconds = STATE_SECONDS if target.startswith("deserialize_state") else SECONDS
     cmd = [str(fuzz_bins / target), f"-max_total_time={seconds}", f"-seed={SEED}", "-max_len=1024",
            "-timeout=10", "-rss_limit_mb=1024", f"-artifact_prefix={artifacts}/", str(corpus)]
+    if (REGRESSIONS / target).is_dir():
+        cmd.append(str(REGRESSIONS / target))
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds + 120, errors="replace")
     done = [line for line in p.stderr.splitlines() if "DONE" in line]
     print(f"{target}: {done[-1] if done else '(no DONE line)'}")

@@ -474,7 +474,7 @@ impl Autopilot {
         if !self.gains.from_sample_time || self.tuned_dt.is_some_and(same) {
             return Ok(());
         }
-        if !(dt >= MIN_SAMPLE_TIME * (1.0 - 1e-9)) {
+        if dt.is_nan() || dt < MIN_SAMPLE_TIME * (1.0 - 1e-9) {
             return Err(ModelError::input(
                 "sample time",
                 format!(

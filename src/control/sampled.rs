@@ -88,7 +88,7 @@ pub fn zoh(a: &DMatrix<f64>, b: &DVector<f64>, h: f64) -> (DMatrix<f64>, DVector
         .column_iter()
         .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max);
-    if !(norm <= ZOH_MAX_NORM) {
+    if norm.is_nan() || norm > ZOH_MAX_NORM {
         return (
             DMatrix::from_element(n, n, f64::NAN),
             DVector::from_element(n, f64::NAN),

@@ -403,7 +403,8 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 static LIVE_INSTANCES: AtomicUsize = AtomicUsize::new(0);
 
 /// The library's unload hook ([`export_fmi2!`](crate::export_fmi2) registers it in
-/// `.fini_array`, so it runs at `dlclose` and at process exit): frees the per-type cache and
+/// `.fini_array` on Linux and as a TLS callback on Windows, so it runs at `dlclose` /
+/// `FreeLibrary` and at process exit; macOS has no such hook here yet): frees the per-type cache and
 /// the model tables, which every load would otherwise leave behind (the heap outlives the
 /// unmapped library). Skipped while an instance is alive: a master that unloads a library
 /// with live instances, or exits while a thread still steps one, keeps its tables.

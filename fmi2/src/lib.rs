@@ -81,7 +81,7 @@
 //!         name, vr, causality, variability, initial, start,
 //!         kind: Kind::Real { unit: None, display_unit: None, min: None, max: None,
 //!                            nominal: None, derivative_of },
-//!         description: "", source: "",
+//!         description: "".into(), source: "",
 //!     }
 //! }
 //!

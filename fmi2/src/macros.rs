@@ -42,6 +42,31 @@ macro_rules! export_fmi2 {
                 unload
             };
 
+            /// The same on Windows: a TLS callback (the loader calls every callback in the
+            /// image's `.CRT$XL*` array with DLL_PROCESS_DETACH = 0 at FreeLibrary and at
+            /// process exit; Rust's std registers its own there too). No DllMain, so the DLL
+            /// still exports only the fmi2 functions.
+            #[cfg(windows)]
+            #[used]
+            #[unsafe(link_section = ".CRT$XLY")]
+            static __FMI2_UNLOAD_WIN: unsafe extern "system" fn(
+                *mut ::std::ffi::c_void,
+                u32,
+                *mut ::std::ffi::c_void,
+            ) = {
+                unsafe extern "system" fn on_detach(
+                    _module: *mut ::std::ffi::c_void,
+                    reason: u32,
+                    _reserved: *mut ::std::ffi::c_void,
+                ) {
+                    const DLL_PROCESS_DETACH: u32 = 0;
+                    if reason == DLL_PROCESS_DETACH {
+                        api::unload(&__FMI2_TYPE_CACHE)
+                    }
+                }
+                on_detach
+            };
+
             // ---- common functions ----
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {

@@ -131,6 +131,39 @@ def test_win64_sessions_equal_linux64(fmu, masters, work):
           f"worst relative difference {worst:.2e}")
 
 
+# Load/unload cycles of each win64 DLL under Wine, after 20 warm-up cycles, against the issue's
+# bound of 1 KiB retained per cycle, over what the host itself keeps per load (the same cycles
+# with no fmi2 call: Wine 8 keeps ~0.4-1 KiB per LoadLibrary / FreeLibrary of any DLL, a plain C
+# one too, measured in its page-granular working set). Measured here: a full FMU cycle adds
+# nothing over that, for Trivial as for AUVPlant, whose tables alone are tens of KiB per load
+# without the unload hook. 500 cycles: under Wine each load of these DLLs takes one TLS index
+# that FreeLibrary does not return (Wine's slot for the DLL's static TLS or Rust std's key: not
+# found out; real Windows not tried), so a process aborts after ~1090 loads ("out of TLS
+# indexes") even with no fmi2 call made.
+WIN_LOAD_CYCLES = 500
+WIN_LOAD_BOUND_KIB = WIN_LOAD_CYCLES  # 1 KiB per cycle
+
+
+def win_loads_growth(mode: str, fmu: Binaries, masters, work) -> int:
+    h, _ = fmu.step
+    args = [mode, str(fmu.lib["win64"]), fmu.info.guid, str(WIN_LOAD_CYCLES), repr(h)]
+    p = run_master("win64", masters["win64"], args, fmu.lib["win64"].parent, work / "wineprefix")
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    m = re.search(r"memory_kib_before=(\d+) memory_kib_after=(\d+)", p.stdout)
+    assert m, p.stdout
+    print(f"{fmu.info.model_identifier} win64 {mode}: working set {m.group(1)} KiB after warm-up, "
+          f"{m.group(2)} KiB after {WIN_LOAD_CYCLES} cycles")
+    return int(m.group(2)) - int(m.group(1))
+
+
+def test_win64_load_unload_cycles_keep_memory_flat(fmu, masters, work):
+    place_shim(masters, fmu)
+    host = win_loads_growth("bare-loads", fmu, masters, work)
+    grown = win_loads_growth("loads", fmu, masters, work)
+    assert grown - host <= WIN_LOAD_BOUND_KIB, (
+        f"grew by {grown} KiB over {WIN_LOAD_CYCLES} load/unload cycles ({host} KiB without fmi2 calls)")
+
+
 def objdump(*args) -> str:
     tool = llvm_tool("llvm-objdump")
     return subprocess.run([tool, *args], capture_output=True, text=True, check=True).stdout

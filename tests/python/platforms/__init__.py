@@ -36,7 +36,7 @@ def build_masters(out: Path) -> dict[str, Path]:
     mingw = ensure_tool("x86_64-w64-mingw32-gcc", "gcc-mingw-w64-x86-64")
     win = out / "fmi_master.exe"
     # -static: no MinGW runtime DLL beside the master either.
-    subprocess.run([mingw, *flags, "-static", "-o", str(win), str(MASTER)], check=True)
+    subprocess.run([mingw, *flags, "-static", "-o", str(win), str(MASTER), "-lpsapi"], check=True)
     subprocess.run([mingw, *flags, "-shared", "-o", str(out / "bcryptprimitives.dll"), str(PRNG_SHIM),
                     "-ladvapi32"], check=True)
     return {"linux64": linux, "win64": win}

@@ -17,6 +17,13 @@
  *   fmi_master panic LIB GUID VR VALUE
  *       sets Real VR to VALUE (a test build makes doStep panic on it), steps, and expects
  *       fmi2Fatal with the panic message logged; then a second instance must still work.
+ *   fmi_master loads LIB GUID N H
+ *       N cycles of load / instantiate / initialise / one step of H s / free / unload after
+ *       20 warm-up cycles (what fmpy's simulate_fmu does per call); prints the process's
+ *       memory (working set) after the warm-up and after the N cycles, in KiB.
+ *   fmi_master bare-loads LIB GUID N H
+ *       the same cycles with no fmi2 call (load, resolve the symbols, unload): the host's own
+ *       cost of loading a library, the baseline of "loads".
  *
  * IN_VRS and OUT_VRS are comma-separated Real value references ("-" for none).
  * Exit code 0: all checks held; 1: a check failed (printed); 2: usage or loading error.
@@ -29,6 +36,7 @@
 
 #ifdef _WIN32
 #include <windows.h>
+#include <psapi.h>
 typedef HMODULE Lib;
 /* The DLL's own directory is searched for its dependencies, as FMI masters do. */
 static Lib lib_open(const char *path) { return LoadLibraryExA(path, NULL, LOAD_WITH_ALTERED_SEARCH_PATH); }
@@ -38,12 +46,29 @@ static const char *lib_error(void) {
     snprintf(buf, sizeof buf, "LoadLibrary error %lu", (unsigned long)GetLastError());
     return buf;
 }
+static void lib_close(Lib lib) { FreeLibrary(lib); }
+static long memory_kib(void) {
+    PROCESS_MEMORY_COUNTERS pmc;
+    if (!GetProcessMemoryInfo(GetCurrentProcess(), &pmc, sizeof pmc)) return -1;
+    return (long)(pmc.WorkingSetSize / 1024);
+}
 #else
 #include <dlfcn.h>
 typedef void *Lib;
 static Lib lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
 static void *lib_sym(Lib lib, const char *name) { return dlsym(lib, name); }
 static const char *lib_error(void) { return dlerror(); }
+static void lib_close(Lib lib) { dlclose(lib); }
+static long memory_kib(void) {
+    char line[256];
+    long kib = -1;
+    FILE *f = fopen("/proc/self/status", "r");
+    if (!f) return -1;
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "VmRSS: %ld", &kib) == 1) break;
+    fclose(f);
+    return kib;
+}
 #endif
 
 typedef void *fmi2Component;
@@ -126,7 +151,7 @@ static size_t parse_vrs(const char *text, fmi2ValueReference *out, size_t cap) {
     return n;
 }
 
-static void load(const char *path) {
+static Lib load(const char *path) {
     Lib lib = lib_open(path);
     if (!lib) {
         fprintf(stderr, "cannot load %s: %s\n", path, lib_error());
@@ -146,6 +171,7 @@ static void load(const char *path) {
     L(DeSerializeFMUstate); L(EnterContinuousTimeMode); L(SetTime); L(GetContinuousStates);
     L(SetContinuousStates); L(GetDerivatives); L(CompletedIntegratorStep);
 #undef L
+    return lib;
 }
 
 /* One bad call: it must return fmi2Error and log why. */
@@ -308,15 +334,48 @@ static int panic_session(fmi2ValueReference vr, double value) {
     return failed;
 }
 
+static int loads_session(const char *path, int n, double h, int bare) {
+    enum { WARMUP = 20 };
+    long before = 0;
+    for (int k = 0; k < WARMUP + n; k++) {
+        Lib lib;
+        fmi2Component c;
+        if (k == WARMUP) before = memory_kib();
+        lib = load(path);
+        if (bare) {
+            lib_close(lib);
+            continue;
+        }
+        c = F.Instantiate("loads", 1, g_guid, "", &CALLBACKS, 0, 0);
+        if (!c) {
+            printf("FAIL: fmi2Instantiate returned NULL in cycle %d: %s\n", k, last_message);
+            return 1;
+        }
+        CHECK(F.SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0));
+        CHECK(F.EnterInitializationMode(c));
+        CHECK(F.ExitInitializationMode(c));
+        CHECK(F.DoStep(c, 0.0, h, 1));
+        F.FreeInstance(c);
+        lib_close(lib);
+    }
+    printf("loads memory_kib_before=%ld memory_kib_after=%ld cycles=%d\n", before, memory_kib(), n);
+    return before < 0;
+}
+
 int main(int argc, char **argv) {
     if (argc == 6 && strcmp(argv[1], "panic") == 0) {
         g_guid = argv[3];
         load(argv[2]);
         return panic_session((fmi2ValueReference)strtoul(argv[4], NULL, 10), strtod(argv[5], NULL));
     }
+    if (argc == 6 && (strcmp(argv[1], "loads") == 0 || strcmp(argv[1], "bare-loads") == 0)) {
+        g_guid = argv[3];
+        return loads_session(argv[2], atoi(argv[4]), strtod(argv[5], NULL), argv[1][0] == 'b');
+    }
     if (argc != 9 || strcmp(argv[1], "session") != 0) {
         fprintf(stderr, "usage: fmi_master session LIB GUID IN_VRS OUT_VRS NX STEPS H\n"
-                        "       fmi_master panic LIB GUID VR VALUE\n");
+                        "       fmi_master panic LIB GUID VR VALUE\n"
+                        "       fmi_master loads|bare-loads LIB GUID N H\n");
         return 2;
     }
     g_guid = argv[3];

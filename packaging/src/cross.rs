@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use crate::fmus::FmuCrate;
 use crate::package::{Platform, DARWIN64, WIN64};
 
 /// Debian's Rust: the compiler, cargo and the standard library's source.
@@ -31,9 +32,25 @@ const MINGW_STRIP: &str = "x86_64-w64-mingw32-strip";
 const WIN64_TRIPLE: &str = "x86_64-pc-windows-gnu";
 const LLVM_PACKAGE: &str = "llvm";
 const LLVM_OBJCOPY: &str = "/usr/bin/llvm-objcopy";
-/// cargo-zigbuild's pseudo-target: builds both Apple targets and merges them into one
-/// universal (fat) Mach-O.
-const DARWIN_TARGET: &str = "universal2-apple-darwin";
+/// The two Apple targets whose slices make the universal (fat) darwin64 Mach-O.
+const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
+/// The rustc flags of every crate of the darwin64 build, std's included, so that each binary
+/// exports only the `fmi2*` functions: zig's Mach-O linker ignores rustc's
+/// `-exported_symbols_list` (cargo-zigbuild drops the flag; zig would ignore it silently) but
+/// honours hidden visibility. Every Rust-level symbol is compiled hidden; the `#[no_mangle]`
+/// `fmi2*` functions keep default visibility (rustc gives C-level symbols default visibility
+/// whatever this flag says).
+const DARWIN_RUSTFLAGS: &str = "-Zdefault-visibility=hidden";
+/// The link arguments of each darwin64 cdylib (after `cargo rustc --`, so they do not change
+/// the dependencies' fingerprints):
+/// - `-rtlib=none`: zig would link its own compiler-rt, whose `__isPlatformVersionAtLeast`
+///   is exported; Rust's compiler_builtins already holds every intrinsic Rust code needs.
+/// - `-dead_strip_dylibs`: the libc crate links libiconv on every Apple target; nothing calls
+///   it, so the linker drops it (and libcharset) from the load commands: only libSystem stays.
+const DARWIN_LINK_ARGS: [&str; 2] = [
+    "-Clink-arg=-rtlib=none",
+    "-Clink-arg=-Wl,-dead_strip_dylibs",
+];
 /// The standard library crates built from source: std and the unwinding panic runtime, so
 /// that the FMI layer's `catch_unwind` works as in the linux64 build.
 const BUILD_STD: &str = "-Zbuild-std=std,panic_unwind";
@@ -105,7 +122,12 @@ fn debian_rust() -> Result<(), String> {
 
 /// Debian's cargo with Debian's rustc, `-Zbuild-std` allowed, into `target/cross`.
 fn cross_cargo(root: &Path, target_dir: &Path) -> Command {
-    let mut cargo = Command::new(CARGO);
+    cross_command(PathBuf::from(CARGO), root, target_dir)
+}
+
+/// `program` (Debian's cargo or cargo-zigbuild) set up as for [`cross_cargo`].
+fn cross_command(program: PathBuf, root: &Path, target_dir: &Path) -> Command {
+    let mut cargo = Command::new(program);
     cargo
         .current_dir(root)
         .env("RUSTC", RUSTC)
@@ -188,22 +210,31 @@ pub fn build_win64(
     Ok(stripped)
 }
 
-/// `cargo zigbuild --release --target universal2-apple-darwin` of `packages` (zig links
-/// against its own libSystem stubs: no macOS SDK needed); returns the directory of the
-/// universal dylibs.
+/// `cargo-zigbuild rustc --release` of each FMU crate in `fmus` for both Apple targets (zig
+/// links against its own libSystem stubs: no macOS SDK needed), merged into one universal
+/// Mach-O per crate with `llvm-lipo`; returns the directory of the universal dylibs
+/// (`lib<stem>.dylib`, as cargo names them).
+///
+/// One `cargo rustc` per crate and target, not one `zigbuild --target universal2-apple-darwin`,
+/// because the install name differs per crate ([`darwin_install_name`]) and only `cargo rustc`
+/// passes link arguments to a single crate; cargo-zigbuild's own universal2 merge does not
+/// work with `rustc`. The shared flags ([`DARWIN_RUSTFLAGS`]) are the same for every call, so
+/// std and the dependencies are built once per target.
 pub fn build_darwin64(
     root: &Path,
     target_dir: &Path,
-    packages: &[&str],
+    fmus: &[FmuCrate],
 ) -> Result<PathBuf, String> {
     debian_rust()?;
     let bin = crate::package::zig_tools(target_dir)?;
     // rustc strips Apple binaries with `rust-objcopy`, which rustup ships and Debian's Rust
-    // does not: LLVM's objcopy under that name, first on PATH.
+    // does not: LLVM's objcopy under that name, first on PATH. llvm-lipo (same package)
+    // merges the two slices.
     apt_install(
         &[LLVM_PACKAGE],
-        "the darwin64 build strips with llvm-objcopy",
+        "the darwin64 build strips with llvm-objcopy and merges with llvm-lipo",
     )?;
+    let lipo = llvm_lipo()?;
     let tools = target_dir.join("cross").join("tools");
     std::fs::create_dir_all(&tools).map_err(|e| format!("creating {}: {e}", tools.display()))?;
     let objcopy = tools.join("rust-objcopy");
@@ -212,23 +243,94 @@ pub fn build_darwin64(
             .map_err(|e| format!("linking {}: {e}", objcopy.display()))?;
     }
     // cargo-zigbuild runs `cargo` and `rustc` from PATH: Debian's (in /usr/bin) first.
-    let path = std::env::join_paths([tools, bin, PathBuf::from("/usr/bin")].into_iter().chain(
-        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
-    ))
+    let path = std::env::join_paths(
+        [tools, bin.clone(), PathBuf::from("/usr/bin")]
+            .into_iter()
+            .chain(std::env::split_paths(
+                &std::env::var_os("PATH").unwrap_or_default(),
+            )),
+    )
     .map_err(|e| format!("PATH: {e}"))?;
-    let mut zigbuild = cross_cargo(root, target_dir);
-    zigbuild
-        .env("PATH", path)
-        .env("CARGO", CARGO)
-        .arg("zigbuild")
-        .args(["--release", BUILD_STD, "--target", DARWIN_TARGET]);
-    // cargo finds `cargo-zigbuild` as a subcommand on PATH.
-    for p in packages {
-        zigbuild.args(["-p", p]);
+    let cross = target_dir.join("cross");
+    let universal = cross.join("darwin64-universal");
+    std::fs::create_dir_all(&universal)
+        .map_err(|e| format!("creating {}: {e}", universal.display()))?;
+    println!(
+        "darwin64 build: {} rustc --release {BUILD_STD} --target {{{}}} per FMU crate, \
+         RUSTFLAGS={DARWIN_RUSTFLAGS:?}, link args {DARWIN_LINK_ARGS:?}, then llvm-lipo",
+        bin.join("cargo-zigbuild").display(),
+        DARWIN_TARGETS.join(",")
+    );
+    for f in fmus {
+        let identifier = (f.table)().model_identifier;
+        let name = DARWIN64.cargo_lib(f.lib_stem);
+        let mut slices = Vec::new();
+        for triple in DARWIN_TARGETS {
+            let mut rustc = cross_command(bin.join("cargo-zigbuild"), root, target_dir);
+            rustc
+                .env("CARGO", CARGO)
+                .env("PATH", &path)
+                // (the encoded form would take precedence over RUSTFLAGS)
+                .env_remove("CARGO_ENCODED_RUSTFLAGS")
+                .env("RUSTFLAGS", DARWIN_RUSTFLAGS)
+                .args([
+                    "rustc",
+                    "--release",
+                    BUILD_STD,
+                    "--target",
+                    triple,
+                    "--lib",
+                    "-p",
+                ])
+                .arg(f.package)
+                .arg("--")
+                .args(DARWIN_LINK_ARGS)
+                .arg(format!(
+                    "-Clink-arg=-Wl,-install_name,{}",
+                    darwin_install_name(identifier)
+                ));
+            run(
+                &mut rustc,
+                &format!("darwin64 build of {} for {triple}", f.package),
+            )?;
+            slices.push(cross.join(triple).join("release").join(&name));
+        }
+        run(
+            Command::new(&lipo)
+                .arg("-create")
+                .args(&slices)
+                .arg("-output")
+                .arg(universal.join(&name)),
+            &format!("llvm-lipo -create {name}"),
+        )?;
     }
-    println!("darwin64 build: {CARGO} zigbuild --release {BUILD_STD} --target {DARWIN_TARGET}");
-    run(&mut zigbuild, "darwin64 build")?;
-    Ok(target_dir.join("cross").join(DARWIN_TARGET).join("release"))
+    Ok(universal)
+}
+
+/// The install name (`LC_ID_DYLIB`) of the darwin64 binary of `model_identifier`:
+/// `@rpath/<id>.dylib`, the file's name in the FMU under `@rpath`, as CMake gives every
+/// macOS shared library by default (and so the Reference-FMUs). A master loads the FMU with
+/// `dlopen` by path, which never reads it; without it zig writes the build path.
+fn darwin_install_name(model_identifier: &str) -> String {
+    format!("@rpath/{model_identifier}.{}", DARWIN64.ext)
+}
+
+/// LLVM's lipo: Debian's `llvm` links it only as `llvm-lipo-<N>` into /usr/bin.
+fn llvm_lipo() -> Result<PathBuf, String> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir("/usr/bin")
+        .map_err(|e| format!("/usr/bin: {e}"))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n == "llvm-lipo" || n.starts_with("llvm-lipo-"))
+        })
+        .collect();
+    found.sort();
+    found
+        .pop()
+        .ok_or_else(|| "llvm-lipo not found in /usr/bin (Debian package llvm)".to_string())
 }
 
 /// Builds every cross platform in `wanted`, timing each; a failure leaves that platform out
@@ -236,9 +338,10 @@ pub fn build_darwin64(
 pub fn build_all(
     root: &Path,
     target_dir: &Path,
-    packages: &[&str],
+    fmus: &[FmuCrate],
     wanted: &[Platform],
 ) -> Vec<Built> {
+    let packages: Vec<&str> = fmus.iter().map(|f| f.package).collect();
     let mut out = Vec::new();
     for platform in [WIN64, DARWIN64] {
         if !wanted.contains(&platform) {
@@ -246,9 +349,9 @@ pub fn build_all(
         }
         let start = Instant::now();
         let result = if platform == WIN64 {
-            build_win64(root, target_dir, packages, &[])
+            build_win64(root, target_dir, &packages, &[])
         } else {
-            build_darwin64(root, target_dir, packages)
+            build_darwin64(root, target_dir, fmus)
         };
         out.push(Built {
             platform,

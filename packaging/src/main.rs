@@ -118,7 +118,7 @@ fn dist(smoke_check: bool, platforms: &[String]) -> Result<Vec<PathBuf>, String>
     let mut built = vec![(package::LINUX64, linux)];
     let mut timings = vec![format!("linux64 {:.0} s", start.elapsed().as_secs_f64())];
     let mut left_out = Vec::new();
-    for b in cross::build_all(&root, &target, &packages, &wanted) {
+    for b in cross::build_all(&root, &target, fmus::FMUS, &wanted) {
         match b.result {
             Ok(dir) => {
                 built.push((b.platform, dir));

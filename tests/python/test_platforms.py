@@ -43,9 +43,15 @@ REL_TOL = 1e-12
 WIN64_SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "bcryptprimitives.dll", "advapi32.dll",
                      "ws2_32.dll", "userenv.dll", "api-ms-win-core-synch-l1-2-0.dll",
                      "api-ms-win-core-winrt-error-l1-1-0.dll"}
-# libSystem, and libiconv with its libcharset, which Rust's libc crate links on every Apple
-# target: all three are in /usr/lib (the dyld shared cache) of every macOS.
-DARWIN_SYSTEM = {"/usr/lib/libSystem.B.dylib", "/usr/lib/libiconv.2.dylib", "/usr/lib/libcharset.1.dylib"}
+# libSystem only (in the dyld shared cache of every macOS): the libiconv that Rust's libc crate
+# asks for on Apple targets is unused and dropped by the linker (-dead_strip_dylibs).
+DARWIN_SYSTEM = {"/usr/lib/libSystem.B.dylib"}
+# std defines these two helpers of C code's `@available` as weak symbols; an explicit linkage
+# keeps default visibility whatever -Zdefault-visibility says, rustc's export list (which ld64
+# would apply) leaves them out, but zig's Mach-O linker ignores that list. Nothing in the binary
+# calls them; dyld's two-level namespace binds no other image to them unless it links against
+# the FMU. The one known gap of "exactly the fmi2* functions" on darwin64.
+STD_WEAK_EXPORTS = {"__isOSVersionAtLeast", "__isPlatformVersionAtLeast"}
 # Defined by the linker in every Mach-O dylib.
 DARWIN_LINKER_SYMBOLS = {"__mh_dylib_header", "___dso_handle"}
 
@@ -168,7 +174,20 @@ def darwin_exports(dylib: Path, arch: str) -> set[str]:
     return {s.removeprefix("_") for s in out if s not in DARWIN_LINKER_SYMBOLS}
 
 
-def test_darwin64_is_universal_and_links_only_system_libraries(fmu):
+def darwin_load_commands(dylib: Path, arch: str) -> list[dict[str, str]]:
+    """The load commands of one slice, each as its `key value` lines."""
+    text = objdump("--macho", f"--arch={arch}", "--private-headers", str(dylib))
+    commands = []
+    for block in re.split(r"^Load command \d+\n", text, flags=re.M)[1:]:
+        fields = {}
+        for line in block.splitlines():
+            key, _, value = line.strip().partition(" ")
+            fields.setdefault(key, value.strip())
+        commands.append(fields)
+    return commands
+
+
+def test_darwin64_is_universal_and_links_only_libsystem(fmu):
     dylib = fmu.lib["darwin64"]
     archs = subprocess.run([llvm_tool("llvm-lipo"), "-archs", str(dylib)], capture_output=True, text=True,
                            check=True).stdout.split()
@@ -176,15 +195,61 @@ def test_darwin64_is_universal_and_links_only_system_libraries(fmu):
     for arch in archs:
         header = objdump("--macho", f"--arch={arch}", "--private-header", str(dylib))
         assert "DYLIB" in header, header
-        # The first line names the file, the second is the dylib's own install name (LC_ID_DYLIB).
-        lines = objdump("--macho", f"--arch={arch}", "--dylibs-used", str(dylib)).splitlines()[2:]
-        used = {line.split(" (")[0].strip() for line in lines if line.strip()}
-        assert used and used <= DARWIN_SYSTEM, (arch, used)
+        commands = darwin_load_commands(dylib, arch)
+        loaded = [c["name"].split(" (offset")[0] for c in commands if c["cmd"] == "LC_LOAD_DYLIB"]
+        assert loaded == sorted(DARWIN_SYSTEM), (arch, loaded)
+        # No weak, re-exported or lazily loaded libraries either.
+        others = [c["cmd"] for c in commands if "DYLIB" in c["cmd"] and c["cmd"] not in ("LC_LOAD_DYLIB", "LC_ID_DYLIB")]
+        assert not others, (arch, others)
         assert fmi2_exports_of_linux64(fmu) <= darwin_exports(dylib, arch), arch
 
 
-@pytest.mark.xfail(strict=True, reason="zig's Mach-O linker ignores rustc's -exported_symbols_list, so the "
-                   "darwin64 dylibs also export Rust's own symbols (a known gap, see the README)")
+def test_darwin64_install_name_is_rpath_and_its_file_name(fmu):
+    """LC_ID_DYLIB: `@rpath/<id>.dylib` (as CMake writes it, so the Reference-FMUs), not the build
+    machine's path."""
+    dylib = fmu.lib["darwin64"]
+    for arch in ("x86_64", "arm64"):
+        ids = [c["name"].split(" (offset")[0] for c in darwin_load_commands(dylib, arch) if c["cmd"] == "LC_ID_DYLIB"]
+        assert ids == [f"@rpath/{fmu.info.model_identifier}.dylib"], (arch, ids)
+        # llvm-objdump's own reading of it agrees
+        lines = objdump("--macho", f"--arch={arch}", "--dylib-id", str(dylib)).splitlines()
+        assert lines[-1].strip() == ids[0], (arch, lines)
+
+
+def test_darwin64_arm64_slice_is_signed(fmu):
+    """Apple silicon refuses to map code without a signature; zig signs the arm64 slice ad hoc, and
+    nothing may change the slice after the link (the signature covers its bytes)."""
+    commands = darwin_load_commands(fmu.lib["darwin64"], "arm64")
+    assert any(c["cmd"] == "LC_CODE_SIGNATURE" for c in commands)
+
+
+def darwin_export_trie(dylib: Path, arch: str) -> dict[str, str]:
+    """The export trie (what dyld looks symbols up in): name without the leading `_` -> flags."""
+    trie = objdump("--macho", f"--arch={arch}", "--exports-trie", str(dylib))
+    entries = {}
+    for line in trie.splitlines():
+        if line.startswith("0x"):
+            _, name, *flags = line.split(maxsplit=2)
+            entries[name.removeprefix("_")] = " ".join(flags)
+    return {k: v for k, v in entries.items() if "_" + k not in DARWIN_LINKER_SYMBOLS}
+
+
+def test_darwin64_exports_fmi2_and_only_two_weak_std_helpers(fmu):
+    """Rust's own symbols are hidden (-Zdefault-visibility=hidden, std built with it), so the
+    symbol table and the export trie hold the fmi2* functions and, the one gap left, std's two
+    weak availability helpers (see STD_WEAK_EXPORTS): any other leak fails here."""
+    dylib = fmu.lib["darwin64"]
+    fmi2 = fmi2_exports_of_linux64(fmu)
+    for arch in ("x86_64", "arm64"):
+        assert darwin_exports(dylib, arch) == fmi2 | STD_WEAK_EXPORTS, arch
+        trie = darwin_export_trie(dylib, arch)
+        assert set(trie) == fmi2 | STD_WEAK_EXPORTS, arch
+        for name in STD_WEAK_EXPORTS:
+            assert "weak_def" in trie[name], (arch, name, trie[name])
+
+
+@pytest.mark.xfail(strict=True, reason="std's weak __isOSVersionAtLeast/__isPlatformVersionAtLeast keep default "
+                   "visibility (explicit linkage) and zig's linker ignores rustc's export list (see STD_WEAK_EXPORTS)")
 def test_darwin64_exports_only_fmi2(fmu):
     dylib = fmu.lib["darwin64"]
     for arch in ("x86_64", "arm64"):

@@ -14,9 +14,11 @@
 - The GUID and the start values do not depend on the platform: the example
   `every_model_description` built for win64 prints, under Wine, exactly the modelDescription.xml
   inside the FMUs (written on Linux).
-- win64 and darwin64 structurally: exactly the fmi2* functions exported, only system
-  libraries imported; darwin64 one universal Mach-O with x86_64 and arm64 slices, linked only
-  against libSystem (macOS binaries cannot run here).
+- win64 and darwin64 structurally: exactly the fmi2* functions exported (darwin64: and std's
+  two weak `@available` helpers, the one gap left, see STD_WEAK_EXPORTS), only system
+  libraries imported; darwin64 one universal Mach-O with x86_64 and arm64 slices, loading only
+  libSystem, install name `@rpath/<id>.dylib`, arm64 slice signed (macOS binaries cannot run
+  here).
 """
 
 from __future__ import annotations

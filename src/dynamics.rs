@@ -15,6 +15,7 @@ use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
+use crate::hull::{Hull, Immersion};
 use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
@@ -117,6 +118,10 @@ pub struct Plant {
     params: VehicleParams,
     /// M^-1, from an LU factorisation at construction: a derivative is then one 6x6 product.
     mass_inverse: Matrix6<f64>,
+    /// The hull's stations for the free surface (MODEL.md 12).
+    hull: Hull,
+    /// CB depth (m) below which nothing can be out of the water; -inf with the surface off.
+    surface_clear_depth: f64,
 }
 
 impl Plant {
@@ -150,9 +155,17 @@ impl Plant {
                 format!("nearly singular (condition number {condition:.3e})"),
             ));
         }
+        let hull = Hull::myring();
+        let surface_clear_depth = if params.free_surface != 0.0 {
+            hull.clear_depth()
+        } else {
+            f64::NEG_INFINITY
+        };
         Ok(Plant {
             params,
             mass_inverse: inverse,
+            hull,
+            surface_clear_depth,
         })
     }
 
@@ -182,29 +195,70 @@ impl Plant {
         c: &Controls,
     ) -> Vector6<f64> {
         let p = &self.params;
+        // Deep water: the constant factors fold away, so this is the model of MODEL.md 1-8
+        // operation for operation.
+        self.acceleration_core(nu_r, down, c, p.B, [p.x_b, p.y_b, p.z_b], [1.0; 4], 1.0)
+    }
+
+    /// [`Plant::acceleration_unclamped`] with the vehicle partly out of the water
+    /// (MODEL.md 12): buoyancy B V_sub/V_hull at the submerged centroid, each fin's and the
+    /// propeller's force scaled by its immersion.
+    pub fn acceleration_immersed(
+        &self,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        c: &Controls,
+        wet: &Immersion,
+    ) -> Vector6<f64> {
+        let p = &self.params;
+        let cb = [
+            p.x_b + wet.cb_shift_m[0],
+            p.y_b + wet.cb_shift_m[1],
+            p.z_b + wet.cb_shift_m[2],
+        ];
+        let b_n = p.B * wet.volume_fraction;
+        self.acceleration_core(nu_r, down, c, b_n, cb, wet.fins, wet.propeller)
+    }
+
+    /// The force sums with the buoyancy `b_n` (N) at `cb` (body, m), the fin immersions
+    /// [s1, s2, r1, r2] and the propeller immersion.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn acceleration_core(
+        &self,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        c: &Controls,
+        b_n: f64,
+        cb: [f64; 3],
+        fins: [f64; 4],
+        prop: f64,
+    ) -> Vector6<f64> {
+        let p = &self.params;
         let (u, v, w, pr, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
         let m = p.m;
         let (x_g, y_g, z_g) = (p.x_g, p.y_g, p.z_g);
 
         // Propeller (paper eqs. exprop, ekprop; MODEL.md 6: n|n| so reverse thrust is reverse).
         let n = c.n_rpm / 60.0;
-        let x_prop = p.a1 * n * n.abs() + p.a2 * n + p.a3;
-        let k_prop = p.b1 * n * n.abs() + p.b2 * n + p.b3;
+        let x_prop = (p.a1 * n * n.abs() + p.a2 * n + p.a3) * prop;
+        let k_prop = (p.b1 * n * n.abs() + p.b2 * n + p.b3) * prop;
 
         // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
         let uu = u * u.abs();
-        let delta_s = c.delta_s1 + c.delta_s2;
-        let delta_r = c.delta_r1 + c.delta_r2;
-        let delta_roll = (c.delta_s1 - c.delta_s2) + (c.delta_r1 - c.delta_r2);
+        let (ds1, ds2) = (c.delta_s1 * fins[0], c.delta_s2 * fins[1]);
+        let (dr1, dr2) = (c.delta_r1 * fins[2], c.delta_r2 * fins[3]);
+        let delta_s = ds1 + ds2;
+        let delta_r = dr1 + dr2;
+        let delta_roll = (ds1 - ds2) + (dr1 - dr2);
 
         // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
         // sign errors in K and N).
         let w_n = p.weight();
-        let b_n = p.B;
         let (s_th_neg, cth_sphi, cth_cphi) = (down[0], down[1], down[2]);
-        let zw = z_g * w_n - p.z_b * b_n;
-        let xw = x_g * w_n - p.x_b * b_n;
-        let yw = y_g * w_n - p.y_b * b_n;
+        let zw = z_g * w_n - cb[2] * b_n;
+        let xw = x_g * w_n - cb[0] * b_n;
+        let yw = y_g * w_n - cb[1] * b_n;
         let x_hs = (w_n - b_n) * s_th_neg;
         let y_hs = (w_n - b_n) * cth_sphi;
         let z_hs = (w_n - b_n) * cth_cphi;
@@ -268,6 +322,42 @@ impl Plant {
         self.mass_inverse * (Vector6::new(x, y, z, k, mm, nn) - rb)
     }
 
+    /// The accelerations with the CB at `depth_m` (NED z, m): deep-water model unless part
+    /// of the vehicle can be out of the water (one comparison on the deep-water path).
+    #[inline]
+    pub fn acceleration_at_depth(
+        &self,
+        depth_m: f64,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        c: &Controls,
+    ) -> Vector6<f64> {
+        if depth_m > self.surface_clear_depth {
+            return self.acceleration_unclamped(nu_r, down, c);
+        }
+        let wet = self.hull.immersion(depth_m, down);
+        if wet.is_full() {
+            self.acceleration_unclamped(nu_r, down, c)
+        } else {
+            self.acceleration_immersed(nu_r, down, c, &wet)
+        }
+    }
+
+    /// Immersion of hull, fins and propeller for the CB at `depth_m` (NED z, m) and the down
+    /// axis in body axes (MODEL.md 12); [`Immersion::FULL`] with the free surface off.
+    pub fn immersion(&self, depth_m: f64, down: &Vector3<f64>) -> Immersion {
+        if depth_m > self.surface_clear_depth {
+            Immersion::FULL
+        } else {
+            self.hull.immersion(depth_m, down)
+        }
+    }
+
+    /// The hull's station model (MODEL.md 12).
+    pub fn hull(&self) -> &Hull {
+        &self.hull
+    }
+
     /// Derivative of the quaternion state for commands and an NED current (m/s), constant
     /// over the step (MODEL.md 7).
     pub fn derivative(
@@ -295,7 +385,7 @@ impl Plant {
         let omega = nu_r.fixed_rows::<3>(3).into_owned();
         let quat_rate = quaternion_rate(&quat, &omega);
         let down = down_in_body(&rot);
-        let acc = self.acceleration_unclamped(&nu_r, &down, controls);
+        let acc = self.acceleration_at_depth(state[2], &nu_r, &down, controls);
         let mut d = State::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
         d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);
@@ -303,8 +393,8 @@ impl Plant {
         d
     }
 
-    /// Derivative of the Euler state (for trim and linearisation), commands used as given
-    /// (unclamped). `None` at the Euler singularity theta = +-90 deg.
+    /// Derivative of the Euler state (for trim and linearisation) in deep water, commands
+    /// used as given (unclamped). `None` at the Euler singularity theta = +-90 deg.
     pub fn derivative_euler(
         &self,
         state: &EulerState,
@@ -317,6 +407,8 @@ impl Plant {
         let nu_r = state.fixed_rows::<6>(NU_START_EULER).into_owned();
         let pos_rate = rot * nu_r.fixed_rows::<3>(0) + current_ned;
         let euler_rate = t * nu_r.fixed_rows::<3>(3);
+        // Trim and the linear subsystems are those of level flight in deep water (MODEL.md
+        // 8): the free surface (MODEL.md 12) is left out here, at any z.
         let acc = self.acceleration_unclamped(&nu_r, &down_in_body(&rot), controls);
         let mut d = EulerState::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);

@@ -8,6 +8,7 @@
 //! - [`params`]: the parameter sheet (paper tables `tmodpara`, `tfc`).
 //! - [`kinematics`], [`dynamics`]: the equations of motion.
 //! - [`current`]: the ocean current.
+//! - [`hull`]: the submerged part of the hull near the free surface (MODEL.md 12).
 //! - [`integrate`], [`sim`]: RK4 and Dormand-Prince stepping on a fixed grid.
 //! - [`trim`], [`linearize`]: level flight and the linear subsystems.
 
@@ -18,6 +19,7 @@ pub mod dynamics;
 pub mod eigen;
 pub mod error;
 pub mod guidance;
+pub mod hull;
 pub mod integrate;
 pub mod kinematics;
 pub mod linearize;

@@ -224,6 +224,13 @@ parameter_sheet! {
     fin_limit: "rad" = 15f64.to_radians();
     /// Maximum propeller speed magnitude, rpm.
     rpm_limit: "rpm" = 2000.0;
+
+    // --- Free surface (MODEL.md 12) ---
+    /// Free surface at z = 0: 1 on (buoyancy from the submerged hull, fins and propeller
+    /// lose effect out of the water), 0 off (the water has no top). No effect submerged.
+    /// Off by default for now: the existing runs that start at z = 0 (the FMU's default z0)
+    /// would start half out of the water (issue 11 note).
+    free_surface: "1" = 0.0;
 }
 
 impl VehicleParams {
@@ -271,6 +278,12 @@ impl VehicleParams {
             return Err(ModelError::invalid(
                 "B",
                 format!("must be >= 0 N, got {}", self.B),
+            ));
+        }
+        if self.free_surface != 0.0 && self.free_surface != 1.0 {
+            return Err(ModelError::invalid(
+                "free_surface",
+                format!("must be 0 (off) or 1 (on), got {}", self.free_surface),
             ));
         }
         if self.fin_limit > std::f64::consts::FRAC_PI_2 {

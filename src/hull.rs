@@ -1,0 +1,309 @@
+//! The submerged part of the hull near the free surface (MODEL.md 12).
+//!
+//! The hull is the Myring body of paper table `tpara` (Myring 1976, as used by Prestero 2001
+//! for REMUS): an elliptic-power nose, a cylinder and a cubic tail, on the body x-axis with the
+//! centre of buoyancy 0.611 m aft of the nose (paper section "Research Vehicle Profile"). Near
+//! the surface the water plane z = 0 (NED) cuts every cross-section x = const in a straight
+//! line; the submerged part of a circular section is a circular segment with a closed-form
+//! area and centroid, and the submerged volume is a fixed quadrature of those areas over hull
+//! stations (Cavalieri: exact for any pitch and roll up to the quadrature). No allocation.
+//!
+//! Fins and propeller lose their effect as they leave the water: an immersion factor in [0, 1]
+//! each (MODEL.md 12).
+
+use nalgebra::Vector3;
+
+/// Myring hull of paper table `tpara`, m (n = 2, tail included angle 0.436 rad).
+pub mod myring {
+    /// Nose length a, m.
+    pub const A: f64 = 0.191;
+    /// Nose offset a_offset, m.
+    pub const A_OFFSET: f64 = 0.0165;
+    /// Mid-body length b, m.
+    pub const B: f64 = 0.654;
+    /// Tail length c, m.
+    pub const C: f64 = 0.541;
+    /// Tail offset c_offset, m.
+    pub const C_OFFSET: f64 = 0.0368;
+    /// Tail included angle theta, rad.
+    pub const TAIL_ANGLE: f64 = 0.436;
+    /// Maximum diameter d, m.
+    pub const D: f64 = 0.191;
+    /// Centre of buoyancy aft of the nose, m (paper section "Research Vehicle Profile").
+    pub const CB_FROM_NOSE: f64 = 0.611;
+    /// Length of the nose actually built, m (a - a_offset).
+    pub const NOSE: f64 = A - A_OFFSET;
+    /// Forward length l_f = a + b - a_offset, m (table: 0.828).
+    pub const FORWARD: f64 = A + B - A_OFFSET;
+    /// Overall length l = a + b + c - a_offset - c_offset, m (table: 1.33).
+    pub const LENGTH: f64 = A + B + C - A_OFFSET - C_OFFSET;
+
+    /// Hull radius at `s` m aft of the nose (0 outside the hull). Myring's profile with
+    /// n = 2: nose r = d/2 [1 - ((s + a_off - a)/a)^2]^(1/2), tail
+    /// r = d/2 - (3d/(2c^2) - tan(theta)/c) t^2 + (d/c^3 - tan(theta)/c^2) t^3, t = s - l_f.
+    pub fn radius(s: f64) -> f64 {
+        let half = D / 2.0;
+        if !(0.0..=LENGTH).contains(&s) {
+            0.0
+        } else if s < NOSE {
+            let e = (s + A_OFFSET - A) / A;
+            half * (1.0 - e * e).max(0.0).sqrt()
+        } else if s <= FORWARD {
+            half
+        } else {
+            let t = s - FORWARD;
+            let tan = TAIL_ANGLE.tan();
+            half - (3.0 * D / (2.0 * C * C) - tan / C) * t * t
+                + (D / (C * C * C) - tan / (C * C)) * t * t * t
+        }
+    }
+}
+
+/// Fin geometry (MODEL.md 12: roots at x = -0.638 m from the CB after Prestero, span about
+/// 0.1 m; chord from Prestero's fin area 6.65e-3 m^2 over that span, about 0.07 m).
+pub const FIN_X_M: f64 = -0.638;
+pub const FIN_SPAN_M: f64 = 0.1;
+pub const FIN_CHORD_M: f64 = 0.07;
+/// Propeller disc radius, m (MODEL.md 12), centred on the axis at the tail end.
+pub const PROPELLER_RADIUS_M: f64 = 0.07;
+
+/// Stations per hull part (nose, cylinder, tail): midpoint rule on each.
+const NOSE_STATIONS: usize = 16;
+const MID_STATIONS: usize = 12;
+const TAIL_STATIONS: usize = 28;
+/// Number of hull stations of the quadrature.
+pub const STATIONS: usize = NOSE_STATIONS + MID_STATIONS + TAIL_STATIONS;
+
+/// How much of the vehicle is in the water, and where the buoyancy acts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Immersion {
+    /// V_sub / V_hull, 0..1.
+    pub volume_fraction: f64,
+    /// Centroid of the submerged volume minus that of the whole hull, body axes, m.
+    pub cb_shift_m: Vector3<f64>,
+    /// Immersion of the fins: port and starboard stern planes, upper and lower rudders.
+    pub fins: [f64; 4],
+    /// Immersion of the propeller disc (area fraction under water).
+    pub propeller: f64,
+}
+
+impl Immersion {
+    /// Everything under water.
+    pub const FULL: Immersion = Immersion {
+        volume_fraction: 1.0,
+        cb_shift_m: Vector3::new(0.0, 0.0, 0.0),
+        fins: [1.0; 4],
+        propeller: 1.0,
+    };
+
+    /// True when nothing is out of the water (the deep-water model applies unchanged).
+    pub fn is_full(&self) -> bool {
+        self.volume_fraction == 1.0 && self.fins.iter().all(|&f| f == 1.0) && self.propeller == 1.0
+    }
+}
+
+/// Submerged area of a circle of radius `r` whose centre lies `d` under the cutting line
+/// (d >= r: all of it, d <= -r: none), and the first moment of that area about the centre
+/// along the downward in-plane normal, m^3 (the segment's centroid times its area).
+pub fn circle_segment(r: f64, d: f64) -> (f64, f64) {
+    if d >= r {
+        (std::f64::consts::PI * r * r, 0.0)
+    } else if d <= -r {
+        (0.0, 0.0)
+    } else {
+        let h2 = (r * r - d * d).max(0.0);
+        let h = h2.sqrt();
+        let area = r * r * (-d / r).clamp(-1.0, 1.0).acos() + d * h;
+        (area, 2.0 / 3.0 * h2 * h)
+    }
+}
+
+/// C1 ramp from 0 (t <= 0) to 1 (t >= 1).
+fn smoothstep(t: f64) -> f64 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The hull as a fixed set of stations, built once per plant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hull {
+    /// Body x of each station (from the CB, forward positive), m.
+    x: [f64; STATIONS],
+    /// Hull radius at each station, m.
+    r: [f64; STATIONS],
+    /// Station width (midpoint weights), m.
+    w: [f64; STATIONS],
+    volume: f64,
+    x_centroid: f64,
+    /// Radius of the fin roots, m.
+    fin_root: f64,
+    /// Body x of the propeller disc, m.
+    prop_x: f64,
+    /// Below this CB depth no point of hull, fins or propeller can reach the surface, m.
+    clear_depth: f64,
+}
+
+impl Default for Hull {
+    fn default() -> Self {
+        Hull::myring()
+    }
+}
+
+impl Hull {
+    /// The hull of paper table `tpara`.
+    pub fn myring() -> Hull {
+        let mut x = [0.0; STATIONS];
+        let mut r = [0.0; STATIONS];
+        let mut w = [0.0; STATIONS];
+        let parts = [
+            (0.0, myring::NOSE, NOSE_STATIONS),
+            (myring::NOSE, myring::FORWARD, MID_STATIONS),
+            (myring::FORWARD, myring::LENGTH, TAIL_STATIONS),
+        ];
+        let mut i = 0;
+        for (start, end, n) in parts {
+            let h = (end - start) / n as f64;
+            for k in 0..n {
+                let s = start + (k as f64 + 0.5) * h;
+                x[i] = myring::CB_FROM_NOSE - s;
+                r[i] = myring::radius(s);
+                w[i] = h;
+                i += 1;
+            }
+        }
+        let mut hull = Hull {
+            x,
+            r,
+            w,
+            volume: 1.0,
+            x_centroid: 0.0,
+            fin_root: myring::radius(myring::CB_FROM_NOSE - FIN_X_M),
+            prop_x: myring::CB_FROM_NOSE - myring::LENGTH,
+            clear_depth: 0.0,
+        };
+        let (v, mx, _) = hull.moments(f64::INFINITY, &Vector3::new(0.0, 0.0, 1.0));
+        hull.volume = v;
+        hull.x_centroid = mx / v;
+        // The farthest point of the vehicle from the CB: hull ends, fin tips, disc rim.
+        let nose = myring::CB_FROM_NOSE;
+        let fin_tip = hull.fin_root + FIN_SPAN_M;
+        let far = [
+            nose.hypot(hull.r[0]),
+            (FIN_X_M.abs() + FIN_CHORD_M).hypot(fin_tip),
+            hull.prop_x.hypot(PROPELLER_RADIUS_M),
+            (myring::LENGTH - nose).hypot(myring::D / 2.0),
+        ];
+        hull.clear_depth = far.iter().fold(0.0f64, |a, &b| a.max(b));
+        hull
+    }
+
+    /// Hull volume by the station quadrature, m^3.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// Centroid of the whole hull, m forward of the paper's CB (body x).
+    pub fn x_centroid(&self) -> f64 {
+        self.x_centroid
+    }
+
+    /// CB depth below which the vehicle is certainly under water, m.
+    pub fn clear_depth(&self) -> f64 {
+        self.clear_depth
+    }
+
+    /// Submerged volume (m^3), its first moment along body x (m^4) and along the in-section
+    /// downward direction (m^4), for the CB at `depth_m` and NED down in body axes `down`.
+    fn moments(&self, depth_m: f64, down: &Vector3<f64>) -> (f64, f64, f64) {
+        let g = down[1].hypot(down[2]);
+        let (mut v, mut mx, mut ms) = (0.0, 0.0, 0.0);
+        for i in 0..STATIONS {
+            let h = depth_m + down[0] * self.x[i];
+            let d = if g > 1e-12 {
+                h / g
+            } else {
+                h.signum() * f64::INFINITY
+            };
+            let (a, m) = circle_segment(self.r[i], d);
+            v += self.w[i] * a;
+            mx += self.w[i] * a * self.x[i];
+            ms += self.w[i] * m;
+        }
+        (v, mx, ms)
+    }
+
+    /// Immersion of hull, fins and propeller for the CB at `depth_m` (NED z, m) and the NED
+    /// down axis in body axes `down` (unit vector).
+    pub fn immersion(&self, depth_m: f64, down: &Vector3<f64>) -> Immersion {
+        let (v, mx, ms) = self.moments(depth_m, down);
+        let volume_fraction = (v / self.volume).clamp(0.0, 1.0);
+        let g = down[1].hypot(down[2]);
+        let cb_shift_m = if v > 0.0 && ms != 0.0 && g > 1e-12 {
+            let s = ms / v;
+            Vector3::new(mx / v - self.x_centroid, s * down[1] / g, s * down[2] / g)
+        } else if v > 0.0 {
+            Vector3::new(mx / v - self.x_centroid, 0.0, 0.0)
+        } else {
+            Vector3::zeros()
+        };
+        // Each fin as a plate spanning outward from its root along `dir`: its mid-span depth,
+        // ramped over half its vertical extent (span and chord projected on the vertical,
+        // never less than half the chord so that a level fin does not switch at once).
+        let mid = self.fin_root + FIN_SPAN_M / 2.0;
+        let dirs = [
+            Vector3::new(0.0, -1.0, 0.0), // port stern plane
+            Vector3::new(0.0, 1.0, 0.0),  // starboard stern plane
+            Vector3::new(0.0, 0.0, -1.0), // upper rudder
+            Vector3::new(0.0, 0.0, 1.0),  // lower rudder
+        ];
+        let mut fins = [1.0; 4];
+        for (f, dir) in fins.iter_mut().zip(dirs.iter()) {
+            let vertical = down.dot(dir);
+            let h = depth_m + down[0] * FIN_X_M + vertical * mid;
+            let half = (0.5 * (FIN_SPAN_M * vertical.abs() + FIN_CHORD_M * down[0].abs()))
+                .max(FIN_CHORD_M / 2.0);
+            *f = smoothstep((h + half) / (2.0 * half));
+        }
+        let hp = depth_m + down[0] * self.prop_x;
+        let dp = if g > 1e-12 {
+            hp / g
+        } else {
+            hp.signum() * f64::INFINITY
+        };
+        let propeller = circle_segment(PROPELLER_RADIUS_M, dp).0
+            / (std::f64::consts::PI * PROPELLER_RADIUS_M * PROPELLER_RADIUS_M);
+        Immersion {
+            volume_fraction,
+            cb_shift_m,
+            fins,
+            propeller,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_matches_table_lengths() {
+        assert!((myring::FORWARD - 0.828).abs() < 1e-3);
+        assert!((myring::LENGTH - 1.33).abs() < 5e-3);
+        assert!((myring::radius(0.5) - 0.0955).abs() < 1e-12);
+        // Continuous at the joints.
+        assert!((myring::radius(myring::NOSE - 1e-9) - 0.0955).abs() < 1e-6);
+        assert!((myring::radius(myring::FORWARD + 1e-9) - 0.0955).abs() < 1e-6);
+    }
+
+    #[test]
+    fn segment_limits() {
+        let r = 0.1;
+        let full = std::f64::consts::PI * r * r;
+        assert_eq!(circle_segment(r, r).0, full);
+        assert_eq!(circle_segment(r, -r).0, 0.0);
+        assert!((circle_segment(r, 0.0).0 - full / 2.0).abs() < 1e-15);
+        // Centroid of a half disc: 4 r / (3 pi).
+        let (a, m) = circle_segment(r, 0.0);
+        assert!((m / a - 4.0 * r / (3.0 * std::f64::consts::PI)).abs() < 1e-12);
+    }
+}

@@ -122,6 +122,8 @@ pub struct Plant {
     hull: Hull,
     /// CB depth (m) below which nothing can be out of the water; -inf with the surface off.
     surface_clear_depth: f64,
+    /// CB depth (m) above which the seabed cannot be touched; +inf without a seabed.
+    seabed_clear_depth: f64,
 }
 
 impl Plant {
@@ -161,11 +163,18 @@ impl Plant {
         } else {
             f64::NEG_INFINITY
         };
+        // No point of the vehicle is farther than the clear depth from the CB.
+        let seabed_clear_depth = if params.water_depth > 0.0 {
+            params.water_depth - hull.clear_depth()
+        } else {
+            f64::INFINITY
+        };
         Ok(Plant {
             params,
             mass_inverse: inverse,
             hull,
             surface_clear_depth,
+            seabed_clear_depth,
         })
     }
 
@@ -332,14 +341,43 @@ impl Plant {
         down: &Vector3<f64>,
         c: &Controls,
     ) -> Vector6<f64> {
-        if depth_m > self.surface_clear_depth {
+        if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
             return self.acceleration_unclamped(nu_r, down, c);
         }
-        let wet = self.hull.immersion(depth_m, down);
-        if wet.is_full() {
+        let wet = self.immersion(depth_m, down);
+        let acc = if wet.is_full() {
             self.acceleration_unclamped(nu_r, down, c)
         } else {
             self.acceleration_immersed(nu_r, down, c, &wet)
+        };
+        if depth_m < self.seabed_clear_depth {
+            return acc;
+        }
+        match self
+            .hull
+            .seabed_contact(depth_m, self.params.water_depth, down, nu_r)
+        {
+            Some(tau) => acc + self.mass_inverse * tau,
+            None => acc,
+        }
+    }
+
+    /// Whether the hull touches the seabed (MODEL.md 12) at CB depth `depth_m`.
+    pub fn touches_seabed(&self, depth_m: f64, down: &Vector3<f64>) -> bool {
+        depth_m >= self.seabed_clear_depth
+            && self
+                .hull
+                .seabed_contact(depth_m, self.params.water_depth, down, &Vector6::zeros())
+                .is_some()
+    }
+
+    /// Height of the hull's bottom above the seabed, m: water_depth - z - d/2 (MODEL.md 12);
+    /// -1 when there is no seabed (water_depth = 0).
+    pub fn altitude(&self, depth_m: f64) -> f64 {
+        if self.params.water_depth > 0.0 {
+            self.params.water_depth - depth_m - crate::hull::myring::D / 2.0
+        } else {
+            -1.0
         }
     }
 

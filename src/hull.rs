@@ -281,6 +281,54 @@ impl Hull {
     }
 }
 
+/// Seabed contact: stiffness (N/m) and damping (N s/m) of the whole hull, spread over its
+/// length. About 20 kN/m keeps the give under a millimetre for 20 N of downforce; with the
+/// heave mass (m - Z_wdot = 66 kg) it is a 17 rad/s mode, critically damped, well inside an
+/// RK4 step of 0.01 s (omega h = 0.17).
+pub const SEABED_STIFFNESS_N_PER_M: f64 = 2.0e4;
+pub const SEABED_DAMPING_NS_PER_M: f64 = 2300.0;
+
+impl Hull {
+    /// Contact force and moment (body axes, N and N m, about the CB) of a flat seabed at
+    /// `water_depth_m` on the hull's lowest points, for the CB at `depth_m`, the down axis in
+    /// body axes and the body velocities `nu` (m/s, rad/s); `None` clear of the bottom.
+    pub fn seabed_contact(
+        &self,
+        depth_m: f64,
+        water_depth_m: f64,
+        down: &Vector3<f64>,
+        nu: &nalgebra::Vector6<f64>,
+    ) -> Option<nalgebra::Vector6<f64>> {
+        let g = down[1].hypot(down[2]);
+        let (ey, ez) = if g > 1e-12 {
+            (down[1] / g, down[2] / g)
+        } else {
+            (0.0, 0.0)
+        };
+        let k = SEABED_STIFFNESS_N_PER_M / myring::LENGTH;
+        let c = SEABED_DAMPING_NS_PER_M / myring::LENGTH;
+        let lin = Vector3::new(nu[0], nu[1], nu[2]);
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let mut tau = nalgebra::Vector6::zeros();
+        let mut touching = false;
+        for i in 0..STATIONS {
+            let point = Vector3::new(self.x[i], self.r[i] * ey, self.r[i] * ez);
+            let pen = depth_m + down.dot(&point) - water_depth_m;
+            if pen <= 0.0 {
+                continue;
+            }
+            touching = true;
+            let sink_rate = down.dot(&(lin + omega.cross(&point)));
+            // A bottom pushes, never pulls.
+            let push = (self.w[i] * (k * pen + c * sink_rate)).max(0.0);
+            let force = -push * down;
+            let moment = point.cross(&force);
+            tau += nalgebra::Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+        }
+        touching.then_some(tau)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -231,6 +231,11 @@ parameter_sheet! {
     /// Off by default for now: the existing runs that start at z = 0 (the FMU's default z0)
     /// would start half out of the water (issue 11 note).
     free_surface: "1" = 0.0;
+    /// Depth of a flat seabed, m (MODEL.md 12); 0: no seabed. The hull rests on it through a
+    /// stiff spring-damper at its lowest points (a few mm of give, never through).
+    water_depth: "m" = 0.0;
+    /// Depth rating, m (REMUS 100: 100 m). Deeper is a warning through the FMI logger, once.
+    depth_rating: "m" = 100.0;
 }
 
 impl VehicleParams {
@@ -285,6 +290,17 @@ impl VehicleParams {
                 "free_surface",
                 format!("must be 0 (off) or 1 (on), got {}", self.free_surface),
             ));
+        }
+        for (name, value) in [
+            ("water_depth", self.water_depth),
+            ("depth_rating", self.depth_rating),
+        ] {
+            if value < 0.0 {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("must be >= 0 m, got {value}"),
+                ));
+            }
         }
         if self.fin_limit > std::f64::consts::FRAC_PI_2 {
             return Err(ModelError::invalid(

@@ -338,3 +338,63 @@ fn deep_water_runs_are_bit_identical_with_the_surface_on() {
         assert!(steps > 200, "{steps} steps at {depth} m");
     }
 }
+
+/// A vehicle 20 N heavy sinks onto a seabed at 30 m and rests there: the spring gives
+/// (W - B) / k under the hull, never more, and the altitude output reads that give.
+#[test]
+fn a_heavy_vehicle_rests_on_the_seabed_without_going_through() {
+    let p = VehicleParams::default();
+    let heavy = VehicleParams {
+        B: p.weight() - 20.0,
+        water_depth: 30.0,
+        ..p
+    };
+    let plant = Plant::new(heavy).unwrap();
+    let mut sim = simulator(plant.clone(), rk4(0.01), at_rest(25.0));
+    let r = myring::D / 2.0;
+    let mut deepest: f64 = 0.0;
+    let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..30_000 {
+        sim.advance(0.01).unwrap();
+        let z = sim.state()[2];
+        deepest = deepest.max(z + r);
+        if k >= 29_000 {
+            (z_lo, z_hi) = (z_lo.min(z), z_hi.max(z));
+        }
+    }
+    let s = *sim.state();
+    // The spring is spread over the length; the cylinder (b of table tpara) carries the load.
+    let k_cyl = auv_fmu::hull::SEABED_STIFFNESS_N_PER_M * myring::B / myring::LENGTH;
+    let give = 20.0 / k_cyl;
+    let (_, theta, _) = euler(&s);
+    println!(
+        "resting: z {:.5} m, theta {theta:.2e}, altitude {:.5} m, deepest bottom {deepest:.5} m, give {give:.5}",
+        s[2],
+        plant.altitude(s[2])
+    );
+    // At rest vertically (the bottom has no friction: the slight pitch of the resting hull
+    // lets it slide slowly forward or aft, which is not asserted here).
+    println!(
+        "z over the last 10 s within {:.2e} m, u_r {:.3} m/s",
+        z_hi - z_lo,
+        s[7]
+    );
+    assert!(z_hi - z_lo < 1e-4, "still bouncing");
+    // The level hull's bottom at 30 m + give (cylinder part carries the load).
+    assert!(
+        (plant.altitude(s[2]) + give).abs() < 0.3 * give,
+        "altitude {}",
+        plant.altitude(s[2])
+    );
+    // The landing at the sinking speed gives a few mm more, once.
+    assert!(
+        deepest - 30.0 < 0.01,
+        "went {} m into the seabed",
+        deepest - 30.0
+    );
+    let down = down_in_body(&rotation_from_quaternion(&Vector4::new(
+        s[3], s[4], s[5], s[6],
+    )));
+    assert!(plant.touches_seabed(s[2], &down));
+    assert!(!plant.touches_seabed(20.0, &down));
+}

@@ -232,6 +232,30 @@ impl Simulator {
     }
 
     /// Total current acting now, NED, m/s.
+    /// Immersion of hull, fins and propeller at the state (MODEL.md 12).
+    pub fn immersion(&self) -> crate::hull::Immersion {
+        let (depth, down) = self.depth_and_down();
+        self.plant.immersion(depth, &down)
+    }
+
+    /// Whether the hull touches the seabed at the state (MODEL.md 12).
+    pub fn touches_seabed(&self) -> bool {
+        let (depth, down) = self.depth_and_down();
+        self.plant.touches_seabed(depth, &down)
+    }
+
+    /// Height of the hull bottom above the seabed, m; -1 without a seabed (MODEL.md 12).
+    pub fn altitude(&self) -> f64 {
+        self.plant.altitude(self.state[2])
+    }
+
+    fn depth_and_down(&self) -> (f64, Vector3<f64>) {
+        let s = &self.state;
+        let q = nalgebra::Vector4::new(s[3], s[4], s[5], s[6]);
+        let rot = crate::kinematics::rotation_from_quaternion(&q);
+        (s[2], crate::dynamics::down_in_body(&rot))
+    }
+
     pub fn current_ned(&self) -> Vector3<f64> {
         self.current.velocity_ned() + self.current_input_ned
     }

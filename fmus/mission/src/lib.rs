@@ -284,6 +284,8 @@ impl Model for MissionModel {
             plant_vr::ALPHA => y().alpha,
             plant_vr::BETA => y().beta,
             plant_vr::CURRENT_SPEED => y().current_speed,
+            plant_vr::IMMERSED_FRACTION => r.cl.sim.immersion().volume_fraction,
+            plant_vr::ALTITUDE => r.cl.sim.altitude(),
             vr::N_PROP => c.n_rpm,
             vr::DELTA_S1 => c.delta_s1,
             vr::DELTA_S2 => c.delta_s2,
@@ -348,6 +350,7 @@ impl Model for MissionModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::MISSION_COMPLETE => Ok(self.run()?.is_complete()),
+            plant_vr::SURFACED => Ok(self.run()?.cl.sim.immersion().volume_fraction < 1.0),
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()

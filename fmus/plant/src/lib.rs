@@ -9,6 +9,7 @@
 
 use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
+use auv_fmu::hull::Immersion;
 use auv_fmu::{Controls, InitialCondition, Outputs, Plant, Simulator, State, Trim};
 use fmi2::{
     check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
@@ -68,12 +69,15 @@ pub struct PlantModel {
     running: Option<Running>,
     /// Clamps already reported (each kind is reported once per instance).
     warned: (bool, bool),
+    /// depth_rating exceeded, seabed touched: reported once per instance.
+    warned_depth: bool,
+    warned_seabed: bool,
     model_exchange: bool,
     start_time: f64,
 }
 
 /// Bumped whenever the serialised layout of [`PlantModel`] changes.
-const STATE_FORMAT: u32 = 1;
+const STATE_FORMAT: u32 = 2;
 
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
@@ -164,6 +168,39 @@ impl PlantModel {
         warned
     }
 
+    /// Immersion of hull, fins and propeller at the current state (MODEL.md 12).
+    fn immersion(&mut self) -> Result<Immersion, ModelError> {
+        Ok(self.running()?.sim.immersion())
+    }
+
+    /// Warns once when the depth passes depth_rating and once when the hull touches the
+    /// seabed (MODEL.md 12); returns whether it warned now.
+    fn report_depth(&mut self, log: &Logger) -> bool {
+        let Some(r) = self.running.as_ref() else {
+            return false;
+        };
+        let z = r.sim.state()[2];
+        let p = r.sim.plant().params();
+        let (rating, water_depth) = (p.depth_rating, p.water_depth);
+        let touching = r.sim.touches_seabed();
+        let mut warned = false;
+        if z > rating && !self.warned_depth {
+            log.warn(&format!(
+                "depth z = {z:.2} m beyond depth_rating {rating:.1} m (reported once)"
+            ));
+            self.warned_depth = true;
+            warned = true;
+        }
+        if touching && !self.warned_seabed {
+            log.warn(&format!(
+                "the hull touches the seabed at water_depth {water_depth:.2} m (z = {z:.3} m): it rests on the bottom (reported once)"
+            ));
+            self.warned_seabed = true;
+            warned = true;
+        }
+        warned
+    }
+
     fn state_value(&mut self, index: usize) -> Result<f64, ModelError> {
         Ok(self.running()?.sim.state()[index])
     }
@@ -239,6 +276,8 @@ impl Model for PlantModel {
             current_input: [0.0; 3],
             running: None,
             warned: (false, false),
+            warned_depth: false,
+            warned_seabed: false,
             model_exchange: info.fmu_type == FmuType::ModelExchange,
             start_time: 0.0,
         })
@@ -267,6 +306,8 @@ impl Model for PlantModel {
             vr::TRIM_N_PROP => self.trim_output(|t| t.n_rpm)?,
             vr::TRIM_DELTA_S => self.trim_output(|t| t.delta_s)?,
             vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
+            vr::IMMERSED_FRACTION => self.immersion()?.volume_fraction,
+            vr::ALTITUDE => self.running()?.sim.altitude(),
             q if (vr::QUAT..vr::QUAT + 4).contains(&q) => {
                 self.state_value(3 + (q - vr::QUAT) as usize)?
             }
@@ -345,6 +386,7 @@ impl Model for PlantModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
+            vr::SURFACED => Ok(self.immersion()?.volume_fraction < 1.0),
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()
@@ -405,7 +447,12 @@ impl Model for PlantModel {
             )));
         }
         r.outputs = None;
-        Ok(if warned { Status::Warning } else { Status::Ok })
+        let deep = self.report_depth(log);
+        Ok(if warned || deep {
+            Status::Warning
+        } else {
+            Status::Ok
+        })
     }
 
     fn n_states(&self) -> usize {
@@ -462,6 +509,7 @@ impl Model for PlantModel {
 
     fn completed_integrator_step(&mut self, log: &Logger) -> ModelResult<(bool, bool)> {
         self.report_clamps(log);
+        self.report_depth(log);
         Ok((false, false))
     }
 

@@ -45,6 +45,9 @@ pub mod vr {
     pub const TRIM_N_PROP: u32 = 29;
     pub const TRIM_DELTA_S: u32 = 30;
     pub const TRIM_DELTA_R: u32 = 31;
+    /// Free surface and seabed (MODEL.md 12).
+    pub const IMMERSED_FRACTION: u32 = 32;
+    pub const ALTITUDE: u32 = 33;
     /// The quaternion states quat.w, quat.x, quat.y, quat.z (locals).
     pub const QUAT: u32 = 40;
     /// The 13 derivatives der(x) .. der(r), in state order.
@@ -63,6 +66,8 @@ pub mod vr {
     pub const INTEGRATOR: u32 = 1;
     // Boolean.
     pub const START_AT_TRIM: u32 = 0;
+    /// Output; a vr no Real output has, so ModelStructure stays unambiguous.
+    pub const SURFACED: u32 = 35;
 }
 
 /// The 13 continuous states in ME order, as value references (x y z, quaternion, nu_r).
@@ -511,7 +516,43 @@ fn variables() -> Vec<Variable> {
             ),
             "model note 8",
         ),
+        sourced(
+            real(
+                "immersed_fraction",
+                vr::IMMERSED_FRACTION,
+                Output,
+                "",
+                Start::None,
+                "Submerged fraction of the hull volume V_sub / V_hull (1 when submerged or with free_surface = 0)",
+            ),
+            "model note 12",
+        ),
+        sourced(
+            real(
+                "altitude",
+                vr::ALTITUDE,
+                Output,
+                "m",
+                Start::None,
+                "Height of the hull bottom above the seabed, water_depth - z - d/2; -1 without a seabed (water_depth = 0)",
+            ),
+            "model note 12",
+        ),
     ];
+    v.push(Variable {
+        name: "surfaced",
+        vr: vr::SURFACED,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        kind: Kind::Boolean,
+        start: Start::None,
+        // Boolean, so discrete in FMI 2: in Model Exchange it is read at the points the master
+        // asks (no event indicator locates its switching).
+        description: "True while part of the hull is out of the water (immersed_fraction < 1)"
+            .into(),
+        source: "model note 12",
+    });
     for (i, name) in ["quat.w", "quat.x", "quat.y", "quat.z"]
         .into_iter()
         .enumerate()
@@ -710,6 +751,9 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         dep(vr::TRIM_N_PROP, Some(vec![])),
         dep(vr::TRIM_DELTA_S, Some(vec![])),
         dep(vr::TRIM_DELTA_R, Some(vec![])),
+        dep(vr::IMMERSED_FRACTION, join(&[&[vr::Z], &quat])),
+        dep(vr::ALTITUDE, join(&[&[vr::Z]])),
+        dep(vr::SURFACED, join(&[&[vr::Z], &quat])),
     ];
     let mut derivatives = vec![];
     for i in 0..3 {
@@ -719,7 +763,12 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         derivatives.push(dep(vr::DER + i, join(&[&quat, &rates])));
     }
     for i in 7..13 {
-        derivatives.push(dep(vr::DER + i, join(&[&quat, &lin, &rates, &commands])));
+        // z: buoyancy, fin and propeller immersion near the surface, seabed contact
+        // (MODEL.md 12).
+        derivatives.push(dep(
+            vr::DER + i,
+            join(&[&[vr::Z], &quat, &lin, &rates, &commands]),
+        ));
     }
     (outputs, derivatives)
 }

@@ -22,6 +22,20 @@ fn bench(c: &mut Criterion) {
     c.bench_function("plant derivative", |b| {
         b.iter(|| plant.derivative(black_box(&x), black_box(&controls), black_box(&current)))
     });
+    // The free surface (MODEL.md 12): at 60 m only a depth comparison; awash the hull's
+    // station quadrature runs.
+    let surfaced = Plant::new(VehicleParams {
+        free_surface: 1.0,
+        ..VehicleParams::default()
+    })
+    .unwrap();
+    c.bench_function("plant derivative, free surface on, 60 m", |b| {
+        b.iter(|| surfaced.derivative(black_box(&x), black_box(&controls), black_box(&current)))
+    });
+    let awash = t.state([0.0, 0.0, 0.1], 0.3);
+    c.bench_function("plant derivative, free surface on, awash (z = 0.1 m)", |b| {
+        b.iter(|| surfaced.derivative(black_box(&awash), black_box(&controls), black_box(&current)))
+    });
     c.bench_function("plant rk4 step 0.01 s", |b| {
         b.iter(|| {
             rk4_step(

@@ -240,7 +240,7 @@ pub fn page(model_identifier: &str) -> Page {
             solver_advice: Some(PLANT_SOLVER),
             example: PLANT_EXAMPLE,
             limitations: PLANT_LIMITATIONS,
-            notes: &[1, 2, 3, 4, 5, 6, 7, 8],
+            notes: &[1, 2, 3, 4, 5, 6, 7, 8, 12],
         },
         "AUVAutopilot" => Page {
             overview: "<p>The autopilot of the REMUS-class vehicle: it takes AUVPlant's \
@@ -276,7 +276,7 @@ pub fn page(model_identifier: &str) -> Page {
             solver_advice: None,
             example: MISSION_EXAMPLE,
             limitations: MISSION_LIMITATIONS,
-            notes: &[1, 2, 6, 7, 8, 9, 10],
+            notes: &[1, 2, 6, 7, 8, 9, 10, 12],
         },
         "Trivial" => Page {
             overview: "<p>A do-nothing FMU on the same FMI layer as the vehicle's: one \

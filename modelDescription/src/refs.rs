@@ -68,7 +68,7 @@ pub fn paper_ref(label: &str) -> Option<&'static str> {
 
 /// The project's modelling notes: the decisions where the paper is silent, inconsistent or has
 /// a typo (MODEL.md sections 1-10, in the same numbering). (number, title, text).
-pub const MODEL_NOTES: [(u32, &str, &str); 10] = [
+pub const MODEL_NOTES: [(u32, &str, &str); 11] = [
     (
         1,
         "Frames, state, time",
@@ -156,6 +156,19 @@ pub const MODEL_NOTES: [(u32, &str, &str); 10] = [
         "The paper leaves the survey undefined: legs north and south of a given length, stepping \
          east by the leg spacing, joined by half-circle turns of radius spacing / 2, at a \
          constant depth and speed; path following by cross-track PD or line of sight.",
+    ),
+    (
+        12,
+        "The free surface and the seabed",
+        "With free_surface = 1 the sea has a top at z = 0: the buoyancy is B V_sub / V_hull, \
+         acting at the centroid of the submerged part of the Myring hull (paper Table 6), from \
+         circular sections cut by the water plane at the vehicle's depth, pitch and roll; each \
+         fin's and the propeller's force is scaled by its immersion (0 in the air, 1 under \
+         water). Released at rest the vehicle floats with its axis 0.087 m deep. Added mass and \
+         damping keep their deep-water values (no waves, no surface suction, no radiation \
+         damping). Fully submerged, nothing changes. water_depth > 0 adds a flat seabed: a stiff \
+         spring-damper on the hull's lowest points (about 2 mm of give under 20 N) and a warning \
+         on contact; a depth beyond depth_rating is a warning. Both warnings are logged once.",
     ),
 ];
 

@@ -138,8 +138,12 @@ const PLANT_LIMITATIONS: &[&str] = &[
      autopilot the vehicle leaves level flight after some 20 s, so long open-loop runs show the \
      departure, not a manoeuvre. Couple AUVAutopilot (or use AUVMission) for runs longer than a \
      minute.",
-    "No free surface and no seabed: depth z may become negative (above the surface) in an \
-     uncontrolled run; nothing in the model stops it.",
+    "The free surface and the seabed are off by default (free_surface = 0, water_depth = 0): \
+     then depth z may become negative (above the surface) in an uncontrolled run. With them \
+     on (model note 12) added mass and damping keep their deep-water values at the surface \
+     (no waves, no surface suction, no radiation damping: a floating vehicle's small motions \
+     die out slowly), the seabed has no friction, and the Boolean surfaced is read at the \
+     points the master asks (no event indicator in Model Exchange).",
     "No thruster dynamics: the propeller speed is set directly (the paper's two-state thruster \
      model, eq. (28), is not built); fins move instantly within their limits.",
     "Hydrodynamic coefficients are the constant derivatives of the paper's Table 7, fitted near \
@@ -209,7 +213,8 @@ const MISSION_STEPPING: &str = "<p>Co-Simulation only. Plant, autopilot and guid
 const MISSION_LIMITATIONS: &[&str] = &[
     "The mission always starts at the level trim of the survey speed, at the origin and the \
      survey depth, heading north.",
-    "The same model limits as AUVPlant (no free surface, no seabed, no thruster dynamics).",
+    "The same model limits as AUVPlant (free surface and seabed off by default, no thruster \
+     dynamics).",
 ];
 
 const TRIVIAL_EQUATIONS: &[Equation] = &[Equation {

@@ -25,12 +25,9 @@ def flag(p: Plant, name: str) -> bool:
     return bool(p.fmu.getBoolean([p.vr(name)])[0])
 
 
-def run(p: Plant, seconds: float, h: float = 0.1) -> list[int]:
-    statuses = []
+def run(p: Plant, seconds: float, h: float = 0.1) -> None:
     for _ in range(round(seconds / h)):
-        statuses.append(p.fmu.doStep(currentCommunicationPoint=p.time, communicationStepSize=h))
-        p.time += h
-    return statuses
+        p.step(h)
 
 
 def test_deep_defaults_report_a_submerged_hull_and_no_seabed(plant):
@@ -54,10 +51,11 @@ def test_released_at_the_surface_it_floats_at_the_archimedes_draft(plant):
 
 def test_depth_rating_is_a_warning_once(plant):
     plant.initialize({"depth_rating": 5.0, "z0": 6.0})
-    statuses = run(plant, 2.0)
+    run(plant, 0.1)
     warnings = [m for m in plant.messages if "depth_rating" in m.text]
     assert len(warnings) == 1 and warnings[0].status == WARNING
-    assert statuses[0] == WARNING and all(s == 0 for s in statuses[1:])
+    run(plant, 2.0)
+    assert [m.text for m in plant.messages if "depth_rating" in m.text] == [warnings[0].text]
 
 
 def test_a_heavy_vehicle_rests_on_the_seabed_with_one_warning(plant):

@@ -549,7 +549,7 @@ fn variables() -> Vec<Variable> {
         start: Start::None,
         // Boolean, so discrete in FMI 2: in Model Exchange it is read at the points the master
         // asks (no event indicator locates its switching).
-        description: "True while part of the hull is out of the water (immersed_fraction < 1)"
+        description: "True while part of the hull is out of the water (immersed_fraction < 1; always false with free_surface = 0)"
             .into(),
         source: "model note 12",
     });

@@ -94,6 +94,10 @@ fn hull_volume_is_the_myring_integral() {
     let plant = surface_on();
     let fine = submerged(1.0, 0.0).0;
     let hull = plant.hull().volume();
+    println!(
+        "hull volume: fine {fine:.6} m^3, 56 stations {hull:.6} m^3, centroid {:.5} m forward of the CB",
+        plant.hull().x_centroid()
+    );
     // MODEL.md 12: ~0.0316 m^3 (rho g V ~ 320 N).
     assert!((fine - 0.0316).abs() < 2e-4, "fine volume {fine} m^3");
     assert!(

@@ -80,3 +80,19 @@ def test_mission_reexports_the_surface_outputs(fmu_path):
         assert not flag(p, "surfaced")
     finally:
         p.close()
+
+
+def test_model_exchange_and_co_simulation_agree_at_the_surface(fmu_path):
+    """CVODE through fmpy's Model Exchange integrates the surface model (continuous in z,
+    no events) to the same float motion as the FMU's own RK4."""
+    from fmpy import simulate_fmu
+
+    start = {"free_surface": 1.0, "start_at_trim": False, "z0": 0.0}
+    out = ["z", "theta", "immersed_fraction"]
+    me = simulate_fmu(str(fmu_path("AUVPlant")), fmi_type="ModelExchange", stop_time=120.0,
+                      start_values=start, output=out)
+    cs = simulate_fmu(str(fmu_path("AUVPlant")), fmi_type="CoSimulation", stop_time=120.0,
+                      start_values=start, output=out)
+    for name in out:
+        assert me[name][-1] == pytest.approx(cs[name][-1], abs=1e-3), name
+    assert 0.08 < cs["z"][-1] < 0.1

@@ -33,9 +33,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| surfaced.derivative(black_box(&x), black_box(&controls), black_box(&current)))
     });
     let awash = t.state([0.0, 0.0, 0.1], 0.3);
-    c.bench_function("plant derivative, free surface on, awash (z = 0.1 m)", |b| {
-        b.iter(|| surfaced.derivative(black_box(&awash), black_box(&controls), black_box(&current)))
-    });
+    c.bench_function(
+        "plant derivative, free surface on, awash (z = 0.1 m)",
+        |b| {
+            b.iter(|| {
+                surfaced.derivative(black_box(&awash), black_box(&controls), black_box(&current))
+            })
+        },
+    );
     c.bench_function("plant rk4 step 0.01 s", |b| {
         b.iter(|| {
             rk4_step(

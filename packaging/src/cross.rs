@@ -34,23 +34,22 @@ const LLVM_PACKAGE: &str = "llvm";
 const LLVM_OBJCOPY: &str = "/usr/bin/llvm-objcopy";
 /// The two Apple targets whose slices make the universal (fat) darwin64 Mach-O.
 const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
-/// The rustc flags of every crate of the darwin64 build, std's included, so that each binary
-/// exports only the `fmi2*` functions: zig's Mach-O linker ignores rustc's
-/// `-exported_symbols_list` (cargo-zigbuild drops the flag; zig would ignore it silently) but
-/// honours hidden visibility. Every Rust-level symbol is compiled hidden; the `#[no_mangle]`
-/// `fmi2*` functions keep default visibility (rustc gives C-level symbols default visibility
-/// whatever this flag says).
+/// LLVM's Mach-O linker (Debian's `lld` installs it as `ld64.lld-<N>`). It applies rustc's
+/// `-exported_symbols_list`, so each binary exports exactly the `fmi2*` functions: std's weak
+/// `@available` helpers (`__isOSVersionAtLeast`, `__isPlatformVersionAtLeast`) included, which
+/// keep default visibility whatever the compiler is told. zig's linker, used before, ignores
+/// that list.
+const LLD_PACKAGE: &str = "lld";
+/// The rustc flags of every crate of the darwin64 build, std's included: Rust-level symbols
+/// are compiled hidden, so the symbol table holds no more than the export list lets out.
 const DARWIN_RUSTFLAGS: &str = "-Zdefault-visibility=hidden";
 /// The link arguments of each darwin64 cdylib (after `cargo rustc --`, so they do not change
-/// the dependencies' fingerprints):
-/// - `-rtlib=none`: zig would link its own compiler-rt, whose `__isPlatformVersionAtLeast`
-///   is exported; Rust's compiler_builtins already holds every intrinsic Rust code needs.
-/// - `-dead_strip_dylibs`: the libc crate links libiconv on every Apple target; nothing calls
-///   it, so the linker drops it (and libcharset) from the load commands: only libSystem stays.
-const DARWIN_LINK_ARGS: [&str; 2] = [
-    "-Clink-arg=-rtlib=none",
-    "-Clink-arg=-Wl,-dead_strip_dylibs",
-];
+/// the dependencies' fingerprints). `-dead_strip_dylibs`: the libc crate links libiconv on
+/// every Apple target; nothing calls it, so the linker drops it from the load commands: only
+/// libSystem stays.
+const DARWIN_LINK_ARGS: [&str; 2] = ["-Clinker-flavor=ld64.lld", "-Clink-arg=-dead_strip_dylibs"];
+/// The libraries Rust's std and libc crate ask for on Apple targets; all are libSystem.
+const DARWIN_LIBS: [&str; 4] = ["System", "c", "m", "iconv"];
 /// The standard library crates built from source: std and the unwinding panic runtime, so
 /// that the FMI layer's `catch_unwind` works as in the linux64 build.
 const BUILD_STD: &str = "-Zbuild-std=std,panic_unwind";
@@ -210,31 +209,31 @@ pub fn build_win64(
     Ok(stripped)
 }
 
-/// `cargo-zigbuild rustc --release` of each FMU crate in `fmus` for both Apple targets (zig
-/// links against its own libSystem stubs: no macOS SDK needed), merged into one universal
-/// Mach-O per crate with `llvm-lipo`; returns the directory of the universal dylibs
+/// `cargo rustc --release` of each FMU crate in `fmus` for both Apple targets, linked by
+/// `ld64.lld` against libSystem's stubs ([`darwin_sdk`]: no macOS SDK needed), merged into one
+/// universal Mach-O per crate with `llvm-lipo`; returns the directory of the universal dylibs
 /// (`lib<stem>.dylib`, as cargo names them).
 ///
-/// One `cargo rustc` per crate and target, not one `zigbuild --target universal2-apple-darwin`,
-/// because the install name differs per crate ([`darwin_install_name`]) and only `cargo rustc`
-/// passes link arguments to a single crate; cargo-zigbuild's own universal2 merge does not
-/// work with `rustc`. The shared flags ([`DARWIN_RUSTFLAGS`]) are the same for every call, so
-/// std and the dependencies are built once per target.
+/// One `cargo rustc` per crate and target because the install name differs per crate
+/// ([`darwin_install_name`]) and only `cargo rustc` passes link arguments to a single crate.
+/// The shared flags ([`DARWIN_RUSTFLAGS`], `SDKROOT`) are the same for every call, so std and
+/// the dependencies are built once per target.
 pub fn build_darwin64(
     root: &Path,
     target_dir: &Path,
     fmus: &[FmuCrate],
 ) -> Result<PathBuf, String> {
     debian_rust()?;
-    let bin = crate::package::zig_tools(target_dir)?;
     // rustc strips Apple binaries with `rust-objcopy`, which rustup ships and Debian's Rust
     // does not: LLVM's objcopy under that name, first on PATH. llvm-lipo (same package)
     // merges the two slices.
     apt_install(
-        &[LLVM_PACKAGE],
-        "the darwin64 build strips with llvm-objcopy and merges with llvm-lipo",
+        &[LLVM_PACKAGE, LLD_PACKAGE],
+        "the darwin64 build links with ld64.lld, strips with llvm-objcopy and merges with llvm-lipo",
     )?;
-    let lipo = llvm_lipo()?;
+    let lipo = versioned_llvm_tool("llvm-lipo")?;
+    let ld64 = versioned_llvm_tool("ld64.lld")?;
+    let sdk = darwin_sdk(target_dir)?;
     let tools = target_dir.join("cross").join("tools");
     std::fs::create_dir_all(&tools).map_err(|e| format!("creating {}: {e}", tools.display()))?;
     let objcopy = tools.join("rust-objcopy");
@@ -242,34 +241,31 @@ pub fn build_darwin64(
         std::os::unix::fs::symlink(LLVM_OBJCOPY, &objcopy)
             .map_err(|e| format!("linking {}: {e}", objcopy.display()))?;
     }
-    // cargo-zigbuild runs `cargo` and `rustc` from PATH: Debian's (in /usr/bin) first.
-    let path = std::env::join_paths(
-        [tools, bin.clone(), PathBuf::from("/usr/bin")]
-            .into_iter()
-            .chain(std::env::split_paths(
-                &std::env::var_os("PATH").unwrap_or_default(),
-            )),
-    )
+    let path = std::env::join_paths([tools, PathBuf::from("/usr/bin")].into_iter().chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
     .map_err(|e| format!("PATH: {e}"))?;
     let cross = target_dir.join("cross");
     let universal = cross.join("darwin64-universal");
     std::fs::create_dir_all(&universal)
         .map_err(|e| format!("creating {}: {e}", universal.display()))?;
     println!(
-        "darwin64 build: {} rustc --release {BUILD_STD} --target {{{}}} per FMU crate, \
-         RUSTFLAGS={DARWIN_RUSTFLAGS:?}, link args {DARWIN_LINK_ARGS:?}, then llvm-lipo",
-        bin.join("cargo-zigbuild").display(),
-        DARWIN_TARGETS.join(",")
+        "darwin64 build: {CARGO} rustc --release {BUILD_STD} --target {{{}}} per FMU crate, \
+         RUSTFLAGS={DARWIN_RUSTFLAGS:?}, linker {} with {DARWIN_LINK_ARGS:?}, SDKROOT {}, then llvm-lipo",
+        DARWIN_TARGETS.join(","),
+        ld64.display(),
+        sdk.display()
     );
     for f in fmus {
         let identifier = (f.table)().model_identifier;
         let name = DARWIN64.cargo_lib(f.lib_stem);
         let mut slices = Vec::new();
         for triple in DARWIN_TARGETS {
-            let mut rustc = cross_command(bin.join("cargo-zigbuild"), root, target_dir);
+            let mut rustc = cross_cargo(root, target_dir);
             rustc
-                .env("CARGO", CARGO)
                 .env("PATH", &path)
+                // rustc passes it to the linker as -syslibroot: where `-lSystem` is found.
+                .env("SDKROOT", &sdk)
                 // (the encoded form would take precedence over RUSTFLAGS)
                 .env_remove("CARGO_ENCODED_RUSTFLAGS")
                 .env("RUSTFLAGS", DARWIN_RUSTFLAGS)
@@ -284,11 +280,12 @@ pub fn build_darwin64(
                 ])
                 .arg(f.package)
                 .arg("--")
+                .arg(format!("-Clinker={}", ld64.display()))
                 .args(DARWIN_LINK_ARGS)
-                .arg(format!(
-                    "-Clink-arg=-Wl,-install_name,{}",
-                    darwin_install_name(identifier)
-                ));
+                .args([
+                    "-Clink-arg=-install_name".to_string(),
+                    format!("-Clink-arg={}", darwin_install_name(identifier)),
+                ]);
             run(
                 &mut rustc,
                 &format!("darwin64 build of {} for {triple}", f.package),
@@ -307,6 +304,70 @@ pub fn build_darwin64(
     Ok(universal)
 }
 
+/// A minimal macOS "SDK" for the linker, `target/cross/darwin-sdk/usr/lib/lib{System,c,m,iconv}.tbd`:
+/// the text stub of libSystem that zig ships (the PyPI `ziglang` wheel the linux64 build
+/// already installs), with its target list made readable to LLVM 14's TextAPI. zig's stub
+/// names the Apple-silicon slice `arm64e` (and `arm64e.x1`, unknown to LLVM 14); the `arm64`
+/// slice that our binaries link against exports the same functions, and zig links `arm64`
+/// against it the same way.
+fn darwin_sdk(target_dir: &Path) -> Result<PathBuf, String> {
+    let venv = crate::package::zig_tools(target_dir)?
+        .parent()
+        .map(Path::to_path_buf)
+        .ok_or("zig venv has no parent")?;
+    let stub = std::fs::read_dir(venv.join("lib"))
+        .map_err(|e| format!("reading {}: {e}", venv.join("lib").display()))?
+        .flatten()
+        .map(|python| {
+            python
+                .path()
+                .join("site-packages/ziglang/lib/libc/darwin/libSystem.tbd")
+        })
+        .find(|p| p.is_file())
+        .ok_or_else(|| format!("zig's libSystem.tbd not found under {}", venv.display()))?;
+    let text =
+        std::fs::read_to_string(&stub).map_err(|e| format!("reading {}: {e}", stub.display()))?;
+    let sdk = target_dir.join("cross").join("darwin-sdk");
+    let lib = sdk.join("usr").join("lib");
+    std::fs::create_dir_all(&lib).map_err(|e| format!("creating {}: {e}", lib.display()))?;
+    let stub_text = tbd_for_llvm14(&text);
+    for name in DARWIN_LIBS {
+        let path = lib.join(format!("lib{name}.tbd"));
+        std::fs::write(&path, &stub_text)
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
+    }
+    Ok(sdk)
+}
+
+/// Rewrites every `targets: [ ... ]` list of a text stub: `arm64e-<os>` becomes `arm64-<os>`,
+/// `arm64e.x1-<os>` is dropped, duplicates are removed; the rest is kept as it is.
+fn tbd_for_llvm14(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("targets:") {
+        let (head, tail) = rest.split_at(at);
+        out.push_str(head);
+        let (Some(open), Some(close)) = (tail.find('['), tail.find(']')) else {
+            rest = tail;
+            break;
+        };
+        let mut targets: Vec<String> = Vec::new();
+        for t in tail[open + 1..close].split(',').map(str::trim) {
+            if t.is_empty() || t.starts_with("arm64e.x1-") {
+                continue;
+            }
+            let t = t.replacen("arm64e-", "arm64-", 1);
+            if !targets.contains(&t) {
+                targets.push(t);
+            }
+        }
+        out.push_str(&format!("targets: [ {} ]", targets.join(", ")));
+        rest = &tail[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// The install name (`LC_ID_DYLIB`) of the darwin64 binary of `model_identifier`:
 /// `@rpath/<id>.dylib`, the file's name in the FMU under `@rpath`, as CMake gives every
 /// macOS shared library by default (and so the Reference-FMUs). A master loads the FMU with
@@ -315,8 +376,10 @@ fn darwin_install_name(model_identifier: &str) -> String {
     format!("@rpath/{model_identifier}.{}", DARWIN64.ext)
 }
 
-/// LLVM's lipo: Debian's `llvm` links it only as `llvm-lipo-<N>` into /usr/bin.
-fn llvm_lipo() -> Result<PathBuf, String> {
+/// An LLVM tool that Debian links only as `<tool>-<N>` into /usr/bin (`llvm-lipo-14`,
+/// `ld64.lld-14`): the plain name if present, else the highest version.
+fn versioned_llvm_tool(tool: &str) -> Result<PathBuf, String> {
+    let versioned = format!("{tool}-");
     let mut found: Vec<PathBuf> = std::fs::read_dir("/usr/bin")
         .map_err(|e| format!("/usr/bin: {e}"))?
         .flatten()
@@ -324,13 +387,17 @@ fn llvm_lipo() -> Result<PathBuf, String> {
         .filter(|p| {
             p.file_name()
                 .and_then(|n| n.to_str())
-                .is_some_and(|n| n == "llvm-lipo" || n.starts_with("llvm-lipo-"))
+                .is_some_and(|n| n == tool || n.starts_with(&versioned))
         })
         .collect();
     found.sort();
-    found
-        .pop()
-        .ok_or_else(|| "llvm-lipo not found in /usr/bin (Debian package llvm)".to_string())
+    let plain = found.iter().position(|p| p.ends_with(tool));
+    match plain {
+        Some(i) => Ok(found.swap_remove(i)),
+        None => found
+            .pop()
+            .ok_or_else(|| format!("{tool} not found in /usr/bin (Debian packages llvm, lld)")),
+    }
 }
 
 /// Builds every cross platform in `wanted`, timing each; a failure leaves that platform out
@@ -407,4 +474,22 @@ pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<
         release.join("examples/every_model_description.exe"),
         "every_model_description.exe",
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tbd_for_llvm14;
+
+    #[test]
+    fn stub_targets_name_arm64_once_and_drop_arm64e_x1() {
+        let zig = "targets:         [ x86_64-macos, x86_64-maccatalyst, arm64e-macos, \n                   \
+                   arm64e.x1-macos, arm64e.x1-maccatalyst ]\ninstall-name: '/usr/lib/libSystem.B.dylib'\n\
+                   exports:\n  - targets: [ arm64e-macos ]\n    symbols: [ _strlen ]\n";
+        assert_eq!(
+            tbd_for_llvm14(zig),
+            "targets: [ x86_64-macos, x86_64-maccatalyst, arm64-macos ]\n\
+             install-name: '/usr/lib/libSystem.B.dylib'\nexports:\n  - targets: [ arm64-macos ]\n    \
+             symbols: [ _strlen ]\n"
+        );
+    }
 }

@@ -14,8 +14,7 @@
 - The GUID and the start values do not depend on the platform: the example
   `every_model_description` built for win64 prints, under Wine, exactly the modelDescription.xml
   inside the FMUs (written on Linux).
-- win64 and darwin64 structurally: exactly the fmi2* functions exported (darwin64: and std's
-  two weak `@available` helpers, the one gap left, see STD_WEAK_EXPORTS), only system
+- win64 and darwin64 structurally: exactly the fmi2* functions exported, only system
   libraries imported; darwin64 one universal Mach-O with x86_64 and arm64 slices, loading only
   libSystem, install name `@rpath/<id>.dylib`, arm64 slice signed (macOS binaries cannot run
   here).
@@ -48,12 +47,10 @@ WIN64_SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "bcryptprimitive
 # libSystem only (in the dyld shared cache of every macOS): the libiconv that Rust's libc crate
 # asks for on Apple targets is unused and dropped by the linker (-dead_strip_dylibs).
 DARWIN_SYSTEM = {"/usr/lib/libSystem.B.dylib"}
-# std defines these two helpers of C code's `@available` as weak symbols; an explicit linkage
-# keeps default visibility whatever -Zdefault-visibility says, rustc's export list (which ld64
-# would apply) leaves them out, but zig's Mach-O linker ignores that list. Nothing in the binary
-# calls them; dyld's two-level namespace binds no other image to them unless it links against
-# the FMU. The one known gap of "exactly the fmi2* functions" on darwin64.
-STD_WEAK_EXPORTS = {"__isOSVersionAtLeast", "__isPlatformVersionAtLeast"}
+# std defines these two helpers of C code's `@available` as weak symbols whose explicit linkage
+# keeps default visibility; only the linker's export list (rustc's -exported_symbols_list, which
+# ld64.lld applies) keeps them in. They must not be exported.
+STD_WEAK_HELPERS = {"__isOSVersionAtLeast", "__isPlatformVersionAtLeast"}
 # Defined by the linker in every Mach-O dylib.
 DARWIN_LINKER_SYMBOLS = {"__mh_dylib_header", "___dso_handle"}
 
@@ -252,7 +249,7 @@ def test_darwin64_install_name_is_rpath_and_its_file_name(fmu):
 
 
 def test_darwin64_arm64_slice_is_signed(fmu):
-    """Apple silicon refuses to map code without a signature; zig signs the arm64 slice ad hoc, and
+    """Apple silicon refuses to map code without a signature; the linker signs the arm64 slice ad hoc, and
     nothing may change the slice after the link (the signature covers its bytes)."""
     commands = darwin_load_commands(fmu.lib["darwin64"], "arm64")
     assert any(c["cmd"] == "LC_CODE_SIGNATURE" for c in commands)
@@ -269,26 +266,25 @@ def darwin_export_trie(dylib: Path, arch: str) -> dict[str, str]:
     return {k: v for k, v in entries.items() if "_" + k not in DARWIN_LINKER_SYMBOLS}
 
 
-def test_darwin64_exports_fmi2_and_only_two_weak_std_helpers(fmu):
-    """Rust's own symbols are hidden (-Zdefault-visibility=hidden, std built with it), so the
-    symbol table and the export trie hold the fmi2* functions and, the one gap left, std's two
-    weak availability helpers (see STD_WEAK_EXPORTS): any other leak fails here."""
+def test_darwin64_exports_only_fmi2(fmu):
+    """The symbol table's external definitions and the export trie (what dyld looks symbols up
+    in) hold exactly the fmi2* functions of the linux64 binary on both slices: no Rust symbol,
+    none of std's weak availability helpers."""
     dylib = fmu.lib["darwin64"]
     fmi2 = fmi2_exports_of_linux64(fmu)
     for arch in ("x86_64", "arm64"):
-        assert darwin_exports(dylib, arch) == fmi2 | STD_WEAK_EXPORTS, arch
-        trie = darwin_export_trie(dylib, arch)
-        assert set(trie) == fmi2 | STD_WEAK_EXPORTS, arch
-        for name in STD_WEAK_EXPORTS:
-            assert "weak_def" in trie[name], (arch, name, trie[name])
+        assert darwin_exports(dylib, arch) == fmi2, arch
+        assert set(darwin_export_trie(dylib, arch)) == fmi2, arch
+        assert not STD_WEAK_HELPERS & darwin_exports(dylib, arch), arch
 
 
-@pytest.mark.xfail(strict=True, reason="std's weak __isOSVersionAtLeast/__isPlatformVersionAtLeast keep default "
-                   "visibility (explicit linkage) and zig's linker ignores rustc's export list (see STD_WEAK_EXPORTS)")
-def test_darwin64_exports_only_fmi2(fmu):
+def test_darwin64_slices_carry_unwind_tables(fmu):
+    """The FMI layer catches panics with catch_unwind, which on macOS needs the compact unwind
+    table (`__TEXT,__unwind_info`) in each slice; the link must not drop it."""
     dylib = fmu.lib["darwin64"]
     for arch in ("x86_64", "arm64"):
-        assert darwin_exports(dylib, arch) == fmi2_exports_of_linux64(fmu), arch
+        sections = objdump("--macho", f"--arch={arch}", "--section-headers", str(dylib))
+        assert "__unwind_info" in sections, (arch, sections)
 
 
 def probes() -> Path:

@@ -10,7 +10,7 @@
 //! - [`current`]: the ocean current.
 //! - [`hull`]: the submerged part of the hull near the free surface (MODEL.md 12).
 //! - [`integrate`], [`sim`]: RK4 and Dormand-Prince stepping on a fixed grid.
-//! - [`trim`], [`linearize`]: level flight and the linear subsystems.
+//! - [`trim`](mod@trim), [`linearize`]: level flight and the linear subsystems.
 
 pub mod cli;
 pub mod control;

@@ -37,7 +37,7 @@ pub fn decode<T: DeserializeOwned>(
 
 /// Checks that every floating-point number in `value` (every field, however deep, private
 /// ones included) is finite; the error names the first one that is not by its field path
-/// ("run.sim.state[3]"). A model whose state is serde data calls this on a restored state, so
+/// (`run.sim.state[3]`). A model whose state is serde data calls this on a restored state, so
 /// that no NaN or infinity hidden in a run-time field (a filter state, a limit, a metric)
 /// survives a restore. `Option::None` and enum variants without numbers pass.
 pub fn check_finite<T: Serialize>(value: &T) -> Result<(), String> {

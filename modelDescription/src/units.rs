@@ -62,7 +62,7 @@ const CONVERTED: &[(&str, &str)] = &[
 ];
 
 /// [`modelica_unit`] as a `&'static str`, for the tables' `&'static` unit fields. Panics on a
-/// text that needs converting but has no [`CONVERTED`] entry: tables are built from
+/// text that needs converting but has no `CONVERTED` entry: tables are built from
 /// constants, so that is a programming error the tables' tests catch.
 pub fn modelica_unit_static(text: &'static str) -> &'static str {
     if let Some((_, to)) = CONVERTED.iter().find(|(from, _)| *from == text) {

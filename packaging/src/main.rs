@@ -29,7 +29,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Build the FMUs and write dist/<modelIdentifier>.fmu, then smoke-check them.
+    /// Build the FMUs and write `dist/<modelIdentifier>.fmu`, then smoke-check them.
     Dist {
         /// Skip the smoke check.
         #[arg(long)]
@@ -212,22 +212,48 @@ fn all_platforms() -> Vec<String> {
 fn test() -> Result<(), String> {
     let root = root();
 
-    heading("1/6 cargo test --workspace");
+    // The habits every change keeps, checked first because they fail fastest.
+    heading("1/7 cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings");
+    let mut fmt = cargo();
+    fmt.args(["fmt", "--all", "--check"]);
+    run(fmt, "cargo fmt --all --check (run `cargo fmt --all`)")?;
+    let mut clippy = cargo();
+    clippy.args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]);
+    run(
+        clippy,
+        "cargo clippy --workspace --all-targets -- -D warnings",
+    )?;
+    let mut doc = cargo();
+    doc.args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", "-D warnings");
+    run(
+        doc,
+        "cargo doc --workspace --no-deps (RUSTDOCFLAGS=-D warnings)",
+    )?;
+
+    heading("2/7 cargo test --workspace");
     let mut t = cargo();
     t.args(["test", "--workspace"]);
     run(t, "cargo test --workspace")?;
 
-    heading("2/6 cargo xtask dist");
+    heading("3/7 cargo xtask dist");
     dist(true, &all_platforms())?;
 
-    heading("3/6 test-only win64 binaries of the platform tests (target/probes)");
+    heading("4/7 test-only win64 binaries of the platform tests (target/probes)");
     let probes = target_dir(&root).join("probes");
     cross::build_win64_probes(&root, &target_dir(&root), &probes)?;
 
-    heading("4/6 Python venv (.venv) and requirements-test.txt");
+    heading("5/7 Python venv (.venv) and requirements-test.txt");
     let python = venv::ensure_venv(&root)?;
 
-    heading("5/6 pytest tests/python");
+    heading("6/7 pytest tests/python");
     let tests = root.join("tests/python");
     let status = Command::new(&python)
         .args(["-m", "pytest"])
@@ -247,7 +273,7 @@ fn test() -> Result<(), String> {
         _ => return Err(format!("pytest failed ({status})")),
     }
 
-    heading("6/6 fmi-crate import tests (tests/fmi-import)");
+    heading("7/7 fmi-crate import tests (tests/fmi-import)");
     fmi_import::run_tests(&root, &root.join("dist"))
 }
 

@@ -78,7 +78,7 @@ pub struct Margins {
 const ZOH_MAX_NORM: f64 = 1e6;
 
 /// Zero-order-hold discretisation of x' = A x + b u over h; NaN in every entry if A h or b h
-/// is not finite or larger than [`ZOH_MAX_NORM`] (a design on it then fails).
+/// is not finite or larger than 1e6 in the 1-norm (a design on it then fails).
 pub fn zoh(a: &DMatrix<f64>, b: &DVector<f64>, h: f64) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
     let mut m = DMatrix::zeros(n + 1, n + 1);

@@ -3,7 +3,7 @@
 //!
 //! The variables and their value references are the table
 //! `model_description::tables::plant`; this crate maps them onto the library:
-//! parameters into [`VehicleParams`], [`CurrentParams`] and the start settings, inputs into
+//! parameters into [`VehicleParams`](auv_fmu::VehicleParams), [`CurrentParams`](auv_fmu::current::CurrentParams) and the start settings, inputs into
 //! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
 //! Everything physical lives in the library, so the FMU and the library give the same numbers.
 

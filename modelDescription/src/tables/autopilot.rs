@@ -55,7 +55,7 @@ pub mod vr {
     pub const LOS_LOOKAHEAD: u32 = 314;
     /// AUVAutopilot only: speed of the design trim in `references` guidance.
     pub const DESIGN_SPEED: u32 = 316;
-    /// The gains: GAINS[i] has vr GAINS + i.
+    /// The gains: `GAINS[i]` has vr `GAINS + i`.
     pub const GAINS: u32 = 400;
     // Integer / Enumeration.
     pub const CONTROLLER: u32 = 10;

@@ -52,7 +52,7 @@ pub mod vr {
     pub const QUAT: u32 = 40;
     /// The 13 derivatives der(x) .. der(r), in state order.
     pub const DER: u32 = 50;
-    /// The vehicle parameters: FIELDS[i] has vr VEHICLE + i.
+    /// The vehicle parameters: `FIELDS[i]` has vr `VEHICLE + i`.
     pub const VEHICLE: u32 = 100;
     /// Current model: U_c0, alpha_c, beta_c, zeta, mu_mean, sigma.
     pub const CURRENT: u32 = 200;

@@ -248,18 +248,22 @@ impl Plant {
         let m = p.m;
         let (x_g, y_g, z_g) = (p.x_g, p.y_g, p.z_g);
 
-        // Propeller (paper eqs. exprop, ekprop; MODEL.md 6: n|n| so reverse thrust is reverse).
-        let n = c.n_rpm / 60.0;
-        let x_prop = (p.a1 * n * n.abs() + p.a2 * n + p.a3) * prop;
-        let k_prop = (p.b1 * n * n.abs() + p.b2 * n + p.b3) * prop;
+        let (x_prop, k_prop) = self.propeller(c.n_rpm, u);
+        let (x_prop, k_prop) = (x_prop * prop, k_prop * prop);
 
         // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
+        // The pair factor is 1 for the paper's sum and 1/2 for the mean (MODEL.md 12); x * 1.0
+        // is exact, so the paper's form is unchanged bit for bit.
+        let pair = if p.fin_pair_mean != 0.0 { 0.5 } else { 1.0 };
         let uu = u * u.abs();
         let (ds1, ds2) = (c.delta_s1 * fins[0], c.delta_s2 * fins[1]);
         let (dr1, dr2) = (c.delta_r1 * fins[2], c.delta_r2 * fins[3]);
-        let delta_s = ds1 + ds2;
-        let delta_r = dr1 + dr2;
-        let delta_roll = (ds1 - ds2) + (dr1 - dr2);
+        let delta_s = (ds1 + ds2) * pair;
+        let delta_r = (dr1 + dr2) * pair;
+        let delta_roll = ((ds1 - ds2) + (dr1 - dr2)) * pair;
+        // Fin roll damping K_up u_r p (MODEL.md 12), lost with the fins' mean immersion.
+        let fin_wet = (fins[0] + fins[1] + fins[2] + fins[3]) * 0.25;
+        let k_fin_damping = p.K_up * u * pr * fin_wet;
 
         // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
         // sign errors in K and N).
@@ -300,7 +304,9 @@ impl Plant {
             + p.Z_rp * r * pr
             + p.Z_uw * u * w
             + p.Z_uuds * uu * delta_s;
-        let k = k_hs + p.K_pp * pr * pr.abs() + k_prop + p.K_uudroll * uu * delta_roll;
+        // K_up is 0 in the paper: the added term is +-0 and leaves the sum's bits as they were.
+        let k =
+            k_hs + p.K_pp * pr * pr.abs() + k_prop + p.K_uudroll * uu * delta_roll + k_fin_damping;
         let mm = m_hs
             + p.M_ww * w * w.abs()
             + p.M_qq * q * q.abs()
@@ -329,6 +335,58 @@ impl Plant {
             (p.Iyy - p.Ixx) * pr * q + m * (x_g * (-w * pr + u * r) - y_g * (-v * r + w * q)),
         );
         self.mass_inverse * (Vector6::new(x, y, z, k, mm, nn) - rb)
+    }
+
+    /// Propeller thrust along body x (N, as the hull feels it) and torque on the vehicle about
+    /// body x (N m) for `n_rpm` and the surge speed through the water `u_r` (m/s), fully
+    /// submerged.
+    ///
+    /// - `prop_model` 0 (default): the paper's eqs. exprop, ekprop, T = a1 n|n| + a2 n + a3,
+    ///   K = b1 n|n| + b2 n + b3 (MODEL.md 6: n|n| so reverse thrust is reverse).
+    /// - `prop_model` 1 (MODEL.md 12): open-water curves, linear in the advance ratio
+    ///   J = u_a / (n D), u_a = (1 - w) u_r (Fossen's remus100 after Allen et al. 2000):
+    ///   T = rho n^2 D^4 (K_T0 + K_TJ J), Q = rho n^2 D^5 (K_Q0 + K_QJ J), written as
+    ///   rho D^4 (K_T0 n^2 + K_TJ u_a n / D) so that n = 0 needs no division. The hull feels
+    ///   (1 - t) T. u_a is taken >= 0 (the fit covers J in [0, 0.66]). Astern (n < 0) the
+    ///   thrust is prop_reverse rho D^4 K_T0 n|n| and the torque rho D^5 K_Q0 n|n|. The torque
+    ///   on the vehicle is -Q sign(n): the same hand as the paper's b1 < 0 (phi < 0 at trim).
+    #[inline(always)]
+    pub fn propeller(&self, n_rpm: f64, u_r: f64) -> (f64, f64) {
+        let p = &self.params;
+        let n = n_rpm / 60.0;
+        if p.prop_model == 0.0 {
+            return (
+                p.a1 * n * n.abs() + p.a2 * n + p.a3,
+                p.b1 * n * n.abs() + p.b2 * n + p.b3,
+            );
+        }
+        let d = p.prop_D;
+        let d4 = p.rho * d * d * d * d;
+        let nn = n * n.abs();
+        if n > 0.0 {
+            let ua_over_d = (1.0 - p.prop_wake) * u_r.max(0.0) / d;
+            let thrust = d4 * (p.K_T0 * nn + p.K_TJ * ua_over_d * n);
+            let torque = d4 * d * (p.K_Q0 * nn + p.K_QJ * ua_over_d * n);
+            ((1.0 - p.prop_thrust_deduction) * thrust, -torque)
+        } else {
+            let thrust = p.prop_reverse * d4 * p.K_T0 * nn;
+            let torque = d4 * d * p.K_Q0 * nn;
+            ((1.0 - p.prop_thrust_deduction) * thrust, -torque)
+        }
+    }
+
+    /// Shaft power, W: 2 pi n Q with Q the shaft torque (the reaction of the torque on the
+    /// vehicle, [`Plant::propeller`]), scaled by the propeller's immersion `prop` (0..1).
+    /// Positive when the motor drives the propeller; negative if the flow drives it (J past
+    /// the curve's zero of K_Q).
+    pub fn shaft_power(&self, n_rpm: f64, u_r: f64, prop: f64) -> f64 {
+        let (_, torque_on_vehicle) = self.propeller(n_rpm, u_r);
+        -2.0 * std::f64::consts::PI * (n_rpm / 60.0) * torque_on_vehicle * prop
+    }
+
+    /// Propeller thrust as the hull feels it, N, fully submerged (tow power = thrust * u_r).
+    pub fn thrust(&self, n_rpm: f64, u_r: f64) -> f64 {
+        self.propeller(n_rpm, u_r).0
     }
 
     /// The accelerations with the CB at `depth_m` (NED z, m): deep-water model unless part
@@ -389,6 +447,14 @@ impl Plant {
         } else {
             self.hull.immersion(depth_m, down)
         }
+    }
+
+    /// Whether nothing of the vehicle can be out of the water with the CB at `depth_m` (always
+    /// true with the free surface off): the immersion is then [`Immersion::FULL`] without
+    /// looking at the attitude.
+    #[inline]
+    pub fn clear_of_surface(&self, depth_m: f64) -> bool {
+        depth_m > self.surface_clear_depth
     }
 
     /// The hull's station model (MODEL.md 12).

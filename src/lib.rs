@@ -11,6 +11,7 @@
 //! - [`hull`]: the submerged part of the hull near the free surface (MODEL.md 12).
 //! - [`integrate`], [`sim`]: RK4 and Dormand-Prince stepping on a fixed grid.
 //! - [`trim`], [`linearize`]: level flight and the linear subsystems.
+//! - [`profile`]: named parameter sets (the paper's, and the consistent `remus100`).
 
 pub mod cli;
 pub mod control;
@@ -25,6 +26,7 @@ pub mod kinematics;
 pub mod linearize;
 pub mod mission;
 pub mod params;
+pub mod profile;
 pub mod sim;
 pub mod trim;
 

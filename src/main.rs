@@ -19,6 +19,11 @@ struct Cli {
     /// Vehicle parameter file (TOML, as written by `auv-fmu params --dump`); defaults otherwise.
     #[arg(long, global = true)]
     params: Option<PathBuf>,
+    /// Named parameter profile: `paper` (the default set) or `remus100` (MODEL.md 12: mean fin
+    /// pairs, fin roll damping, X_qq = -1.93, open-water propeller curves;
+    /// profiles/remus100.toml).
+    #[arg(long, global = true, conflicts_with = "params")]
+    profile: Option<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -130,7 +135,10 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             VehicleParams::from_toml(&text)?
         }
-        None => VehicleParams::default(),
+        None => match &cli.profile {
+            Some(name) => auv_fmu::profile::named(name)?,
+            None => VehicleParams::default(),
+        },
     };
     match cli.command {
         Command::Trim { speed, json } => {

@@ -100,8 +100,10 @@ pub struct MissionSummary {
     pub depth_error_max_after_60s: f64,
     /// Mission time when the end of the last leg was passed, s (None: not completed).
     pub time_to_complete: Option<f64>,
-    /// Integral of |thrust * u_r| dt, J.
+    /// Integral of |thrust * u_r| dt, J (tow energy).
     pub energy: f64,
+    /// Shaft energy, the integral of 2 pi n Q dt, J (what the motor delivers; MODEL.md 12).
+    pub shaft_energy: f64,
     /// Largest fin command sent to the plant, rad.
     pub max_fin: f64,
     /// Largest fin demand before the clamp, rad.
@@ -322,8 +324,8 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
             saturated_steps += 1;
         }
         max_rpm = max_rpm.max(c.n_rpm.abs());
-        let ns = c.n_rpm / 60.0;
-        let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
+        // The plant's propeller model (paper: a1 n|n| + a2 n + a3; MODEL.md 12 curves).
+        let thrust = cl.sim.plant().thrust(c.n_rpm, y.nu_r[0]);
         energy += (thrust * y.nu_r[0]).abs() * dt;
         if cfg.record_every > 0 && steps % cfg.record_every == 0 {
             trajectory.push(Sample {
@@ -362,6 +364,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
         depth_error_max_after_60s: depth_max,
         time_to_complete,
         energy,
+        shaft_energy: cl.sim.shaft_energy(),
         max_fin,
         max_fin_demand: max_demand,
         fin_saturation_fraction: saturated_steps as f64 / n,

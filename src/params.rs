@@ -236,6 +236,38 @@ parameter_sheet! {
     water_depth: "m" = 0.0;
     /// Depth rating, m (REMUS 100: 100 m). Deeper is a warning through the FMI logger, once.
     depth_rating: "m" = 100.0;
+
+    // --- Physically consistent alternatives (MODEL.md 12; issue 11). Every default is the
+    // paper's choice, so the default model is unchanged bit for bit; the `remus100` profile
+    // (profiles/remus100.toml, crate::profile) sets them all. ---
+    /// Fin-pair form: 0 the paper's sum Y_uudr u|u| (delta_r1 + delta_r2) (its trim table
+    /// needs it), 1 the mean (delta_r1 + delta_r2)/2, with K_uudroll on delta_roll/2 (MODEL.md
+    /// 12: Prestero's Y_uudr, Z_uuds, M_uuds, N_uudr are the pair's derivative for one angle).
+    fin_pair_mean: "1" = 0.0;
+    /// Roll damping of the fins K_{up} (roll moment K_up u_r p), kg m/rad. 0 in the paper;
+    /// the remus100 profile derives it from the fins' lift slope and span (crate::profile).
+    K_up: "kg.m/rad" = 0.0;
+    /// Propeller model: 0 the paper's a1 n|n| + a2 n + a3 (torque b1..b3), 1 the open-water
+    /// curves T = rho n^2 D^4 K_T(J), Q = rho n^2 D^5 K_Q(J) of REMUS 100 (MODEL.md 12).
+    prop_model: "1" = 0.0;
+    /// Propeller diameter D, m (REMUS 100: 5.5 in; Allen et al. 2000 after Fossen's remus100).
+    prop_D: "m" = 0.14;
+    /// Thrust coefficient K_T at J = 0 (Wageningen B3-71.8 fit of Allen et al. 2000, Fossen).
+    K_T0: "1" = 0.4566;
+    /// Slope dK_T/dJ (linear from K_T = 0.4566 at J = 0 to 0.1798 at J = 0.6632, Fossen).
+    K_TJ: "1" = (0.1798 - 0.4566) / 0.6632;
+    /// Torque coefficient K_Q at J = 0 (Fossen's remus100 after Allen et al. 2000).
+    K_Q0: "1" = 0.0700;
+    /// Slope dK_Q/dJ (linear from K_Q = 0.0700 at J = 0 to 0.0312 at J = 0.6632, Fossen).
+    K_QJ: "1" = (0.0312 - 0.0700) / 0.6632;
+    /// Wake fraction w: advance speed u_a = (1 - w) u_r (Fossen's remus100: 0.056).
+    prop_wake: "1" = 0.056;
+    /// Thrust deduction t: the hull feels (1 - t) T (Fossen's remus100: 0.1).
+    prop_thrust_deduction: "1" = 0.1;
+    /// Astern thrust as a fraction of the J = 0 ahead thrust at the same |n|, for n < 0: a
+    /// propeller shaped for ahead thrust is weaker astern (remus100 profile: 0.6, an
+    /// assumption; no REMUS astern measurement is published that we know of).
+    prop_reverse: "1" = 1.0;
 }
 
 impl VehicleParams {
@@ -289,6 +321,60 @@ impl VehicleParams {
             return Err(ModelError::invalid(
                 "free_surface",
                 format!("must be 0 (off) or 1 (on), got {}", self.free_surface),
+            ));
+        }
+        for (name, value) in [
+            ("fin_pair_mean", self.fin_pair_mean),
+            ("prop_model", self.prop_model),
+        ] {
+            if value != 0.0 && value != 1.0 {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("must be 0 (the paper's form) or 1, got {value}"),
+                ));
+            }
+        }
+        if self.K_up > 0.0 {
+            return Err(ModelError::invalid(
+                "K_up",
+                format!(
+                    "must be <= 0 kg m/rad (fins damp the roll, they cannot drive it), got {}",
+                    self.K_up
+                ),
+            ));
+        }
+        if !(self.prop_D > 0.0 && self.prop_D <= 1.0) {
+            return Err(ModelError::invalid(
+                "prop_D",
+                format!("must be in (0, 1] m, got {}", self.prop_D),
+            ));
+        }
+        for (name, value) in [("K_T0", self.K_T0), ("K_Q0", self.K_Q0)] {
+            if !(0.0..=2.0).contains(&value) {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("must be in [0, 2] (an open-water coefficient at J = 0), got {value}"),
+                ));
+            }
+        }
+        for (name, value) in [
+            ("prop_wake", self.prop_wake),
+            ("prop_thrust_deduction", self.prop_thrust_deduction),
+        ] {
+            if !(0.0..1.0).contains(&value) {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("must be in [0, 1), got {value}"),
+                ));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.prop_reverse) {
+            return Err(ModelError::invalid(
+                "prop_reverse",
+                format!(
+                    "must be in [0, 1] (astern thrust as a fraction of ahead), got {}",
+                    self.prop_reverse
+                ),
             ));
         }
         for (name, value) in [

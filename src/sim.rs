@@ -120,6 +120,10 @@ pub struct Simulator {
     controls: Controls,
     /// Current added from outside (an ocean-model FMU), NED, m/s.
     current_input_ned: Vector3<f64>,
+    /// Shaft energy since the start, J: the integral of [`Simulator::shaft_power`], by the
+    /// trapezoidal rule over each internal step (exact for the paper's propeller, whose power
+    /// depends on n only; second order in h for the open-water curves, MODEL.md 12).
+    shaft_energy: f64,
 }
 
 impl Simulator {
@@ -143,6 +147,7 @@ impl Simulator {
             grid_index: 0,
             controls: Controls::default(),
             current_input_ned: Vector3::zeros(),
+            shaft_energy: 0.0,
         })
     }
 
@@ -165,6 +170,7 @@ impl Simulator {
             ("current_north", self.current_input_ned[0]),
             ("current_east", self.current_input_ned[1]),
             ("current_down", self.current_input_ned[2]),
+            ("shaft_energy", self.shaft_energy),
         ];
         for (name, value) in finite {
             if !value.is_finite() {
@@ -231,7 +237,29 @@ impl Simulator {
         self.state = state;
     }
 
-    /// Total current acting now, NED, m/s.
+    /// Shaft power now, W (2 pi n Q, [`Plant::shaft_power`]), with the held command clamped to
+    /// its limit and the propeller's immersion (MODEL.md 12).
+    pub fn shaft_power(&self) -> f64 {
+        self.shaft_power_at(&self.state)
+    }
+
+    /// Shaft energy since the start, J (the integral of the shaft power).
+    pub fn shaft_energy(&self) -> f64 {
+        self.shaft_energy
+    }
+
+    fn shaft_power_at(&self, state: &State) -> f64 {
+        let (c, _) = self.controls.clamped(self.plant.params());
+        let prop = if self.plant.clear_of_surface(state[2]) {
+            1.0
+        } else {
+            let q = Vector4::new(state[3], state[4], state[5], state[6]);
+            let down = crate::dynamics::down_in_body(&rotation_from_quaternion(&q));
+            self.plant.immersion(state[2], &down).propeller
+        };
+        self.plant.shaft_power(c.n_rpm, state[NU_START_QUAT], prop)
+    }
+
     /// Immersion of hull, fins and propeller at the state (MODEL.md 12).
     pub fn immersion(&self) -> crate::hull::Immersion {
         let (depth, down) = self.depth_and_down();
@@ -256,6 +284,7 @@ impl Simulator {
         (s[2], crate::dynamics::down_in_body(&rot))
     }
 
+    /// Total current acting now, NED, m/s.
     pub fn current_ned(&self) -> Vector3<f64> {
         self.current.velocity_ned() + self.current_input_ned
     }
@@ -342,6 +371,9 @@ impl Simulator {
             ModelError::BlowUp(m) => ModelError::BlowUp(format!("{m} at t = {:.6} s", self.t + dt)),
             other => other,
         })?;
+        let power_before = self.shaft_power_at(&self.state);
+        let power_after = self.shaft_power_at(&next);
+        self.shaft_energy += 0.5 * (power_before + power_after) * dt;
         self.state = next;
         Ok(())
     }

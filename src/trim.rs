@@ -133,8 +133,26 @@ pub fn trim(plant: &Plant, speed: f64) -> Result<Trim, ModelError> {
     }
     let p = plant.params();
     // Start from the drag balance a1 n^2 = -X_uu U^2; the other unknowns start level.
-    let n0 = if p.a1 > 0.0 {
-        (-p.X_uu * speed * speed / p.a1).max(0.0).sqrt()
+    let drag = -p.X_uu * speed * speed;
+    let n0 = if p.prop_model != 0.0 {
+        // Open-water curves (MODEL.md 12): thrust grows with n at a fixed speed, so bisect
+        // thrust(n, U) = drag on [0, rpm_limit] (the limit itself if even that is short).
+        let (mut lo, mut hi) = (0.0, p.rpm_limit);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if plant.thrust(mid, speed) < drag {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if plant.thrust(hi, speed) < drag {
+            f64::INFINITY
+        } else {
+            hi / 60.0
+        }
+    } else if p.a1 > 0.0 {
+        (drag / p.a1).max(0.0).sqrt()
     } else {
         0.0
     };

@@ -51,6 +51,7 @@ const CONVERTED: &[(&str, &str)] = &[
     ("kg.m^2/rad", "kg.m2/rad"),
     ("kg.m^2/rad^2", "kg.m2/rad2"),
     ("kg.m^2/s^2", "kg.m2/s2"),
+    ("kg.m^2/s^3", "kg.m2/s3"),
     ("kg/m/rad", "kg/(m.rad)"),
     ("kg/m^3", "kg/m3"),
     ("m/s^2", "m/s2"),

@@ -151,9 +151,9 @@ impl MissionRun {
                     .depth_error_max_after_60s
                     .max((y.position[2] - depth).abs());
             }
-            let p = &self.vehicle;
-            let ns = c.n_rpm / 60.0;
-            let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
+            // The plant's own propeller model (the paper's a1 n|n| + ... by default, the
+            // open-water curves with prop_model = 1; MODEL.md 12).
+            let thrust = self.cl.sim.plant().thrust(c.n_rpm, y.nu_r[0]);
             self.energy += (thrust * y.nu_r[0]).abs() * dt;
             self.steps += 1;
         }
@@ -220,7 +220,7 @@ pub struct MissionModel {
 }
 
 /// Bumped whenever the serialised layout of [`MissionModel`] changes.
-const STATE_FORMAT: u32 = 2;
+const STATE_FORMAT: u32 = 3;
 
 impl MissionModel {
     /// An instance at its start values (what fmi2Instantiate makes).
@@ -286,6 +286,8 @@ impl Model for MissionModel {
             plant_vr::CURRENT_SPEED => y().current_speed,
             plant_vr::IMMERSED_FRACTION => r.cl.sim.immersion().volume_fraction,
             plant_vr::ALTITUDE => r.cl.sim.altitude(),
+            plant_vr::SHAFT_POWER => r.cl.sim.shaft_power(),
+            plant_vr::SHAFT_ENERGY => r.cl.sim.shaft_energy(),
             vr::N_PROP => c.n_rpm,
             vr::DELTA_S1 => c.delta_s1,
             vr::DELTA_S2 => c.delta_s2,

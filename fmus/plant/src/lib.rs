@@ -77,7 +77,7 @@ pub struct PlantModel {
 }
 
 /// Bumped whenever the serialised layout of [`PlantModel`] changes.
-const STATE_FORMAT: u32 = 2;
+const STATE_FORMAT: u32 = 3;
 
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
@@ -308,6 +308,11 @@ impl Model for PlantModel {
             vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
             vr::IMMERSED_FRACTION => self.immersion()?.volume_fraction,
             vr::ALTITUDE => self.running()?.sim.altitude(),
+            vr::SHAFT_POWER => {
+                self.apply_inputs()?;
+                self.running()?.sim.shaft_power()
+            }
+            vr::SHAFT_ENERGY => self.running()?.sim.shaft_energy(),
             q if (vr::QUAT..vr::QUAT + 4).contains(&q) => {
                 self.state_value(3 + (q - vr::QUAT) as usize)?
             }

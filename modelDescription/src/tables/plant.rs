@@ -48,6 +48,9 @@ pub mod vr {
     /// Free surface and seabed (MODEL.md 12).
     pub const IMMERSED_FRACTION: u32 = 32;
     pub const ALTITUDE: u32 = 33;
+    /// Propeller shaft power and energy (MODEL.md 12).
+    pub const SHAFT_POWER: u32 = 36;
+    pub const SHAFT_ENERGY: u32 = 37;
     /// The quaternion states quat.w, quat.x, quat.y, quat.z (locals).
     pub const QUAT: u32 = 40;
     /// The 13 derivatives der(x) .. der(r), in state order.
@@ -161,6 +164,13 @@ fn with_min(mut v: Variable, lo: f64) -> Variable {
     v
 }
 
+fn with_max(mut v: Variable, hi: f64) -> Variable {
+    if let Kind::Real { max, .. } = &mut v.kind {
+        *max = Some(hi);
+    }
+    v
+}
+
 fn with_range(mut v: Variable, lo: f64, hi: f64) -> Variable {
     if let Kind::Real { min, max, .. } = &mut v.kind {
         *min = Some(lo);
@@ -204,6 +214,12 @@ fn vehicle_source(name: &str) -> &'static str {
         "a1" | "a2" | "a3" => "paper eq. (30); model note 6",
         "b1" | "b2" | "b3" => "paper eq. (31); model note 6",
         "fin_limit" | "rpm_limit" => "model note 6",
+        "fin_pair_mean" | "prop_model" => "model note 12 (0: the paper's form)",
+        "K_up" => "model note 12 (remus100 profile: fin strip theory)",
+        "prop_D" | "K_T0" | "K_TJ" | "K_Q0" | "K_QJ" | "prop_wake" | "prop_thrust_deduction" => {
+            "Fossen's remus100 after Allen et al. 2000 (model note 12)"
+        }
+        "prop_reverse" => "model note 12 (remus100 profile: 0.6, an assumption)",
         _ => "paper Table 7 (Prestero 2001)",
     }
 }
@@ -241,9 +257,17 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
     );
     let v = sourced(v, vehicle_source(info.name));
     if POSITIVE.contains(&info.name) {
-        with_min(v, f64::MIN_POSITIVE)
-    } else {
-        v
+        return with_min(v, f64::MIN_POSITIVE);
+    }
+    // The ranges the library's validation enforces (MODEL.md 12), declared so that a master
+    // sees them; values inside still pass the library's own checks.
+    match info.name {
+        "fin_pair_mean" | "prop_model" | "prop_reverse" => with_range(v, 0.0, 1.0),
+        "K_up" => with_max(v, 0.0),
+        "prop_D" => with_range(v, f64::MIN_POSITIVE, 1.0),
+        "K_T0" | "K_Q0" => with_range(v, 0.0, 2.0),
+        "prop_wake" | "prop_thrust_deduction" => with_range(v, 0.0, 0.999),
+        _ => v,
     }
 }
 
@@ -538,6 +562,28 @@ fn variables() -> Vec<Variable> {
             ),
             "model note 12",
         ),
+        sourced(
+            real(
+                "shaft_power",
+                vr::SHAFT_POWER,
+                Output,
+                "kg.m^2/s^3",
+                Start::None,
+                "Propeller shaft power, W: 2 pi n Q (Q the shaft torque of the propeller model, scaled by its immersion)",
+            ),
+            "model note 12",
+        ),
+        sourced(
+            real(
+                "shaft_energy",
+                vr::SHAFT_ENERGY,
+                Output,
+                "kg.m^2/s^2",
+                Start::None,
+                "Shaft energy since the start, J: the integral of shaft_power (Co-Simulation; stays 0 in Model Exchange: integrate shaft_power in the master)",
+            ),
+            "model note 12",
+        ),
     ];
     v.push(Variable {
         name: "surfaced",
@@ -754,6 +800,12 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         dep(vr::IMMERSED_FRACTION, join(&[&[vr::Z], &quat])),
         dep(vr::ALTITUDE, join(&[&[vr::Z]])),
         dep(vr::SURFACED, join(&[&[vr::Z], &quat])),
+        dep(
+            vr::SHAFT_POWER,
+            join(&[&[vr::Z], &quat, &[vr::U_R, vr::N_PROP]]),
+        ),
+        // Accumulated over the steps: no direct dependence on the present states or inputs.
+        dep(vr::SHAFT_ENERGY, Some(vec![])),
     ];
     let mut derivatives = vec![];
     for i in 0..3 {

@@ -182,9 +182,53 @@ const PLANT_STEP_NOTE: &str =
     fixed-step Model Exchange solver needs (explicit Euler is unstable on the roll mode above \
     1.5 ms, RK4 inaccurate above 0.01 s)";
 
+/// The parameter sets shipped beside the system, under `resources/` (not bound by default:
+/// the system runs the paper's vehicle; bind one to the `plant` component to use it).
+pub const PARAMETER_SETS: [&str; 1] = ["remus100"];
+
+/// The plant parameters of a named profile (`auv_fmu::profile`) that differ from the FMU's
+/// start values, as (name, value), in the plant table's order.
+pub fn profile_values(profile: &str) -> Result<Vec<(&'static str, f64)>, String> {
+    let params = auv_fmu::profile::named(profile).map_err(|e| e.to_string())?;
+    let defaults = auv_fmu::VehicleParams::default();
+    Ok(auv_fmu::params::FIELDS
+        .iter()
+        .filter_map(|f| {
+            let value = params.get(f.name)?;
+            (value.to_bits() != defaults.get(f.name)?.to_bits()).then_some((f.name, value))
+        })
+        .collect())
+}
+
+/// `resources/<profile>.ssv` (SSP 1.0 parameter values): the profile's plant parameters by
+/// their AUVPlant variable names, for a ParameterBinding on the `plant` component.
+pub fn ssv_xml(profile: &str) -> Result<String, String> {
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    x.push_str(&format!(
+        "<ssv:ParameterSet xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" \
+         name=\"{profile}\">\n  <ssv:Parameters>\n"
+    ));
+    for (name, value) in profile_values(profile)? {
+        x.push_str(&format!(
+            "    <ssv:Parameter name=\"{}\"><ssv:Real value=\"{}\"/></ssv:Parameter>\n",
+            html_escape(name),
+            format_f64(value)
+        ));
+    }
+    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+    Ok(x)
+}
+
 /// Writes `<dist>/AUVSystem.ssp` from the FMUs already in `dist`.
 pub fn write_ssp(dist: &Path) -> Result<PathBuf, String> {
     let mut entries = vec![("SystemStructure.ssd".to_string(), ssd_xml().into_bytes())];
+    for profile in PARAMETER_SETS {
+        entries.push((
+            format!("resources/{profile}.ssv"),
+            ssv_xml(profile)?.into_bytes(),
+        ));
+    }
     for t in [plant_table(), autopilot_table()] {
         let fmu = dist.join(format!("{}.fmu", t.model_identifier));
         let bytes = std::fs::read(&fmu)
@@ -237,6 +281,29 @@ mod tests {
             assert_eq!(s.kind, e.kind, "{}: type and unit", s.name);
         }
         assert_eq!(cons.len(), 5 + MEASUREMENTS.len());
+    }
+
+    #[test]
+    fn remus100_parameter_set_names_plant_parameters_with_the_profile_values() {
+        let x = ssv_xml("remus100").unwrap();
+        let profile = auv_fmu::profile::named("remus100").unwrap();
+        let values = profile_values("remus100").unwrap();
+        // The four choices of MODEL.md 12 are all in it, and nothing that is a default.
+        for name in ["fin_pair_mean", "K_up", "X_qq", "prop_model", "prop_reverse"] {
+            assert!(values.iter().any(|(n, _)| *n == name), "{name}");
+        }
+        for (name, value) in &values {
+            let v = by_name(plant_table(), name).expect("a plant variable");
+            assert_eq!(v.causality, Causality::Parameter, "{name}");
+            assert_eq!(Some(*value), profile.get(name));
+            assert!(x.contains(&format!(
+                "<ssv:Parameter name=\"{name}\"><ssv:Real value=\"{}\"/></ssv:Parameter>",
+                format_f64(*value)
+            )));
+            // The value written reads back exactly.
+            assert_eq!(format_f64(*value).parse::<f64>().unwrap(), *value, "{name}");
+        }
+        assert!(ssv_xml("no-such-profile").is_err());
     }
 
     #[test]

@@ -289,7 +289,13 @@ mod tests {
         let profile = auv_fmu::profile::named("remus100").unwrap();
         let values = profile_values("remus100").unwrap();
         // The four choices of MODEL.md 12 are all in it, and nothing that is a default.
-        for name in ["fin_pair_mean", "K_up", "X_qq", "prop_model", "prop_reverse"] {
+        for name in [
+            "fin_pair_mean",
+            "K_up",
+            "X_qq",
+            "prop_model",
+            "prop_reverse",
+        ] {
             assert!(values.iter().any(|(n, _)| *n == name), "{name}");
         }
         for (name, value) in &values {

@@ -590,3 +590,84 @@ impl Model for PlantModel {
 }
 
 fmi2::export_fmi2!(PlantModel);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn var(name: &str) -> Var {
+        let (index, def) = plant_table()
+            .variables
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.name == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        Var {
+            index,
+            vr: def.vr,
+            def,
+        }
+    }
+
+    fn plant() -> PlantModel {
+        PlantModel::new(&InstanceInfo {
+            instance_name: "test".into(),
+            fmu_type: FmuType::CoSimulation,
+            resource_location: None,
+            resource_dir: None,
+            visible: false,
+            logging_on: false,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_state_of_the_previous_format_is_refused_and_the_instance_kept() {
+        let mut m = plant();
+        m.set_real(var("z0"), 12.0).unwrap();
+        let mut old = Model::serialize(&m);
+        old[..4].copy_from_slice(&(STATE_FORMAT - 1).to_le_bytes());
+        let mut other = plant();
+        let e = other.deserialize(&old).unwrap_err().to_string();
+        assert!(e.contains(&format!("format {}", STATE_FORMAT - 1)), "{e}");
+        assert_eq!(other.get_real(var("z0")).unwrap(), 0.0);
+        // Truncated bytes of this format: refused too; whole bytes restore.
+        let good = Model::serialize(&m);
+        assert!(other.deserialize(&good[..good.len() - 3]).is_err());
+        other.deserialize(&good).unwrap();
+        assert_eq!(other.get_real(var("z0")).unwrap(), 12.0);
+    }
+
+    #[test]
+    fn profile_parameters_are_settable_and_checked() {
+        let mut m = plant();
+        for (name, value) in [
+            ("fin_pair_mean", 1.0),
+            ("K_up", -0.19),
+            ("prop_model", 1.0),
+            ("prop_reverse", 0.6),
+        ] {
+            m.set_real(var(name), value).unwrap();
+            assert_eq!(m.get_real(var(name)).unwrap(), value, "{name}");
+        }
+        for (name, value) in [
+            ("K_up", f64::NAN),
+            ("K_up", 0.5),
+            ("fin_pair_mean", 0.5),
+            ("prop_wake", 1.0),
+            ("prop_D", -1.0),
+        ] {
+            let before = m.get_real(var(name)).unwrap();
+            let e = m.set_real(var(name), value).unwrap_err().to_string();
+            assert!(e.contains(name), "{name} = {value}: {e}");
+            assert_eq!(m.get_real(var(name)).unwrap().to_bits(), before.to_bits());
+        }
+        // The curve propeller at its trim: shaft power from the outputs, no energy yet (the
+        // stepping is tests/python/test_profile_fmu.py's, with a master's logger).
+        let n = m.get_real(var("trim.n_prop")).unwrap();
+        m.set_real(var("n_prop"), n).unwrap();
+        let power = m.get_real(var("shaft_power")).unwrap();
+        assert!(power > 0.0 && power < 200.0, "{power} W");
+        assert_eq!(m.get_real(var("shaft_energy")).unwrap(), 0.0);
+    }
+}

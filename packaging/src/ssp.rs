@@ -200,8 +200,9 @@ pub fn profile_values(profile: &str) -> Result<Vec<(&'static str, f64)>, String>
         .collect())
 }
 
-/// `resources/<profile>.ssv` (SSP 1.0 parameter values): the profile's plant parameters by
-/// their AUVPlant variable names, for a ParameterBinding on the `plant` component.
+/// `resources/<profile>.ssv` (SSP 1.0 parameter values): the profile's plant parameters,
+/// named relative to the system (`plant.K_up`), so the set fits a ParameterBinding on the
+/// system and fmpy's `simulate_ssp(..., parameter_set=read_ssv(ssp, "resources/remus100.ssv"))`.
 pub fn ssv_xml(profile: &str) -> Result<String, String> {
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x.push_str(&format!(
@@ -211,7 +212,7 @@ pub fn ssv_xml(profile: &str) -> Result<String, String> {
     ));
     for (name, value) in profile_values(profile)? {
         x.push_str(&format!(
-            "    <ssv:Parameter name=\"{}\"><ssv:Real value=\"{}\"/></ssv:Parameter>\n",
+            "    <ssv:Parameter name=\"{PLANT}.{}\"><ssv:Real value=\"{}\"/></ssv:Parameter>\n",
             html_escape(name),
             format_f64(value)
         ));
@@ -303,7 +304,7 @@ mod tests {
             assert_eq!(v.causality, Causality::Parameter, "{name}");
             assert_eq!(Some(*value), profile.get(name));
             assert!(x.contains(&format!(
-                "<ssv:Parameter name=\"{name}\"><ssv:Real value=\"{}\"/></ssv:Parameter>",
+                "<ssv:Parameter name=\"{PLANT}.{name}\"><ssv:Real value=\"{}\"/></ssv:Parameter>",
                 format_f64(*value)
             )));
             // The value written reads back exactly.

@@ -345,3 +345,21 @@ fn invalid_profile_parameters_are_refused_naming_the_field() {
     let e = VehicleParams::from_toml(text).unwrap_err().to_string();
     assert!(e.contains("prop_reverse"), "{e}");
 }
+
+#[test]
+fn documented_start_values_are_the_profile() {
+    // docs/remus100-profile.md lists the FMU start values by hand: every field the profile
+    // changes must be there with its exact value, and nothing else.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/remus100-profile.md"
+    ))
+    .unwrap();
+    let d = VehicleParams::default();
+    let p = profile::named("remus100").unwrap();
+    for f in auv_fmu::params::FIELDS {
+        let row = format!("| `{}` | {:?} |", f.name, p.get(f.name).unwrap());
+        let changed = p.get(f.name) != d.get(f.name);
+        assert_eq!(text.contains(&row), changed, "{row}");
+    }
+}

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import read_ssd
+from fmpy.ssp.ssd import read_ssd, read_ssv
 
 import coupled
 
@@ -53,12 +53,15 @@ def models(ssp):
 
 def test_archive_layout_and_schema(ssp, dist_dir):
     with zipfile.ZipFile(ssp) as zf:
-        assert zf.namelist() == ["SystemStructure.ssd", "resources/AUVPlant.fmu", "resources/AUVAutopilot.fmu"]
+        assert zf.namelist() == ["SystemStructure.ssd", "resources/remus100.ssv", "resources/AUVPlant.fmu",
+                                 "resources/AUVAutopilot.fmu"]
         for name in ["AUVPlant", "AUVAutopilot"]:
             assert zf.read(f"resources/{name}.fmu") == (dist_dir / f"{name}.fmu").read_bytes()
     ssd = read_ssd(str(ssp))  # validates against SystemStructureDescription.xsd (SSP 1.0)
     assert ssd.version == "1.0"
     assert sorted(e.name for e in ssd.system.elements) == ["autopilot", "plant"]
+    # The remus100 parameter set (issue 11) validates against SystemStructureParameterValues.xsd.
+    assert read_ssv(str(ssp), resource="resources/remus100.ssv").parameters
 
 
 def test_connections_join_matching_variables(ssp, models):

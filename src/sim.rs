@@ -371,9 +371,16 @@ impl Simulator {
             ModelError::BlowUp(m) => ModelError::BlowUp(format!("{m} at t = {:.6} s", self.t + dt)),
             other => other,
         })?;
-        let power_before = self.shaft_power_at(&self.state);
-        let power_after = self.shaft_power_at(&next);
-        self.shaft_energy += 0.5 * (power_before + power_after) * dt;
+        // The paper's propeller submerged: the power depends on n only, one evaluation is the
+        // exact integral (and keeps the deep-water step as cheap as before).
+        let constant_power = plant.params().prop_model == 0.0
+            && plant.clear_of_surface(self.state[2])
+            && plant.clear_of_surface(next[2]);
+        self.shaft_energy += if constant_power {
+            self.shaft_power_at(&next) * dt
+        } else {
+            0.5 * (self.shaft_power_at(&self.state) + self.shaft_power_at(&next)) * dt
+        };
         self.state = next;
         Ok(())
     }

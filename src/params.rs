@@ -241,13 +241,13 @@ parameter_sheet! {
     // paper's choice, so the default model is unchanged bit for bit; the `remus100` profile
     // (profiles/remus100.toml, crate::profile) sets them all. ---
     /// Fin-pair form: 0 the paper's sum Y_uudr u|u| (delta_r1 + delta_r2) (its trim table
-    /// needs it), 1 the mean (delta_r1 + delta_r2)/2, with K_uudroll on delta_roll/2 (MODEL.md
+    /// needs it); 1 the mean (delta_r1 + delta_r2)/2, with K_uudroll on delta_roll/2 (MODEL.md
     /// 12: Prestero's Y_uudr, Z_uuds, M_uuds, N_uudr are the pair's derivative for one angle).
     fin_pair_mean: "1" = 0.0;
     /// Roll damping of the fins K_{up} (roll moment K_up u_r p), kg m/rad. 0 in the paper;
-    /// the remus100 profile derives it from the fins' lift slope and span (crate::profile).
+    /// the remus100 profile derives it from the fins' lift slope and span (MODEL.md 12).
     K_up: "kg.m/rad" = 0.0;
-    /// Propeller model: 0 the paper's a1 n|n| + a2 n + a3 (torque b1..b3), 1 the open-water
+    /// Propeller model: 0 the paper's a1 n|n| + a2 n + a3 (torque b1..b3); 1 the open-water
     /// curves T = rho n^2 D^4 K_T(J), Q = rho n^2 D^5 K_Q(J) of REMUS 100 (MODEL.md 12).
     prop_model: "1" = 0.0;
     /// Propeller diameter D, m (REMUS 100: 5.5 in; Allen et al. 2000 after Fossen's remus100).

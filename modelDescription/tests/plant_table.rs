@@ -111,3 +111,35 @@ fn choices_are_bounded_integers_not_enumerations() {
         }
     }
 }
+
+#[test]
+fn profile_switches_describe_both_choices_and_declare_their_ranges() {
+    // The description is cut from the library's doc; both choices of each switch must survive
+    // (", 1 ..." once read as a unit and was dropped), and the bounds the library enforces
+    // are declared for the master.
+    let find = |name: &str| {
+        plant_table()
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    for name in ["fin_pair_mean", "prop_model"] {
+        let v = find(name);
+        assert!(v.description.contains("0 the paper's"), "{}", v.description);
+        assert!(v.description.contains("; 1 the"), "{}", v.description);
+        assert!(!v.description.contains("crate::"), "{}", v.description);
+        match &v.kind {
+            Kind::Real { min, max, .. } => assert_eq!((*min, *max), (Some(0.0), Some(1.0))),
+            other => panic!("{other:?}"),
+        }
+    }
+    match &find("K_up").kind {
+        Kind::Real { max, .. } => assert_eq!(*max, Some(0.0)),
+        other => panic!("{other:?}"),
+    }
+    for name in ["shaft_power", "shaft_energy"] {
+        assert_eq!(find(name).causality, Causality::Output);
+    }
+    assert_eq!(find("shaft_power").vr, vr::SHAFT_POWER);
+}

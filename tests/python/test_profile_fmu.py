@@ -112,3 +112,22 @@ def test_system_runs_with_the_parameter_set(dist_dir):
     # feed-forward is the paper's) commands other rpm for the same mission.
     assert not np.allclose(base["plant.u"], prof["plant.u"])
     assert prof["plant.z"][-1] > 3.0
+
+
+@pytest.mark.parametrize("profile", ["paper", "remus100"])
+def test_mission_reports_shaft_energy_beside_tow_energy(fmu_path, remus100, profile):
+    m = Plant(fmu_path("AUVMission"), instance_name="mission")
+    try:
+        m.initialize(remus100 if profile == "remus100" else {})
+        for _ in range(400):
+            m.step(0.05)
+        tow, shaft, power = m.get("energy", "shaft_energy", "shaft_power")
+        # Near the 4 kn trim the tow power over the shaft power is the propeller's efficiency:
+        # 0.37 for the paper's fitted a1, b1 and 0.64 for the REMUS 100 curves (the trim
+        # table of docs/remus100-profile-report.md); the mission's start transient moves it.
+        expected = {"paper": 0.37, "remus100": 0.64}[profile]
+        assert 0 < tow < shaft
+        assert tow / shaft == pytest.approx(expected, abs=0.05)
+        assert shaft == pytest.approx(20.0 * power, rel=0.2)
+    finally:
+        m.close()

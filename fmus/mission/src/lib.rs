@@ -430,3 +430,19 @@ impl MissionRun {
 }
 
 fmi2::export_fmi2!(MissionModel);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_state_of_the_previous_format_is_refused() {
+        let m = MissionModel::with_defaults();
+        let mut old = Model::serialize(&m);
+        old[..4].copy_from_slice(&(STATE_FORMAT - 1).to_le_bytes());
+        let mut other = MissionModel::with_defaults();
+        let e = other.deserialize(&old).unwrap_err().to_string();
+        assert!(e.contains(&format!("format {}", STATE_FORMAT - 1)), "{e}");
+        other.deserialize(&Model::serialize(&m)).unwrap();
+    }
+}

@@ -96,3 +96,29 @@ fn a_step_between_samples_starts_at_its_own_time() {
         "the step time matters"
     );
 }
+
+#[test]
+fn the_profile_flag_and_the_profile_file_give_the_same_vehicle() {
+    // `auv-fmu --profile remus100` and `--params profiles/remus100.toml` (the binary, as a
+    // user runs it): the same trim, and one that is not the paper's.
+    let bin = env!("CARGO_BIN_EXE_auv-fmu");
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["n_rpm"]
+            .as_f64()
+            .unwrap()
+    };
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles/remus100.toml");
+    let named = run(&["--profile", "remus100", "trim", "--knots", "4", "--json"]);
+    let from_file = run(&["--params", file, "trim", "--knots", "4", "--json"]);
+    let paper = run(&["--profile", "paper", "trim", "--knots", "4", "--json"]);
+    assert_eq!(named, from_file);
+    assert!((paper - 1413.07).abs() < 0.01 && (named - paper).abs() > 300.0);
+    let bad = std::process::Command::new(bin)
+        .args(["--profile", "nope", "trim"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("known: paper, remus100"));
+}

@@ -104,7 +104,11 @@ fn the_profile_flag_and_the_profile_file_give_the_same_vehicle() {
     let bin = env!("CARGO_BIN_EXE_auv-fmu");
     let run = |args: &[&str]| {
         let out = std::process::Command::new(bin).args(args).output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["n_rpm"]
             .as_f64()
             .unwrap()

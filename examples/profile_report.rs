@@ -145,9 +145,9 @@ fn main() {
         o,
         "# The paper's profile, the consistent `remus100` profile and Fossen's remus100\n"
     );
-    let _ = writeln!(o, "Every number in the first two columns comes from this command (`examples/profile_report.rs`). \
+    let _ = writeln!(o, "Every paper and remus100 number comes from this command (`examples/profile_report.rs`). \
         The `remus100` profile is `profiles/remus100.toml` (MODEL.md 12): mean fin pairs, fin roll damping K_up, \
-        X_qq = -1.93, REMUS 100 open-water propeller curves. Fossen's column is literature: \
+        X_qq = -1.93, REMUS 100 open-water propeller curves. Fossen's rows and column are literature: \
         PythonVehicleSimulator `remus100.py` (T. I. Fossen, after Allen et al. 2000), a different model of the \
         same vehicle (its own hull drag, linear damping, and no Munk moments).\n");
 

@@ -172,9 +172,11 @@
 //! # fn main() {}
 //! ```
 //!
-//! The model crate's `Cargo.toml` needs `crate-type = ["cdylib", "rlib"]` and dependencies on
-//! this crate and `auv-fmu-model-description`; it should export `pub fn model_table()` for the
-//! packaging tool.
+//! The model crate's `Cargo.toml` needs `crate-type = ["cdylib", "rlib"]`, dependencies on
+//! this crate and `auv-fmu-model-description`, and a feature `export` that the invocation of
+//! `export_fmi2!` is behind (`#[cfg(feature = "export")]`): the packaging tool builds the cdylib
+//! with it, and every other crate links the model crate as a plain rlib (no clashing C
+//! symbols). It should export `pub fn model_table()` for the packaging tool.
 
 pub mod api;
 pub mod bytes;

@@ -7,7 +7,10 @@ fn main() {
         std::process::exit(1);
     }
     if std::env::args().any(|a| a == "--html") {
-        print!("{}", model_description::documentation_html(&table));
+        print!(
+            "{}",
+            model_description::documentation_html(&table, &model_description::Page::empty())
+        );
     } else {
         print!("{}", model_description::model_description_xml(&table));
     }

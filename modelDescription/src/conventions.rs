@@ -1,9 +1,5 @@
-//! The variable tables of the project's FMUs, one module each, and the conventions they share.
-
-pub mod autopilot;
-pub mod mission;
-pub mod plant;
-pub mod trivial;
+//! The conventions an FMU's variable table may follow, so that tables written in different
+//! crates agree (each FMU crate declares its own table beside its adapter).
 
 use crate::table::{Causality, Initial, Kind, Start, Variability, Variable};
 use crate::units::{display_unit_of, modelica_unit_static};
@@ -12,7 +8,7 @@ use crate::units::{display_unit_of, modelica_unit_static};
 /// continuous with no `initial`, everything else calculated with the variability `computed`
 /// (continuous for a plant, discrete for a sampled controller); angles displayed in degrees.
 /// The caller sets `source`.
-pub(crate) fn real_variable(
+pub fn real_variable(
     name: &'static str,
     vr: u32,
     causality: Causality,

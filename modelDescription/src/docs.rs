@@ -1,14 +1,69 @@
 //! The FMU's `documentation/index.html`: one standalone page a control engineer reads before
-//! wiring the FMU, generated from the same table as modelDescription.xml plus the FMU's page
-//! text ([`crate::pages`]). No external resources: the equations are MathML, the drawing is
-//! inline SVG, so the page renders offline in any current browser.
+//! wiring the FMU, generated from the same table as modelDescription.xml plus the FMU's own
+//! page text (a [`Page`], written by the FMU's crate). No external resources: the equations
+//! are MathML, drawings inline SVG, so the page renders offline in any current browser.
 
 use std::fmt::Write as _;
 
 use crate::attrs::format_f64;
-use crate::pages::{page, Page};
-use crate::refs::{MODEL_NOTES, PAPER, PRESTERO};
 use crate::table::{Causality, Kind, ModelTable, Start, Variable};
+
+/// A displayed equation: a caption (where it comes from) and the math in [`crate::mathml`]'s
+/// notation.
+pub struct Equation {
+    pub caption: &'static str,
+    pub math: &'static str,
+}
+
+/// A numbered modelling note (a decision where the source is silent or wrong); texts that say
+/// "model note N" link to it.
+pub struct Note {
+    pub number: u32,
+    pub title: &'static str,
+    pub text: &'static str,
+}
+
+/// The hand-written parts of one FMU's page (HTML fragments unless noted).
+pub struct Page {
+    /// What the FMU is, for whom, in a paragraph or two.
+    pub overview: &'static str,
+    /// Equations with an HTML paragraph before them (None: no section).
+    pub model: Option<(&'static str, &'static [Equation])>,
+    /// The frames and sign-conventions section: a drawing and its text (None: no section).
+    pub frames: Option<String>,
+    /// Interfaces and step sizes.
+    pub stepping: &'static str,
+    /// Model Exchange solver advice (None when there is no Model Exchange).
+    pub solver_advice: Option<&'static str>,
+    /// The fmpy example (Python source, plain text).
+    pub example: &'static str,
+    /// Known limitations, one item each.
+    pub limitations: &'static [&'static str],
+    /// The paragraph before the notes (plain text).
+    pub notes_intro: &'static str,
+    /// The modelling notes the page carries, in order.
+    pub notes: Vec<Note>,
+    /// The references section (a list).
+    pub references: String,
+}
+
+impl Page {
+    /// The page of an FMU with nothing to say beyond its table.
+    pub fn empty() -> Page {
+        Page {
+            overview: "",
+            model: None,
+            frames: None,
+            stepping: "",
+            solver_advice: None,
+            example: "",
+            limitations: &[],
+            notes_intro: "",
+            notes: vec![],
+            references: String::new(),
+        }
+    }
+}
 
 /// Escapes text for HTML element content and attribute values.
 pub fn html_escape(text: &str) -> String {
@@ -268,26 +323,6 @@ fn parameter_table(h: &mut String, table: &ModelTable) {
     h.push_str("</table>\n");
 }
 
-fn frames_text(h: &mut String) {
-    h.push_str(&crate::figures::frames_svg());
-    h.push_str(
-        "<ul>\n<li><b>Earth frame NED</b>: x north, y east, z down (z is the depth, in m; \
-         positive below the surface). Heading ψ is measured from north towards east.</li>\n\
-         <li><b>Body frame</b> (SNAME): x<sub>b</sub> forward, y<sub>b</sub> to starboard, \
-         z<sub>b</sub> down, origin at the centre of buoyancy 0.611 m aft of the nose. u, v, w \
-         are the velocities along these axes; p, q, r the rates about them, positive by the \
-         right-hand rule (roll starboard down, pitch nose up, yaw nose to starboard).</li>\n\
-         <li><b>Euler angles</b> φ, θ, ψ: zyx (yaw, then pitch, then roll), in rad (tools \
-         display deg).</li>\n\
-         <li><b>Fins</b>: stern planes 1 (port) and 2 (starboard), rudders 1 (upper) and 2 \
-         (lower). A positive stern-plane deflection (trailing edge down) lifts the tail and \
-         pitches the nose down, so the vehicle dives; a positive rudder deflection (trailing \
-         edge to port) pushes the tail to starboard and turns the vehicle to port. The \
-         differential deflection δ<sub>roll</sub> = (δs1 − δs2) + (δr1 − δr2) rolls it \
-         starboard down. The propeller speed n_prop is in rpm, positive forward.</li>\n</ul>\n",
-    );
-}
-
 fn capabilities_list(h: &mut String, table: &ModelTable) {
     let c = &table.capabilities;
     let yes = |b: bool| if b { "yes" } else { "no" };
@@ -325,12 +360,14 @@ fn capabilities_list(h: &mut String, table: &ModelTable) {
     );
 }
 
-fn notes(h: &mut String, numbers: &[u32]) {
-    h.push_str(
-        "<p>Where the paper is silent, inconsistent or has a typo, the project decided; \
-        the decisions that this FMU depends on:</p>\n",
-    );
-    for (n, title, text) in MODEL_NOTES.iter().filter(|(n, _, _)| numbers.contains(n)) {
+fn notes(h: &mut String, p: &Page) {
+    let _ = writeln!(h, "<p>{}</p>", html_escape(p.notes_intro));
+    for Note {
+        number: n,
+        title,
+        text,
+    } in &p.notes
+    {
         let _ = writeln!(
             h,
             "<h3 id=\"note-{n}\">Model note {n}. {}</h3>\n<p>{}</p>",
@@ -456,10 +493,9 @@ fn units_and_enumerations(h: &mut String, table: &ModelTable) {
     }
 }
 
-/// The documentation page of `table`.
-pub fn documentation_html(table: &ModelTable) -> String {
+/// The documentation page of `table`, with the FMU's own text `p`.
+pub fn documentation_html(table: &ModelTable, p: &Page) -> String {
     let e = html_escape;
-    let p: Page = page(table.model_identifier);
     let mut h = String::new();
     let _ = write!(
         h,
@@ -474,7 +510,7 @@ pub fn documentation_html(table: &ModelTable) -> String {
     if p.model.is_some() {
         contents.push(("model", "What it models"));
     }
-    if p.frames {
+    if p.frames.is_some() {
         contents.push(("frames", "Frames and signs"));
     }
     contents.extend([
@@ -492,11 +528,10 @@ pub fn documentation_html(table: &ModelTable) -> String {
     if !p.notes.is_empty() {
         contents.push(("notes", "Model notes"));
     }
-    contents.extend([
-        ("references", "References"),
-        ("variables", "All variables"),
-        ("about", "About"),
-    ]);
+    if !p.references.is_empty() {
+        contents.push(("references", "References"));
+    }
+    contents.extend([("variables", "All variables"), ("about", "About")]);
     h.push_str("<nav>");
     for (id, title) in &contents {
         let _ = write!(h, "<a href=\"#{id}\">{}</a>", e(title));
@@ -516,9 +551,9 @@ pub fn documentation_html(table: &ModelTable) -> String {
             h.push_str("</div>\n");
         }
     }
-    if p.frames {
+    if let Some(frames) = &p.frames {
         section(&mut h, "frames", "Frames and sign conventions");
-        frames_text(&mut h);
+        h.push_str(frames);
     }
     section(&mut h, "io", "Inputs and outputs");
     io_table(&mut h, table);
@@ -541,23 +576,18 @@ pub fn documentation_html(table: &ModelTable) -> String {
     }
     section(&mut h, "limitations", "Known limitations");
     h.push_str("<ul>\n");
-    for l in p.limitations {
+    for l in p.limitations.iter() {
         let _ = writeln!(h, "<li>{}</li>", link_notes(l));
     }
     h.push_str("</ul>\n");
     if !p.notes.is_empty() {
         section(&mut h, "notes", "Model notes");
-        notes(&mut h, p.notes);
+        notes(&mut h, p);
     }
-    section(&mut h, "references", "References");
-    let _ = writeln!(
-        h,
-        "<ul>\n<li>\"paper\": {} (equation, table and section numbers as printed).</li>\n\
-         <li>\"Prestero 2001\": {}.</li>\n<li>Fossen 2011: T. I. Fossen, Handbook of Marine \
-         Craft Hydrodynamics and Motion Control, Wiley, 2011.</li>\n</ul>",
-        e(PAPER),
-        e(PRESTERO)
-    );
+    if !p.references.is_empty() {
+        section(&mut h, "references", "References");
+        h.push_str(&p.references);
+    }
     section(&mut h, "variables", "All variables");
     all_variables(&mut h, table);
     units_and_enumerations(&mut h, table);

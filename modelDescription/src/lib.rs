@@ -1,4 +1,6 @@
-//! Variable tables of the auv-fmu FMUs and what is generated from them.
+//! FMI 2.0 model descriptions in general: the types of a variable table and what is generated
+//! from one. It knows nothing about the FMUs that use it; each FMU crate declares its own table
+//! (`fmus/<name>/src/table.rs`) and its documentation text.
 //!
 //! - [`table`]: the types of a variable table (the single source of truth of an FMU).
 //! - [`model_description_xml`]: `modelDescription.xml` (FMI 2.0) from a table.
@@ -9,27 +11,23 @@
 
 pub mod attrs;
 pub mod check;
+pub mod conventions;
 pub mod docs;
-pub mod figures;
 pub mod generation;
 pub mod guid;
-pub mod hull;
-pub mod icon;
 pub mod lookup;
 pub mod mathml;
-pub mod pages;
-pub mod refs;
 pub mod sample;
 pub mod structure;
 pub mod table;
 pub mod table_cell;
-pub mod tables;
 pub mod units;
 pub mod xml;
 
 pub use attrs::{format_f64, BaseType};
 pub use check::{check_table, is_structured_name};
-pub use docs::{documentation_html, html_escape};
+pub use conventions::real_variable;
+pub use docs::{documentation_html, html_escape, Equation, Note, Page};
 pub use guid::{canonical_text, guid};
 pub use lookup::VrIndex;
 pub use sample::sample_table;

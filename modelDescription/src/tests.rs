@@ -579,7 +579,7 @@ fn structured_names() {
 #[test]
 fn documentation_lists_every_variable_escaped() {
     let table = sample_table();
-    let html = documentation_html(&table);
+    let html = documentation_html(&table, &crate::Page::empty());
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(!html.contains("http://") && !html.contains("https://") && !html.contains("src="));
     for v in &table.variables {

@@ -1,7 +1,10 @@
 //! Writes every FMU's documentation page to a directory, to look at without packaging:
-//! `cargo run -p auv-fmu-model-description --example docs -- /tmp/docs`.
+//! `cargo run -p xtask --example docs -- /tmp/docs`.
 
-use model_description::tables::{autopilot, mission, plant, trivial};
+use auv_autopilot_fmu::table as autopilot;
+use auv_mission_fmu::table as mission;
+use auv_plant_fmu::table as plant;
+use trivial_fmu::table as trivial;
 
 fn main() -> std::io::Result<()> {
     let dir =
@@ -16,7 +19,7 @@ fn main() -> std::io::Result<()> {
         std::fs::create_dir_all(&d)?;
         std::fs::write(
             d.join("index.html"),
-            model_description::documentation_html(t),
+            model_description::documentation_html(t, &pages::page(t.model_identifier)),
         )?;
         println!("{}", d.join("index.html").display());
     }

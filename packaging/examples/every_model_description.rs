@@ -4,8 +4,11 @@
 //! under Wine) and compares the outputs byte for byte: the GUID and every start value must
 //! not depend on the platform's floating-point library.
 
-use model_description::tables::{autopilot, mission, plant, trivial};
+use auv_autopilot_fmu::table as autopilot;
+use auv_mission_fmu::table as mission;
+use auv_plant_fmu::table as plant;
 use model_description::{guid, model_description_xml};
+use trivial_fmu::table as trivial;
 
 fn main() {
     for table in [

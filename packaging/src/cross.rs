@@ -169,9 +169,10 @@ fn run(cmd: &mut Command, what: &str) -> Result<(), String> {
     }
 }
 
-/// `cargo build --release --target x86_64-pc-windows-gnu` of `packages` with MinGW-w64 as
-/// the linker; returns the directory of the DLLs. `features` are passed on (the panic-probe
-/// test build).
+/// `cargo build --release --target x86_64-pc-windows-gnu` of each of `packages` with its
+/// feature `export` (one build each, see [`crate::package::each_exported`]) and MinGW-w64 as
+/// the linker; returns the directory of the (stripped) DLLs. `features` are passed on (the
+/// panic-probe test build).
 pub fn build_win64(
     root: &Path,
     target_dir: &Path,
@@ -180,30 +181,30 @@ pub fn build_win64(
 ) -> Result<PathBuf, String> {
     debian_rust()?;
     apt_install(&[MINGW_PACKAGE], "the win64 build links with MinGW-w64")?;
-    let mut cargo = win64_cargo(root, target_dir);
-    for p in packages {
-        cargo.args(["-p", p]);
-    }
-    for f in features {
-        cargo.args(["--features", f]);
-    }
-    println!("win64 build: {CARGO} build --release {BUILD_STD} --target {WIN64_TRIPLE} (MinGW-w64 linker)");
-    run(&mut cargo, "win64 build")?;
+    println!("win64 build: {CARGO} build --release {BUILD_STD} --target {WIN64_TRIPLE} (MinGW-w64 linker), one per FMU crate");
     let release = target_dir.join("cross").join(WIN64_TRIPLE).join("release");
+    let built = target_dir.join("cross").join("win64-built");
+    let dir = crate::package::each_exported(packages, &release, &built, WIN64, |p| {
+        let mut cargo = win64_cargo(root, target_dir);
+        cargo.args(["-p", p, "--features", "export"]);
+        for f in features {
+            cargo.args(["--features", f]);
+        }
+        run(&mut cargo, &format!("win64 build of {p}"))
+    })?;
     // MinGW's linker keeps the symbol table (1.3 MB of a 3.7 MB DLL; exports are in .edata):
     // strip copies, leaving cargo's artefacts alone. Unwinding uses .pdata/.xdata, which stay.
     let stripped = target_dir.join("cross").join("win64-stripped");
     std::fs::create_dir_all(&stripped)
         .map_err(|e| format!("creating {}: {e}", stripped.display()))?;
     for p in packages {
-        // The cdylib stem is the package name with `_` for `-` (as cargo names it).
         let name = WIN64.cargo_lib(&p.replace('-', "_"));
         run(
             Command::new(MINGW_STRIP)
                 .arg("--strip-unneeded")
                 .arg("-o")
                 .arg(stripped.join(&name))
-                .arg(release.join(&name)),
+                .arg(dir.join(&name)),
             &format!("{MINGW_STRIP} {name}"),
         )?;
     }
@@ -280,6 +281,8 @@ pub fn build_darwin64(
                     "--target",
                     triple,
                     "--lib",
+                    "--features",
+                    "export",
                     "-p",
                 ])
                 .arg(f.package)
@@ -393,15 +396,10 @@ pub fn build_win64_probes(root: &Path, target_dir: &Path, out: &Path) -> Result<
             })
             .map_err(|e| format!("removing {}: {e}", stale.display()))?;
     }
-    let guid = model_description::guid(model_description::tables::trivial::trivial_table());
+    let guid = model_description::guid(trivial_fmu::model_table());
     std::fs::write(out.join("Trivial.guid"), guid).map_err(|e| format!("Trivial.guid: {e}"))?;
     let mut cargo = win64_cargo(root, target_dir);
-    cargo.args([
-        "-p",
-        "auv-fmu-model-description",
-        "--example",
-        "every_model_description",
-    ]);
+    cargo.args(["-p", "xtask", "--example", "every_model_description"]);
     run(&mut cargo, "win64 build of every_model_description")?;
     copy(
         release.join("examples/every_model_description.exe"),

@@ -1,5 +1,6 @@
-//! The one list of FMU crates the packager knows. To add an FMU: put its table in
-//! `model_description::tables` (the packager reads it without linking the FMU) and add one line here.
+//! The one list of FMU crates the packager knows. To add an FMU: a crate under `fmus/` with its
+//! table beside its adapter and the feature `export`, a dependency in packaging/Cargo.toml and
+//! one entry here (the packager links the crate without its C symbols to read the table).
 
 use model_description::ModelTable;
 
@@ -19,21 +20,21 @@ pub const FMUS: &[FmuCrate] = &[
     FmuCrate {
         package: "auv-plant-fmu",
         lib_stem: "auv_plant_fmu",
-        table: model_description::tables::plant::plant_table,
+        table: auv_plant_fmu::model_table,
     },
     FmuCrate {
         package: "trivial-fmu",
         lib_stem: "trivial_fmu",
-        table: model_description::tables::trivial::trivial_table,
+        table: trivial_fmu::model_table,
     },
     FmuCrate {
         package: "auv-autopilot-fmu",
         lib_stem: "auv_autopilot_fmu",
-        table: model_description::tables::autopilot::autopilot_table,
+        table: auv_autopilot_fmu::model_table,
     },
     FmuCrate {
         package: "auv-mission-fmu",
         lib_stem: "auv_mission_fmu",
-        table: model_description::tables::mission::mission_table,
+        table: auv_mission_fmu::model_table,
     },
 ];

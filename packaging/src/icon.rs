@@ -1,7 +1,7 @@
 //! `model.png`: the FMU's icon (FMI 2.0 section 2.2.1), rasterised from the vector shapes of
-//! `model_description::icon` with tiny-skia, so the build needs no Python or system library.
+//! `pages::icon` with tiny-skia, so the build needs no Python or system library.
 
-use model_description::icon::{icon_shapes, Rgba, Shape};
+use pages::icon::{icon_shapes, Rgba, Shape};
 use tiny_skia::{
     Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
 };

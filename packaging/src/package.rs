@@ -91,7 +91,7 @@ pub fn fmu_entries(table: &ModelTable, libs: Vec<(Platform, Vec<u8>)>) -> Vec<(S
     }
     entries.push((
         "documentation/index.html".to_string(),
-        documentation_html(table).into_bytes(),
+        documentation_html(table, &pages::page(table.model_identifier)).into_bytes(),
     ));
     match crate::icon::model_png(table.model_identifier) {
         Ok(Some(png)) => entries.push(("model.png".to_string(), png)),
@@ -166,19 +166,47 @@ pub fn build_portable(
             eprintln!("\n{bar}\n!! PORTABLE BUILD FAILED: {why}");
             eprintln!("!! Falling back to a host build: these FMUs need this machine's glibc, not {PORTABLE_TARGET}.");
             eprintln!("!! The glibc-2.17 test will fail.\n{bar}\n");
-            let mut build =
-                Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
-            build.current_dir(root).args(["build", "--release"]);
-            for p in packages {
-                build.args(["-p", p]);
-            }
-            let status = build.status().map_err(|e| format!("cargo build: {e}"))?;
-            if !status.success() {
-                return Err(format!("cargo build --release failed ({status})"));
-            }
-            Ok(target_dir.join("release"))
+            let release = target_dir.join("release");
+            each_exported(
+                packages,
+                &release,
+                &target_dir.join("fmu-libs"),
+                LINUX64,
+                |p| {
+                    let mut build =
+                        Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+                    build.current_dir(root).args(["build", "--release"]);
+                    build.args(["-p", p, "--features", "export"]);
+                    run_tool(&mut build, "cargo build --release")
+                },
+            )
         }
     }
+}
+
+/// Builds each FMU crate of `packages` on its own with its feature `export` (by `build`, into
+/// `built`) and copies its library into `out` at once, returning `out`.
+///
+/// One build per crate, because cargo unifies features within a build: AUVMission links
+/// AUVPlant's crate, which must stay without its C symbols there. The copy, because a later
+/// build that links this crate again (without `export`) rewrites the library in cargo's
+/// output directory.
+pub fn each_exported(
+    packages: &[&str],
+    built: &Path,
+    out: &Path,
+    platform: Platform,
+    mut build: impl FnMut(&str) -> Result<(), String>,
+) -> Result<PathBuf, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
+    for p in packages {
+        build(p)?;
+        // The cdylib stem is the package name with `_` for `-` (as cargo names it).
+        let name = platform.cargo_lib(&p.replace('-', "_"));
+        std::fs::copy(built.join(&name), out.join(&name))
+            .map_err(|e| format!("copying {}: {e}", built.join(&name).display()))?;
+    }
+    Ok(out.to_path_buf())
 }
 
 /// Makes sure `target/zig-venv` holds zig and cargo-zigbuild (pinned wheels, or cargo-zigbuild
@@ -256,17 +284,18 @@ fn zigbuild(root: &Path, target_dir: &Path, packages: &[&str]) -> Result<PathBuf
     println!(
         "portable build: cargo zigbuild --release --target {PORTABLE_TARGET} (glibc 2.17 baseline)"
     );
-    let mut build = Command::new(&zigbuild);
-    build
-        .current_dir(root)
-        .env("PATH", path)
-        .env("CARGO_TARGET_DIR", target_dir)
-        .args(["zigbuild", "--release", "--target", PORTABLE_TARGET]);
-    for p in packages {
-        build.args(["-p", p]);
-    }
-    run_tool(&mut build, "cargo zigbuild")?;
-    Ok(target_dir.join(TRIPLE).join("release"))
+    let release = target_dir.join(TRIPLE).join("release");
+    let out = target_dir.join(TRIPLE).join("fmu-libs");
+    each_exported(packages, &release, &out, LINUX64, |p| {
+        let mut build = Command::new(&zigbuild);
+        build
+            .current_dir(root)
+            .env("PATH", &path)
+            .env("CARGO_TARGET_DIR", target_dir)
+            .args(["zigbuild", "--release", "--target", PORTABLE_TARGET])
+            .args(["-p", p, "--features", "export"]);
+        run_tool(&mut build, "cargo zigbuild")
+    })
 }
 
 fn run_tool(cmd: &mut Command, what: &str) -> Result<(), String> {

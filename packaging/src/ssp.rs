@@ -10,8 +10,8 @@
 
 use std::path::{Path, PathBuf};
 
-use model_description::tables::autopilot::autopilot_table;
-use model_description::tables::plant::plant_table;
+use auv_autopilot_fmu::table::autopilot_table;
+use auv_plant_fmu::table::plant_table;
 use model_description::{format_f64, html_escape, Causality, Kind, ModelTable, Variable};
 
 use crate::package::zip_entries;
@@ -165,7 +165,7 @@ pub fn ssd_xml() -> String {
     x.push_str(&format!(
         "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.auv-fmu.communication-step\">\n        <auv:CommunicationStep xmlns:auv=\"urn:auv-fmu\" designed=\"{}\" largest=\"{}\" unit=\"s\" plantStepSize=\"{}\" plantNote=\"{}\"/>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n",
         format_f64(experiment.step_size),
-        format_f64(model_description::tables::autopilot::MAX_SAMPLE_TIME),
+        format_f64(auv_autopilot_fmu::table::MAX_SAMPLE_TIME),
         format_f64(plant.default_experiment.step_size),
         html_escape(PLANT_STEP_NOTE)
     ));
@@ -200,7 +200,7 @@ pub fn write_ssp(dist: &Path) -> Result<PathBuf, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use model_description::tables::autopilot::MEASUREMENTS;
+    use auv_autopilot_fmu::table::MEASUREMENTS;
 
     #[test]
     fn every_command_and_needed_measurement_is_connected() {

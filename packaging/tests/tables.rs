@@ -1,6 +1,6 @@
 //! The AUVPlant table is consistent and covers what the FMU promises.
 
-use model_description::tables::plant::{plant_table, vr, STATE_VRS};
+use auv_plant_fmu::table::{plant_table, vr, STATE_VRS};
 use model_description::{check_table, guid, model_description_xml, Causality, Kind};
 
 #[test]
@@ -56,7 +56,9 @@ fn xml_and_guid_are_reproducible() {
 /// is a bounded Integer whose description lists its codes.
 #[test]
 fn choices_are_bounded_integers_not_enumerations() {
-    use model_description::tables::{autopilot, mission, trivial};
+    use auv_autopilot_fmu::table as autopilot;
+    use auv_mission_fmu::table as mission;
+    use trivial_fmu::table as trivial;
     let tables = [
         plant_table(),
         autopilot::autopilot_table(),

@@ -2,9 +2,12 @@
 //! description) carries no internal label: no LaTeX label of the paper, no repository path,
 //! no LaTeX markup.
 
-use model_description::refs::PAPER_LABELS;
-use model_description::tables::{autopilot, mission, plant, trivial};
+use auv_autopilot_fmu::table as autopilot;
+use auv_mission_fmu::table as mission;
+use auv_plant_fmu::table as plant;
 use model_description::ModelTable;
+use pages::refs::PAPER_LABELS;
+use trivial_fmu::table as trivial;
 
 fn tables() -> [&'static ModelTable; 4] {
     [

@@ -91,6 +91,28 @@ fn fin_path(h: &Myring, scale: f64, x0: f64, y0: f64, below: bool, vertical: boo
     d
 }
 
+/// The documentation's frames section: the drawing and the conventions it shows.
+pub fn frames_html() -> String {
+    let mut h = frames_svg();
+    h.push_str(
+        "<ul>\n<li><b>Earth frame NED</b>: x north, y east, z down (z is the depth, in m; \
+         positive below the surface). Heading ψ is measured from north towards east.</li>\n\
+         <li><b>Body frame</b> (SNAME): x<sub>b</sub> forward, y<sub>b</sub> to starboard, \
+         z<sub>b</sub> down, origin at the centre of buoyancy 0.611 m aft of the nose. u, v, w \
+         are the velocities along these axes; p, q, r the rates about them, positive by the \
+         right-hand rule (roll starboard down, pitch nose up, yaw nose to starboard).</li>\n\
+         <li><b>Euler angles</b> φ, θ, ψ: zyx (yaw, then pitch, then roll), in rad (tools \
+         display deg).</li>\n\
+         <li><b>Fins</b>: stern planes 1 (port) and 2 (starboard), rudders 1 (upper) and 2 \
+         (lower). A positive stern-plane deflection (trailing edge down) lifts the tail and \
+         pitches the nose down, so the vehicle dives; a positive rudder deflection (trailing \
+         edge to port) pushes the tail to starboard and turns the vehicle to port. The \
+         differential deflection δ<sub>roll</sub> = (δs1 − δs2) + (δr1 − δr2) rolls it \
+         starboard down. The propeller speed n_prop is in rpm, positive forward.</li>\n</ul>\n",
+    );
+    h
+}
+
 /// Side view (x_b forward to the left... drawn nose right), plan view and rear view with the
 /// axes, the positive rotations and the positive fin deflections.
 pub fn frames_svg() -> String {

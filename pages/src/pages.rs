@@ -2,31 +2,36 @@
 //! equations), how to run it, the solver advice and the known limitations. Keyed by model
 //! identifier; an FMU without an entry gets the generic page.
 
-/// A displayed equation: a caption (where it comes from) and the math in [`crate::mathml`]'s
-/// notation.
-pub struct Equation {
-    pub caption: &'static str,
-    pub math: &'static str,
+use model_description::{Equation, Note, Page};
+
+use crate::refs::{MODEL_NOTES, PAPER, PRESTERO};
+
+/// The modelling notes `numbers` (in the order of [`MODEL_NOTES`]).
+fn notes(numbers: &[u32]) -> Vec<Note> {
+    MODEL_NOTES
+        .iter()
+        .filter(|(n, _, _)| numbers.contains(n))
+        .map(|&(number, title, text)| Note {
+            number,
+            title,
+            text,
+        })
+        .collect()
 }
 
-/// The hand-written parts of one FMU's page (HTML fragments, written in this file only).
-pub struct Page {
-    /// What the FMU is, for whom, in a paragraph or two.
-    pub overview: &'static str,
-    /// Equations with an HTML paragraph before them (None: no section).
-    pub model: Option<(&'static str, &'static [Equation])>,
-    /// Whether the frames and sign-conventions drawing belongs on the page.
-    pub frames: bool,
-    /// Interfaces and step sizes, as HTML.
-    pub stepping: &'static str,
-    /// Model Exchange solver advice, as HTML (None when there is no Model Exchange).
-    pub solver_advice: Option<&'static str>,
-    /// The fmpy example (Python source).
-    pub example: &'static str,
-    /// Known limitations, one HTML item each.
-    pub limitations: &'static [&'static str],
-    /// Model notes (numbers in [`crate::refs::MODEL_NOTES`]) the page carries.
-    pub notes: &'static [u32],
+const NOTES_INTRO: &str = "Where the paper is silent, inconsistent or has a typo, the project \
+    decided; the decisions that this FMU depends on:";
+
+/// The sources every page cites.
+fn references() -> String {
+    let e = model_description::html_escape;
+    format!(
+        "<ul>\n<li>\"paper\": {} (equation, table and section numbers as printed).</li>\n\
+         <li>\"Prestero 2001\": {}.</li>\n<li>Fossen 2011: T. I. Fossen, Handbook of Marine \
+         Craft Hydrodynamics and Motion Control, Wiley, 2011.</li>\n</ul>\n",
+        e(PAPER),
+        e(PRESTERO)
+    )
 }
 
 const PLANT_EQUATIONS: &[Equation] = &[
@@ -240,12 +245,14 @@ pub fn page(model_identifier: &str) -> Page {
                 <code>trim_speed</code> (the default) and feed it the <code>trim.*</code> \
                 outputs, or connect AUVAutopilot.</p>",
             model: Some((PLANT_MODEL_TEXT, PLANT_EQUATIONS)),
-            frames: true,
+            frames: Some(crate::figures::frames_html()),
             stepping: PLANT_STEPPING,
             solver_advice: Some(PLANT_SOLVER),
             example: PLANT_EXAMPLE,
             limitations: PLANT_LIMITATIONS,
-            notes: &[1, 2, 3, 4, 5, 6, 7, 8, 12],
+            notes_intro: NOTES_INTRO,
+            notes: notes(&[1, 2, 3, 4, 5, 6, 7, 8, 12]),
+            references: references(),
         },
         "AUVAutopilot" => Page {
             overview: "<p>The autopilot of the REMUS-class vehicle: it takes AUVPlant's \
@@ -259,12 +266,14 @@ pub fn page(model_identifier: &str) -> Page {
                 the reference speed (it never reads the simulated plant's parameters).</p>",
                 AUTOPILOT_EQUATIONS,
             )),
-            frames: true,
+            frames: Some(crate::figures::frames_html()),
             stepping: AUTOPILOT_STEPPING,
             solver_advice: None,
             example: AUTOPILOT_EXAMPLE,
             limitations: AUTOPILOT_LIMITATIONS,
-            notes: &[9, 10],
+            notes_intro: NOTES_INTRO,
+            notes: notes(&[9, 10]),
+            references: references(),
         },
         "AUVMission" => Page {
             overview: "<p>A closed-loop lawnmower survey in one FMU: AUVPlant, AUVAutopilot and \
@@ -276,35 +285,30 @@ pub fn page(model_identifier: &str) -> Page {
                 laws (see AUVAutopilot).</p>",
                 AUTOPILOT_EQUATIONS,
             )),
-            frames: true,
+            frames: Some(crate::figures::frames_html()),
             stepping: MISSION_STEPPING,
             solver_advice: None,
             example: MISSION_EXAMPLE,
             limitations: MISSION_LIMITATIONS,
-            notes: &[1, 2, 6, 7, 8, 9, 10, 12],
+            notes_intro: NOTES_INTRO,
+            notes: notes(&[1, 2, 6, 7, 8, 9, 10, 12]),
+            references: references(),
         },
         "Trivial" => Page {
             overview: "<p>A do-nothing FMU on the same FMI layer as the vehicle's: one \
                 first-order state. It is the floor the benchmarks measure the FMI overhead \
                 against.</p>",
             model: Some(("", TRIVIAL_EQUATIONS)),
-            frames: false,
+            frames: None,
             stepping: "<p>Co-Simulation with the exact solution over each communication step \
                 (inputs held); Model Exchange with one continuous state, no events.</p>",
             solver_advice: Some("<p>Any solver; the state's time constant is 1/k.</p>"),
             example: TRIVIAL_EXAMPLE,
             limitations: &["None beyond its purpose: it models nothing physical."],
-            notes: &[],
+            notes_intro: NOTES_INTRO,
+            notes: notes(&[]),
+            references: references(),
         },
-        _ => Page {
-            overview: "",
-            model: None,
-            frames: false,
-            stepping: "",
-            solver_advice: None,
-            example: "",
-            limitations: &[],
-            notes: &[],
-        },
+        _ => Page::empty(),
     }
 }

@@ -1,6 +1,6 @@
 """AUVAutopilot.fmu and AUVMission.fmu as a master sees them.
 
-Timing of the autopilot (see modelDescription/src/tables/autopilot.rs): fmi2DoStep(t, h) runs
+Timing of the autopilot (see fmus/autopilot/src/table.rs): fmi2DoStep(t, h) runs
 the control law once on the inputs set before the call (the plant outputs at t) with sample
 time h; the commands are its outputs after the call, meant for [t, t + h]. Outputs never
 depend on same-instant inputs (no direct feedthrough).

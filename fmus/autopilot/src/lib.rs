@@ -1,7 +1,7 @@
 //! `AUVAutopilot`: the autopilot of the `auv_fmu` library (`auv_fmu::control::Autopilot`) with
 //! the lawnmower guidance (`auv_fmu::guidance::PathFollower`) as an FMI 2.0 Co-Simulation FMU.
 //!
-//! The variables are the table `model_description::tables::autopilot`. Timing: one control
+//! The variables are the table [`table`]. Timing: one control
 //! step per `fmi2DoStep(t, h)`, on the inputs set before the call, with sample time h; its
 //! commands are the outputs after the call, meant for [t, t + h] (see the table's module
 //! documentation for what that means for Gauss-Seidel and Jacobi masters). Everything about
@@ -14,12 +14,15 @@ use auv_fmu::kinematics::rotation_zyx;
 use auv_fmu::mission::GuidedAutopilot;
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-use model_description::tables::autopilot::{autopilot_table, vr, MEASUREMENTS};
 use model_description::{Causality, ModelTable};
 use nalgebra::{Vector2, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
+use table::{autopilot_table, vr, MEASUREMENTS};
 
-pub use fmu_settings::ControllerSettings;
+pub mod settings;
+pub mod table;
+
+pub use settings::ControllerSettings;
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {
@@ -388,11 +391,14 @@ impl Model for AutopilotModel {
     }
 }
 
+// The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
+// that other crates (AUVMission, the packager) can link this one as a plain rlib.
+#[cfg(feature = "export")]
 fmi2::export_fmi2!(AutopilotModel);
 
 #[cfg(test)]
 mod tests {
-    use model_description::tables::autopilot::GAINS;
+    use crate::table::GAINS;
 
     /// Leaf paths of a serde_json value, "a.b.c".
     fn leaves(v: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
@@ -418,7 +424,7 @@ mod tests {
         let mut fields = Vec::new();
         leaves(&json, "", &mut fields);
         // The heading law is the Enumeration gains.heading_law (+ gains.los_lookahead).
-        // from_sample_time is switched off by setting a designed gain (fmu_settings::DESIGNED).
+        // from_sample_time is switched off by setting a designed gain (settings::DESIGNED).
         fields.retain(|f| f != "heading_law" && f != "from_sample_time");
         let mut listed: Vec<String> = GAINS
             .iter()

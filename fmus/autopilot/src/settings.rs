@@ -1,13 +1,13 @@
 //! The controller parameters shared by `AUVAutopilot` and `AUVMission`: controller choice,
 //! lawnmower geometry, heading law and every gain, read and written through the lists of
-//! `model_description::tables::autopilot` (so names, value references and fields cannot
+//! [`crate::table`] (so names, value references and fields cannot
 //! drift).
 
+use crate::table::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
 use auv_fmu::control::{ControllerKind, Gains};
 use auv_fmu::guidance::{HeadingLaw, Lawnmower};
 use auv_fmu::mission::GuidedAutopilot;
 use fmi2::{check_integer, check_real, ModelError, Var};
-use model_description::tables::autopilot::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
 use serde::{Deserialize, Serialize};
 
 /// Controller, survey and gains as a master sets them.
@@ -37,7 +37,7 @@ impl Default for ControllerSettings {
 
 /// The declared [min, max] of `lawnmower.legs`.
 fn legs_bounds() -> (usize, usize) {
-    let table = model_description::tables::autopilot::autopilot_table();
+    let table = crate::table::autopilot_table();
     let legs = table.variables.iter().find(|v| {
         v.vr == vr::LAWNMOWER_LEGS && matches!(v.kind, model_description::Kind::Integer { .. })
     });

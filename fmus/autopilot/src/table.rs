@@ -27,9 +27,9 @@ pub use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::guidance::Lawnmower;
 use auv_fmu::KNOT_MPS;
 
-use crate::table::*;
-use crate::tables::plant::{plant_table, vr as plant_vr};
-use crate::units::UnitSet;
+use auv_plant_fmu::table::{plant_table, vr as plant_vr};
+use model_description::units::UnitSet;
+use model_description::*;
 
 /// Value references of the autopilot's variables (Real unless noted). Measurements and
 /// commands reuse the plant's value references ([`plant_vr`]).
@@ -390,7 +390,7 @@ pub const LAWNMOWER: [LawnmowerField; 4] = [
 
 const SOURCE: &str = "model notes 9, 10";
 
-pub(crate) fn real(
+pub fn real(
     name: &'static str,
     vr: u32,
     causality: Causality,
@@ -400,7 +400,7 @@ pub(crate) fn real(
 ) -> Variable {
     Variable {
         source: SOURCE,
-        ..super::real_variable(
+        ..model_description::real_variable(
             name,
             vr,
             causality,
@@ -412,7 +412,7 @@ pub(crate) fn real(
     }
 }
 
-pub(crate) fn with_min(mut v: Variable, lo: Option<f64>) -> Variable {
+pub fn with_min(mut v: Variable, lo: Option<f64>) -> Variable {
     if let Kind::Real { min, .. } = &mut v.kind {
         *min = lo;
     }
@@ -441,7 +441,7 @@ fn discrete(
 
 /// The plant variable called `name` (the table is built from constants: a missing name is a
 /// programming error, caught by the tests).
-pub(crate) fn plant_variable(name: &str) -> &'static Variable {
+pub fn plant_variable(name: &str) -> &'static Variable {
     plant_table()
         .variables
         .iter()
@@ -463,7 +463,7 @@ fn measurement(name: &str) -> Variable {
 }
 
 /// A plant input as an output of the controller: same name, value reference and unit.
-pub(crate) fn command(name: &str) -> Variable {
+pub fn command(name: &str) -> Variable {
     let p = plant_variable(name);
     Variable {
         causality: Causality::Output,
@@ -476,7 +476,7 @@ pub(crate) fn command(name: &str) -> Variable {
 }
 
 /// Commands, theta_ref, psi_cmd and cross_track_error (shared with AUVMission).
-pub(crate) fn controller_outputs() -> Vec<Variable> {
+pub fn controller_outputs() -> Vec<Variable> {
     use Causality::Output;
     let mut v: Vec<Variable> = COMMANDS.iter().map(|n| command(n)).collect();
     v.push(real(
@@ -508,7 +508,7 @@ pub(crate) fn controller_outputs() -> Vec<Variable> {
 
 /// The controller choice, lawnmower geometry, heading law and every gain (shared with
 /// AUVMission).
-pub(crate) fn controller_parameters() -> Vec<Variable> {
+pub fn controller_parameters() -> Vec<Variable> {
     use Causality::Parameter;
     let survey = Lawnmower::default();
     let gains = Gains::default();
@@ -592,12 +592,12 @@ const CHOICE: Kind = Kind::Integer {
 };
 
 /// The enumerations of the controller parameters: none (see [`CHOICE`]).
-pub(crate) fn controller_enumerations() -> Vec<Enumeration> {
+pub fn controller_enumerations() -> Vec<Enumeration> {
     vec![]
 }
 
 /// Collects the units of `variables`.
-pub(crate) fn units_of(variables: &[Variable]) -> Vec<Unit> {
+pub fn units_of(variables: &[Variable]) -> Vec<Unit> {
     let mut units = UnitSet::default();
     for v in variables {
         if let Kind::Real { unit: Some(u), .. } = &v.kind {
@@ -608,7 +608,7 @@ pub(crate) fn units_of(variables: &[Variable]) -> Vec<Unit> {
 }
 
 /// The mission-complete flag.
-pub(crate) fn mission_complete(description: &'static str) -> Variable {
+pub fn mission_complete(description: &'static str) -> Variable {
     Variable {
         name: "mission_complete",
         vr: vr::MISSION_COMPLETE,
@@ -689,7 +689,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVAutopilot` (built once).
 pub fn autopilot_table() -> &'static ModelTable {
-    static TABLE: crate::TableCell = crate::TableCell::new();
+    static TABLE: TableCell = TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables
@@ -738,7 +738,7 @@ pub fn autopilot_table() -> &'static ModelTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check_table;
+    use model_description::check_table;
 
     #[test]
     fn table_is_valid_and_matches_the_plant() {

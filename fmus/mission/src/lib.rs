@@ -14,13 +14,16 @@
 use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::mission::{ClosedLoop, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
+use auv_plant_fmu::table::vr as plant_vr;
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-use model_description::tables::mission::{mission_table, vr};
-use model_description::tables::plant::vr as plant_vr;
 use model_description::ModelTable;
 use serde::{Deserialize, Serialize};
+use table::{mission_table, vr};
 
-pub use fmu_settings::{ControllerSettings, PlantParameters};
+pub mod table;
+
+pub use auv_autopilot_fmu::ControllerSettings;
+pub use auv_plant_fmu::PlantParameters;
 
 /// The table accessor the packager reads.
 pub fn model_table() -> &'static ModelTable {
@@ -427,4 +430,7 @@ impl MissionRun {
     }
 }
 
+// The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
+// that the packager and tests can link this crate as a plain rlib.
+#[cfg(feature = "export")]
 fmi2::export_fmi2!(MissionModel);

@@ -9,17 +9,17 @@
 //! of the survey speed, at the origin, at the survey depth, heading north). The controller
 //! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
 
-use crate::table::*;
-use crate::tables::autopilot::{
+use auv_autopilot_fmu::table::{
     controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
     units_of, with_min,
 };
-use crate::tables::plant::{plant_table, vr as plant_vr, INITIAL_PARAMS};
+use auv_plant_fmu::table::{plant_table, vr as plant_vr, INITIAL_PARAMS};
+use model_description::*;
 
 /// Value references of the mission's own variables (Real unless noted); plant parameters and
 /// outputs keep the plant's, controller variables the autopilot's ([`autopilot_vr`]).
 pub mod vr {
-    pub use crate::tables::autopilot::vr::*;
+    pub use auv_autopilot_fmu::table::vr::*;
     pub const CROSS_TRACK_RMSE: u32 = 303;
     pub const ENERGY: u32 = 304;
     pub const MAX_DEPTH_ERROR: u32 = 305;
@@ -27,7 +27,7 @@ pub mod vr {
     pub const CONTROL_DT: u32 = 315;
 }
 
-pub use crate::tables::autopilot::vr as autopilot_vr;
+pub use auv_autopilot_fmu::table::vr as autopilot_vr;
 
 /// Whether a plant parameter is a mission parameter (everything but the start settings).
 pub fn is_mission_parameter(v: &Variable) -> bool {
@@ -117,7 +117,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVMission` (built once).
 pub fn mission_table() -> &'static ModelTable {
-    static TABLE: crate::TableCell = crate::TableCell::new();
+    static TABLE: TableCell = TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables
@@ -173,7 +173,7 @@ pub fn mission_table() -> &'static ModelTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check_table;
+    use model_description::check_table;
 
     #[test]
     fn table_is_valid_and_reuses_the_plant_parameters() {

@@ -2,9 +2,9 @@
 
 use auv_fmu::control::ControllerKind;
 use auv_fmu::mission::{run_mission, MissionConfig, MissionSummary};
+use auv_mission_fmu::table::mission_table;
 use auv_mission_fmu::MissionModel;
 use fmi2::{Model, Var};
-use model_description::tables::mission::mission_table;
 
 fn var(name: &str) -> Var {
     let t = mission_table();

@@ -1,8 +1,8 @@
 //! `AUVPlant`: the 6-DOF vehicle of the `auv_fmu` library as an FMI 2.0 FMU (Co-Simulation
 //! and Model Exchange in one binary).
 //!
-//! The variables and their value references are the table
-//! `model_description::tables::plant`; this crate maps them onto the library:
+//! The variables and their value references are the table [`table`]; this crate maps them
+//! onto the library:
 //! parameters into [`VehicleParams`], [`CurrentParams`] and the start settings, inputs into
 //! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
 //! Everything physical lives in the library, so the FMU and the library give the same numbers.
@@ -14,10 +14,14 @@ use auv_fmu::{Controls, InitialCondition, Outputs, Plant, Simulator, State, Trim
 use fmi2::{
     check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
 };
-use fmu_settings::PlantParameters;
-use model_description::tables::plant::{plant_table, vr, INITIAL_PARAMS, STATE_VRS};
 use model_description::ModelTable;
+use table::{plant_table, vr, INITIAL_PARAMS, STATE_VRS};
+
+pub mod parameters;
+pub mod table;
+
 use nalgebra::Vector3;
+pub use parameters::PlantParameters;
 use serde::{Deserialize, Serialize};
 
 /// The table accessor the packager reads.
@@ -584,4 +588,7 @@ impl Model for PlantModel {
     }
 }
 
+// The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
+// that other crates (AUVMission, the packager, tests) can link this one as a plain rlib.
+#[cfg(feature = "export")]
 fmi2::export_fmi2!(PlantModel);

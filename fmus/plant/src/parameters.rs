@@ -1,12 +1,12 @@
 //! The plant's parameters as a master sets them: every vehicle parameter, the current model and
-//! the integrator, under the value references of `model_description::tables::plant` (AUVPlant
-//! declares them there; AUVMission reuses the same variables).
+//! the integrator, under the value references of [`crate::table`] (AUVPlant declares
+//! them there; AUVMission reuses the same variables).
 
+use crate::table::{plant_table, vr, CURRENT_PARAMS};
 use auv_fmu::current::CurrentParams;
 use auv_fmu::params::FIELDS;
 use auv_fmu::{Method, StepConfig, VehicleParams};
 use fmi2::{check_integer, check_real, ModelError, Var};
-use model_description::tables::plant::{plant_table, vr, CURRENT_PARAMS};
 use serde::{Deserialize, Serialize};
 
 /// Vehicle, current and integrator parameters.

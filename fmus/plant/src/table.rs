@@ -8,8 +8,8 @@
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
-use crate::table::*;
-use crate::units::UnitSet;
+use model_description::units::UnitSet;
+use model_description::*;
 
 /// Value references of the plant's variables (Real unless noted).
 pub mod vr {
@@ -150,7 +150,7 @@ fn real(
 ) -> Variable {
     Variable {
         source: SOURCE_MODEL,
-        ..super::real_variable(name, vr, c, Variability::Continuous, unit, start, desc)
+        ..model_description::real_variable(name, vr, c, Variability::Continuous, unit, start, desc)
     }
 }
 
@@ -209,9 +209,9 @@ fn vehicle_source(name: &str) -> &'static str {
 }
 
 /// The user-facing text of a library parameter's documentation: its first sentence, with the
-/// internal citations rewritten ([`crate::refs::readable`]); owned by the table (freed at unload).
+/// internal citations rewritten ([`pages::refs::readable`]); owned by the table (freed at unload).
 fn vehicle_description(info: &ParamInfo) -> String {
-    let mut text = crate::refs::readable(info.doc.trim());
+    let mut text = pages::refs::readable(info.doc.trim());
     // The unit is the variable's own attribute and the table reference its source: drop
     // them from the text ("Vehicle mass, kg (paper Table 2)." -> "Vehicle mass").
     for cite in [" (paper Table 2)", " (paper Table 7)", " (model note 2)"] {
@@ -691,7 +691,7 @@ fn variables() -> Vec<Variable> {
         initial: Some(Initial::Exact),
         // An Integer with its codes in the description, not an FMI Enumeration: DNV's libcosim
         // does not expose Enumeration variables (the autopilot's choices are Integers for the
-        // same reason, tables::autopilot).
+        // same reason, auv_autopilot_fmu::table).
         kind: Kind::Integer {
             min: Some(1),
             max: Some(2),
@@ -775,7 +775,7 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
 
 /// The table of `AUVPlant` (built once).
 pub fn plant_table() -> &'static ModelTable {
-    static TABLE: crate::TableCell = crate::TableCell::new();
+    static TABLE: TableCell = TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut units = UnitSet::default();

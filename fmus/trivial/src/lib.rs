@@ -16,15 +16,17 @@
 
 use fmi2::bytes::{Reader, Writer};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-use model_description::tables::trivial::trivial_table;
-pub use model_description::tables::trivial::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
 use model_description::ModelTable;
+use table::trivial_table;
+pub use table::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
+
+pub mod table;
 
 /// The input that makes `doStep` panic in a build with the `panic-probe` feature (a test
 /// build; the shipped FMU has no such input).
 pub const PANIC_PROBE_U: f64 = -12345.0;
 
-/// The table accessor (the table itself lives in `model_description::tables::trivial`).
+/// The table accessor (the table itself is [`table`]).
 pub fn model_table() -> &'static ModelTable {
     trivial_table()
 }
@@ -165,4 +167,7 @@ impl Model for TrivialModel {
     }
 }
 
+// The C symbols only in the packaged library and the FMI layer's tests (feature `export`), so
+// that the packager can link this crate as a plain rlib.
+#[cfg(feature = "export")]
 fmi2::export_fmi2!(TrivialModel);

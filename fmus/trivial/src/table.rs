@@ -1,6 +1,6 @@
 //! The variable table of `Trivial`: the benchmark-floor FMU (crate `fmus/trivial`).
 
-use crate::table::{
+use model_description::{
     Capabilities, Causality, DefaultExperiment, Dependency, Initial, Kind, ModelTable, Start,
     Variability, Variable,
 };
@@ -47,7 +47,7 @@ fn real_kind(min: Option<f64>, derivative_of: Option<u32>) -> Kind {
 
 /// The variable table of `Trivial` (built once).
 pub fn trivial_table() -> &'static ModelTable {
-    static TABLE: crate::TableCell = crate::TableCell::new();
+    static TABLE: model_description::TableCell = model_description::TableCell::new();
     TABLE.get_or_init(|| {
         use Causality as C;
         use Variability as V;
@@ -61,7 +61,7 @@ pub fn trivial_table() -> &'static ModelTable {
             license: "MIT OR Apache-2.0",
             capabilities: Capabilities::FULL,
             units: {
-                let mut units = crate::units::UnitSet::default();
+                let mut units = model_description::units::UnitSet::default();
                 units.add("1/s");
                 units.into_units()
             },

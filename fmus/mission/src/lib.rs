@@ -14,7 +14,7 @@
 use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::mission::{ClosedLoop, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
-use auv_plant_fmu::table::vr as plant_vr;
+use auv_plant_fmu::outputs::Reading;
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::ModelTable;
 use serde::{Deserialize, Serialize};
@@ -275,20 +275,12 @@ impl Model for MissionModel {
             return Ok(self.settings.control_dt);
         }
         let r = self.run()?;
-        let s = r.cl.sim.state();
+        // The plant's outputs, read as AUVPlant reads them.
+        if let Some(reading) = Reading::of_output(v) {
+            return Ok(reading.read(&r.cl.sim));
+        }
         let c = &r.commands;
-        let y = || r.cl.sim.outputs();
         Ok(match v {
-            plant_vr::X..=plant_vr::Z => s[(v - plant_vr::X) as usize],
-            plant_vr::U_R..=plant_vr::R => s[7 + (v - plant_vr::U_R) as usize],
-            plant_vr::PHI..=plant_vr::PSI => y().euler[(v - plant_vr::PHI) as usize],
-            plant_vr::U..=plant_vr::W => y().velocity_ground[(v - plant_vr::U) as usize],
-            plant_vr::SPEED => y().speed,
-            plant_vr::ALPHA => y().alpha,
-            plant_vr::BETA => y().beta,
-            plant_vr::CURRENT_SPEED => y().current_speed,
-            plant_vr::IMMERSED_FRACTION => r.cl.sim.immersion().volume_fraction,
-            plant_vr::ALTITUDE => r.cl.sim.altitude(),
             vr::N_PROP => c.n_rpm,
             vr::DELTA_S1 => c.delta_s1,
             vr::DELTA_S2 => c.delta_s2,
@@ -353,7 +345,10 @@ impl Model for MissionModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::MISSION_COMPLETE => Ok(self.run()?.is_complete()),
-            plant_vr::SURFACED => Ok(self.run()?.cl.sim.immersion().volume_fraction < 1.0),
+            b if auv_plant_fmu::outputs::is_boolean(b) => {
+                let sim = &self.run()?.cl.sim;
+                Ok(auv_plant_fmu::outputs::boolean(sim, b).expect("a Boolean output"))
+            }
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()

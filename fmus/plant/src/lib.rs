@@ -9,14 +9,15 @@
 
 use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
-use auv_fmu::hull::Immersion;
-use auv_fmu::{Controls, InitialCondition, Outputs, Plant, Simulator, State, Trim};
+use auv_fmu::{Controls, InitialCondition, Plant, Simulator, State, Trim};
 use fmi2::{
     check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
 };
 use model_description::ModelTable;
-use table::{plant_table, vr, INITIAL_PARAMS, STATE_VRS};
+use outputs::Reading;
+use table::{derivative_index, plant_table, state_index, vr, INITIAL_PARAMS};
 
+pub mod outputs;
 pub mod parameters;
 pub mod table;
 
@@ -58,9 +59,6 @@ struct Running {
     sim: Simulator,
     /// The trim at `trim_speed`, or why there is none.
     trim: Result<Trim, String>,
-    /// Output cache, cleared whenever the state or an input changes.
-    #[serde(skip)]
-    outputs: Option<Outputs>,
 }
 
 /// The FMU instance.
@@ -108,11 +106,7 @@ impl PlantModel {
             self.start_time,
         )
         .map_err(|e| e.to_string())?;
-        Ok(Running {
-            sim,
-            trim,
-            outputs: None,
-        })
+        Ok(Running { sim, trim })
     }
 
     fn running(&mut self) -> Result<&mut Running, ModelError> {
@@ -133,17 +127,14 @@ impl PlantModel {
         let r = self.running()?;
         r.sim.set_controls(controls);
         r.sim.set_current_input(current);
-        r.outputs = None;
         Ok(())
     }
 
-    fn outputs(&mut self) -> Result<Outputs, ModelError> {
+    /// A state or output of the simulator at the present inputs ([`outputs`], shared with
+    /// AUVMission).
+    fn reading(&mut self, reading: Reading) -> Result<f64, ModelError> {
         self.apply_inputs()?;
-        let r = self.running()?;
-        if r.outputs.is_none() {
-            r.outputs = Some(r.sim.outputs());
-        }
-        Ok(r.outputs.expect("just computed"))
+        Ok(reading.read(&self.running()?.sim))
     }
 
     /// Reports a clamped command once per kind; returns whether it warned now.
@@ -172,11 +163,6 @@ impl PlantModel {
         warned
     }
 
-    /// Immersion of hull, fins and propeller at the current state (MODEL.md 12).
-    fn immersion(&mut self) -> Result<Immersion, ModelError> {
-        Ok(self.running()?.sim.immersion())
-    }
-
     /// Warns once when the depth passes depth_rating and once when the hull touches the
     /// seabed (MODEL.md 12); returns whether it warned now.
     fn report_depth(&mut self, log: &Logger) -> bool {
@@ -203,10 +189,6 @@ impl PlantModel {
             warned = true;
         }
         warned
-    }
-
-    fn state_value(&mut self, index: usize) -> Result<f64, ModelError> {
-        Ok(self.running()?.sim.state()[index])
     }
 
     fn derivative_vector(&mut self) -> Result<State, ModelError> {
@@ -250,12 +232,11 @@ impl PlantModel {
         let mut s = *r.sim.state();
         s[index] = value;
         r.sim.set_state(s);
-        r.outputs = None;
         Ok(())
     }
 
     fn set_known(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        if let Some(i) = STATE_VRS.iter().position(|&s| s == var.vr) {
+        if let Some(i) = state_index(var.vr) {
             return self.set_state_component(i, value);
         }
         match var.vr {
@@ -299,24 +280,12 @@ impl Model for PlantModel {
             vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
                 self.current_input[(v - vr::CURRENT_NORTH) as usize]
             }
-            vr::X..=vr::Z => self.state_value((v - vr::X) as usize)?,
-            vr::U_R..=vr::R => self.state_value(7 + (v - vr::U_R) as usize)?,
-            vr::PHI..=vr::PSI => self.outputs()?.euler[(v - vr::PHI) as usize],
-            vr::U..=vr::W => self.outputs()?.velocity_ground[(v - vr::U) as usize],
-            vr::SPEED => self.outputs()?.speed,
-            vr::ALPHA => self.outputs()?.alpha,
-            vr::BETA => self.outputs()?.beta,
-            vr::CURRENT_SPEED => self.outputs()?.current_speed,
+            o if Reading::of(o).is_some() => self.reading(Reading::of(o).expect("matched"))?,
             vr::TRIM_N_PROP => self.trim_output(|t| t.n_rpm)?,
             vr::TRIM_DELTA_S => self.trim_output(|t| t.delta_s)?,
             vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
-            vr::IMMERSED_FRACTION => self.immersion()?.volume_fraction,
-            vr::ALTITUDE => self.running()?.sim.altitude(),
-            q if (vr::QUAT..vr::QUAT + 4).contains(&q) => {
-                self.state_value(3 + (q - vr::QUAT) as usize)?
-            }
-            d if (vr::DER..vr::DER + 13).contains(&d) => {
-                self.derivative_vector()?[(d - vr::DER) as usize]
+            d if derivative_index(d).is_some() => {
+                self.derivative_vector()?[derivative_index(d).expect("matched")]
             }
             i if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&i) => {
                 s.initial[(i - vr::INITIAL) as usize]
@@ -365,9 +334,6 @@ impl Model for PlantModel {
                 return Ok(());
             }
         }
-        if let Some(r) = self.running.as_mut() {
-            r.outputs = None;
-        }
         Ok(())
     }
 
@@ -390,7 +356,10 @@ impl Model for PlantModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
-            vr::SURFACED => Ok(self.immersion()?.volume_fraction < 1.0),
+            b if outputs::is_boolean(b) => {
+                let r = self.running()?;
+                Ok(outputs::boolean(&r.sim, b).expect("a Boolean output"))
+            }
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()
@@ -450,7 +419,6 @@ impl Model for PlantModel {
                  sources on the documentation page): check them, or try a shorter h"
             )));
         }
-        r.outputs = None;
         let deep = self.report_depth(log);
         Ok(if warned || deep {
             Status::Warning
@@ -468,7 +436,6 @@ impl Model for PlantModel {
         let speed = self.settings.plant.current.mean_speed_at(t - start);
         if let Ok(r) = self.running() {
             r.sim.set_model_current_speed(speed);
-            r.outputs = None;
         }
     }
 
@@ -495,7 +462,6 @@ impl Model for PlantModel {
         }
         let r = self.running()?;
         r.sim.set_state(s);
-        r.outputs = None;
         Ok(())
     }
 

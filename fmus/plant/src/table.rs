@@ -70,22 +70,67 @@ pub mod vr {
     pub const SURFACED: u32 = 35;
 }
 
-/// The 13 continuous states in ME order, as value references (x y z, quaternion, nu_r).
-pub const STATE_VRS: [u32; 13] = [
-    vr::X,
-    vr::Y,
-    vr::Z,
-    vr::QUAT,
-    vr::QUAT + 1,
-    vr::QUAT + 2,
-    vr::QUAT + 3,
-    vr::U_R,
-    vr::V_R,
-    vr::W_R,
-    vr::P,
-    vr::Q,
-    vr::R,
+/// One continuous state: its value reference, whether it is an output (else a local), and the
+/// name, value reference and unit of its derivative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateVar {
+    pub vr: u32,
+    pub output: bool,
+    pub der_name: &'static str,
+    pub der_vr: u32,
+    pub der_unit: &'static str,
+}
+
+const fn state(vr: u32, i: u32, der_name: &'static str, der_unit: &'static str) -> StateVar {
+    StateVar {
+        vr,
+        // The quaternion is the only state that is not an output (users read phi, theta, psi).
+        output: !(vr >= vr::QUAT && vr < vr::QUAT + 4),
+        der_name,
+        der_vr: vr::DER + i,
+        der_unit,
+    }
+}
+
+/// The 13 continuous states in ME order, the library's state layout
+/// (`auv_fmu::sim::STATE_NAMES`: x y z, quaternion, nu_r): the one declaration the value
+/// references, the derivatives and the adapters' state indices come from.
+pub const STATES: [StateVar; 13] = [
+    state(vr::X, 0, "der(x)", "m/s"),
+    state(vr::Y, 1, "der(y)", "m/s"),
+    state(vr::Z, 2, "der(z)", "m/s"),
+    state(vr::QUAT, 3, "der(quat.w)", "1/s"),
+    state(vr::QUAT + 1, 4, "der(quat.x)", "1/s"),
+    state(vr::QUAT + 2, 5, "der(quat.y)", "1/s"),
+    state(vr::QUAT + 3, 6, "der(quat.z)", "1/s"),
+    state(vr::U_R, 7, "der(u_r)", "m/s^2"),
+    state(vr::V_R, 8, "der(v_r)", "m/s^2"),
+    state(vr::W_R, 9, "der(w_r)", "m/s^2"),
+    state(vr::P, 10, "der(p)", "rad/s^2"),
+    state(vr::Q, 11, "der(q)", "rad/s^2"),
+    state(vr::R, 12, "der(r)", "rad/s^2"),
 ];
+
+/// The value references of [`STATES`], in state order.
+pub const STATE_VRS: [u32; 13] = {
+    let mut out = [0; 13];
+    let mut i = 0;
+    while i < 13 {
+        out[i] = STATES[i].vr;
+        i += 1;
+    }
+    out
+};
+
+/// The index in the state vector of the state with value reference `v`.
+pub fn state_index(v: u32) -> Option<usize> {
+    STATE_VRS.iter().position(|&s| s == v)
+}
+
+/// The index in the state vector of the derivative with value reference `v`.
+pub fn derivative_index(v: u32) -> Option<usize> {
+    STATES.iter().position(|s| s.der_vr == v)
+}
 
 /// Names of the current-model parameters, in vr order from [`vr::CURRENT`].
 pub const CURRENT_PARAMS: [(&str, &str, f64, &str); 6] = [
@@ -566,31 +611,12 @@ fn variables() -> Vec<Variable> {
             "Attitude quaternion component (state)",
         ));
     }
-    const DER_NAMES: [&str; 13] = [
-        "der(x)",
-        "der(y)",
-        "der(z)",
-        "der(quat.w)",
-        "der(quat.x)",
-        "der(quat.y)",
-        "der(quat.z)",
-        "der(u_r)",
-        "der(v_r)",
-        "der(w_r)",
-        "der(p)",
-        "der(q)",
-        "der(r)",
-    ];
-    const DER_UNITS: [&str; 13] = [
-        "m/s", "m/s", "m/s", "1/s", "1/s", "1/s", "1/s", "m/s^2", "m/s^2", "m/s^2", "rad/s^2",
-        "rad/s^2", "rad/s^2",
-    ];
-    for i in 0..13 {
+    for s in STATES {
         let mut d = real(
-            DER_NAMES[i],
-            vr::DER + i as u32,
+            s.der_name,
+            s.der_vr,
             Local,
-            DER_UNITS[i],
+            s.der_unit,
             Start::None,
             "State derivative",
         );
@@ -600,7 +626,7 @@ fn variables() -> Vec<Variable> {
             ..
         } = &mut d.kind
         {
-            *derivative_of = Some(STATE_VRS[i]);
+            *derivative_of = Some(s.vr);
             *display_unit = None;
         }
         v.push(d);
@@ -756,17 +782,17 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         dep(vr::SURFACED, join(&[&[vr::Z], &quat])),
     ];
     let mut derivatives = vec![];
-    for i in 0..3 {
-        derivatives.push(dep(vr::DER + i, join(&[&quat, &lin, &current_in])));
+    for s in &STATES[0..3] {
+        derivatives.push(dep(s.der_vr, join(&[&quat, &lin, &current_in])));
     }
-    for i in 3..7 {
-        derivatives.push(dep(vr::DER + i, join(&[&quat, &rates])));
+    for s in &STATES[3..7] {
+        derivatives.push(dep(s.der_vr, join(&[&quat, &rates])));
     }
-    for i in 7..13 {
+    for s in &STATES[7..13] {
         // z: buoyancy, fin and propeller immersion near the surface, seabed contact
         // (MODEL.md 12).
         derivatives.push(dep(
-            vr::DER + i,
+            s.der_vr,
             join(&[&[vr::Z], &quat, &lin, &rates, &commands]),
         ));
     }
@@ -811,4 +837,28 @@ pub fn plant_table() -> &'static ModelTable {
             initial_unknowns: vec![],
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table's states are the library's state vector, element by element, and each
+    /// derivative is named after its state.
+    #[test]
+    fn the_states_are_the_library_state_layout() {
+        let t = plant_table();
+        for (s, name) in STATES.iter().zip(auv_fmu::sim::STATE_NAMES) {
+            let (_, var) = t.real(s.vr).expect("state declared");
+            assert_eq!(var.name, name);
+            assert_eq!(s.output, var.causality == Causality::Output, "{name}");
+            assert_eq!(s.der_name, format!("der({name})"));
+            let (_, der) = t.real(s.der_vr).expect("derivative declared");
+            assert!(
+                matches!(der.kind, Kind::Real { derivative_of: Some(of), .. } if of == s.vr),
+                "{}",
+                s.der_name
+            );
+        }
+    }
 }

@@ -9,6 +9,8 @@
 //! the `cc` crate, which formats the message with `vsnprintf` exactly as a real master would
 //! and passes the result to a fixed-signature Rust sink.
 
+pub mod every_variable;
+
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::sync::Mutex;
 

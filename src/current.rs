@@ -15,6 +15,52 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
+use crate::params::{ParamInfo, Range};
+
+/// The current model's Real parameters (the seed aside), in the order the FMUs number them:
+/// name, unit, what a user reads, allowed values. [`CurrentParams::validate`] and the FMUs'
+/// variables come from this one sheet.
+pub const FIELDS: [ParamInfo; 6] = [
+    ParamInfo {
+        name: "current.U_c0",
+        unit: "m/s",
+        doc: "Initial current speed U_c(0)",
+        range: Range::ANY,
+    },
+    ParamInfo {
+        name: "current.alpha_c",
+        unit: "rad",
+        doc: "Vertical direction of the current (positive: flowing down)",
+        range: Range::ANY,
+    },
+    ParamInfo {
+        name: "current.beta_c",
+        unit: "rad",
+        doc: "Horizontal direction of the current, from north towards east",
+        range: Range::ANY,
+    },
+    ParamInfo {
+        name: "current.zeta",
+        unit: "1/s",
+        doc: "Gauss-Markov rate zeta in U_c' + zeta U_c = mu (0: random walk)",
+        // >= 0: a stable process.
+        range: Range::ANY.min(0.0),
+    },
+    ParamInfo {
+        name: "current.mu_mean",
+        unit: "m/s^2",
+        doc: "Mean forcing mu; the steady speed is mu_mean / zeta",
+        range: Range::ANY,
+    },
+    ParamInfo {
+        name: "current.sigma",
+        // White noise of intensity sigma added to mu (m/s^2): sigma sqrt(h) is a speed
+        // (MODEL.md 7's discretisation), so sigma is in m/s^(3/2).
+        unit: "m/s^(3/2)",
+        doc: "White-noise intensity of mu (Co-Simulation only; 0: deterministic)",
+        range: Range::ANY.min(0.0),
+    },
+];
 
 /// Parameters of the current model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,32 +113,45 @@ impl CurrentParams {
     }
 
     pub fn validate(&self) -> Result<(), ModelError> {
-        let fields = [
-            ("current.U_c0", self.U_c0),
-            ("current.alpha_c", self.alpha_c),
-            ("current.beta_c", self.beta_c),
-            ("current.zeta", self.zeta),
-            ("current.mu_mean", self.mu_mean),
-            ("current.sigma", self.sigma),
-        ];
-        for (name, value) in fields {
+        for f in &FIELDS {
+            let value = self.get(f.name).expect("FIELDS names are fields");
             if !value.is_finite() {
                 return Err(ModelError::invalid(
-                    name,
+                    f.name,
                     format!("must be finite, got {value}"),
                 ));
             }
-        }
-        if self.zeta < 0.0 {
-            return Err(ModelError::invalid(
-                "current.zeta",
-                "must be >= 0 (a stable process)",
-            ));
-        }
-        if self.sigma < 0.0 {
-            return Err(ModelError::invalid("current.sigma", "must be >= 0"));
+            if let Some(why) = f.range.violation(value, f.unit) {
+                return Err(ModelError::invalid(f.name, why));
+            }
         }
         Ok(())
+    }
+
+    /// The parameter of [`FIELDS`] called `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "current.U_c0" => self.U_c0,
+            "current.alpha_c" => self.alpha_c,
+            "current.beta_c" => self.beta_c,
+            "current.zeta" => self.zeta,
+            "current.mu_mean" => self.mu_mean,
+            "current.sigma" => self.sigma,
+            _ => return None,
+        })
+    }
+
+    /// The parameter of [`FIELDS`] called `name`, for writing.
+    pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "current.U_c0" => &mut self.U_c0,
+            "current.alpha_c" => &mut self.alpha_c,
+            "current.beta_c" => &mut self.beta_c,
+            "current.zeta" => &mut self.zeta,
+            "current.mu_mean" => &mut self.mu_mean,
+            "current.sigma" => &mut self.sigma,
+            _ => return None,
+        })
     }
 
     /// Unit direction of the current in NED.

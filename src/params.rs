@@ -17,20 +17,87 @@ use crate::error::ModelError;
 /// One knot in m/s (exact by definition: 1852 m per hour).
 pub const KNOT_MPS: f64 = 1852.0 / 3600.0;
 
-/// What the table of parameters says of one field: its name, unit and documentation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What the table of parameters says of one field: its name, unit, documentation and the
+/// values physics allows.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamInfo {
     pub name: &'static str,
     /// Unit as text: units joined by '.', powers by '^', every '/' divides (kg/m/rad = kg/(m rad)).
     pub unit: &'static str,
     /// The doc comment: meaning and source.
     pub doc: &'static str,
+    /// The values a parameter set may hold (checked by [`VehicleParams::validate`], declared as
+    /// min/max by the FMUs).
+    pub range: Range,
+}
+
+/// The values a parameter may take, besides being finite: every bound optional.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Exclusive lower bound (a value must be > it).
+    pub above: Option<f64>,
+    /// Inclusive lower bound.
+    pub min: Option<f64>,
+    /// Inclusive upper bound.
+    pub max: Option<f64>,
+}
+
+impl Range {
+    /// Any finite value.
+    pub const ANY: Range = Range {
+        above: None,
+        min: None,
+        max: None,
+    };
+
+    pub const fn above(self, x: f64) -> Range {
+        Range {
+            above: Some(x),
+            ..self
+        }
+    }
+
+    pub const fn min(self, x: f64) -> Range {
+        Range {
+            min: Some(x),
+            ..self
+        }
+    }
+
+    pub const fn max(self, x: f64) -> Range {
+        Range {
+            max: Some(x),
+            ..self
+        }
+    }
+
+    /// Why `value` (of unit `unit`) is outside the range, or `None` if it is inside.
+    pub fn violation(&self, value: f64, unit: &str) -> Option<String> {
+        let unit = if unit.is_empty() || unit == "1" {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        if let Some(a) = self.above.filter(|&a| value <= a) {
+            return Some(format!("must be > {a}{unit}, got {value}"));
+        }
+        if let Some(m) = self.min.filter(|&m| value < m) {
+            return Some(format!("must be >= {m}{unit}, got {value}"));
+        }
+        if let Some(m) = self.max.filter(|&m| value > m) {
+            return Some(format!("must be <= {m}{unit}, got {value}"));
+        }
+        None
+    }
 }
 
 /// Declares the parameter struct, its defaults and its field table from one list, so that
-/// names, units, defaults and documentation cannot drift apart.
+/// names, units, defaults, documentation and allowed values cannot drift apart. An entry is
+/// `name: "unit" = default;`, optionally with bounds: `name: "unit" = default, above(0.0);`
+/// (also `min(x)`, `max(x)`, chained with commas).
 macro_rules! parameter_sheet {
-    ($( $(#[doc = $doc:literal])* $name:ident : $unit:literal = $default:expr ; )*) => {
+    ($( $(#[doc = $doc:literal])* $name:ident : $unit:literal = $default:expr
+        $(, $bound:ident ( $bval:expr ))* ; )*) => {
         /// Rigid-body, hydrostatic, hydrodynamic and actuator parameters of the vehicle.
         ///
         /// Body frame SNAME (x forward, y starboard, z down) with its origin at the centre of
@@ -49,7 +116,12 @@ macro_rules! parameter_sheet {
 
         /// Every parameter, in declaration order.
         pub const FIELDS: &[ParamInfo] = &[
-            $( ParamInfo { name: stringify!($name), unit: $unit, doc: concat!($($doc),*) }, )*
+            $( ParamInfo {
+                name: stringify!($name),
+                unit: $unit,
+                doc: concat!($($doc),*),
+                range: Range::ANY $( .$bound($bval) )*,
+            }, )*
         ];
 
         impl VehicleParams {
@@ -76,19 +148,19 @@ parameter_sheet! {
 
     // --- Mass properties (paper table tmodpara; MODEL.md 2) ---
     /// Vehicle mass, kg (paper table tmodpara).
-    m: "kg" = 30.5;
+    m: "kg" = 30.5, above(0.0);
     /// Sea-water density, kg/m^3 (paper table tmodpara). Documented only: B is given directly.
-    rho: "kg/m^3" = 1030.0;
+    rho: "kg/m^3" = 1030.0, above(0.0);
     /// Gravitational acceleration, m/s^2 (MODEL.md 2).
-    g: "m/s^2" = 9.81;
+    g: "m/s^2" = 9.81, above(0.0);
     /// Buoyancy force, N. MODEL.md 2: W + 0.75 lbf (340 g light); the paper's table says 306 N.
-    B: "N" = 30.5 * 9.81 + 3.336166;
+    B: "N" = 30.5 * 9.81 + 3.336166, min(0.0);
     /// Roll moment of inertia about the CB, kg m^2 (paper table tmodpara).
-    Ixx: "kg.m^2" = 0.177;
+    Ixx: "kg.m^2" = 0.177, above(0.0);
     /// Pitch moment of inertia, kg m^2. Not in the paper; Prestero's value (MODEL.md 2).
-    Iyy: "kg.m^2" = 3.45;
+    Iyy: "kg.m^2" = 3.45, above(0.0);
     /// Yaw moment of inertia, kg m^2 (paper table tmodpara).
-    Izz: "kg.m^2" = 3.45;
+    Izz: "kg.m^2" = 3.45, above(0.0);
     /// Centre of gravity relative to the CB, m (paper table tmodpara, rows labelled "CB").
     x_g: "m" = 0.0;
     /// Centre of gravity, y, m.
@@ -221,9 +293,9 @@ parameter_sheet! {
 
     // --- Actuator limits (MODEL.md 6) ---
     /// Maximum deflection of every fin, rad (15 deg).
-    fin_limit: "rad" = 15f64.to_radians();
+    fin_limit: "rad" = 15f64.to_radians(), above(0.0), max(std::f64::consts::FRAC_PI_2);
     /// Maximum propeller speed magnitude, rpm.
-    rpm_limit: "rpm" = 2000.0;
+    rpm_limit: "rpm" = 2000.0, above(0.0);
 
     // --- Free surface (MODEL.md 12) ---
     /// Free surface at z = 0: 1 on (buoyancy from the submerged hull, fins and propeller
@@ -233,9 +305,9 @@ parameter_sheet! {
     free_surface: "1" = 0.0;
     /// Depth of a flat seabed, m (MODEL.md 12); 0: no seabed. The hull rests on it through a
     /// stiff spring-damper at its lowest points (a few mm of give, never through).
-    water_depth: "m" = 0.0;
+    water_depth: "m" = 0.0, min(0.0);
     /// Depth rating, m (REMUS 100: 100 m). Deeper is a warning through the FMI logger, once.
-    depth_rating: "m" = 100.0;
+    depth_rating: "m" = 100.0, min(0.0);
 }
 
 impl VehicleParams {
@@ -261,51 +333,17 @@ impl VehicleParams {
                 ));
             }
         }
-        let positive = [
-            ("m", self.m),
-            ("g", self.g),
-            ("rho", self.rho),
-            ("Ixx", self.Ixx),
-            ("Iyy", self.Iyy),
-            ("Izz", self.Izz),
-            ("fin_limit", self.fin_limit),
-            ("rpm_limit", self.rpm_limit),
-        ];
-        for (name, value) in positive {
-            if value <= 0.0 {
-                return Err(ModelError::invalid(
-                    name,
-                    format!("must be > 0, got {value}"),
-                ));
+        // The bounds of the sheet (generated from `parameter_sheet!`).
+        for f in FIELDS {
+            let value = self.get(f.name).expect("FIELDS names are fields");
+            if let Some(why) = f.range.violation(value, f.unit) {
+                return Err(ModelError::invalid(f.name, why));
             }
-        }
-        if self.B < 0.0 {
-            return Err(ModelError::invalid(
-                "B",
-                format!("must be >= 0 N, got {}", self.B),
-            ));
         }
         if self.free_surface != 0.0 && self.free_surface != 1.0 {
             return Err(ModelError::invalid(
                 "free_surface",
                 format!("must be 0 (off) or 1 (on), got {}", self.free_surface),
-            ));
-        }
-        for (name, value) in [
-            ("water_depth", self.water_depth),
-            ("depth_rating", self.depth_rating),
-        ] {
-            if value < 0.0 {
-                return Err(ModelError::invalid(
-                    name,
-                    format!("must be >= 0 m, got {value}"),
-                ));
-            }
-        }
-        if self.fin_limit > std::f64::consts::FRAC_PI_2 {
-            return Err(ModelError::invalid(
-                "fin_limit",
-                format!("must be <= pi/2 rad, got {}", self.fin_limit),
             ));
         }
         // The added mass must not cancel the rigid-body inertia: the diagonal of the mass

@@ -91,3 +91,36 @@ proptest! {
         prop_assert!(close(&ours, &via_quaternion, 1e-14));
     }
 }
+
+/// Every bound of the parameter sheets is enforced by validate, naming the parameter, and a
+/// value on the bound's allowed side passes.
+#[test]
+fn validate_enforces_every_bound_of_the_sheets() {
+    use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
+    let mut bounded = 0;
+    for f in FIELDS {
+        let r = f.range;
+        let outside = [r.above, r.min.map(|m| m - 1.0), r.max.map(|m| m + 1.0)];
+        for bad in outside.into_iter().flatten() {
+            let mut p = VehicleParams::default();
+            *p.get_mut(f.name).unwrap() = bad;
+            let err = p.validate().unwrap_err().to_string();
+            assert!(err.contains(f.name), "{}: {err}", f.name);
+            bounded += 1;
+        }
+    }
+    for f in CURRENT_FIELDS {
+        if let Some(m) = f.range.min {
+            let mut c = CurrentParams::default();
+            *c.get_mut(f.name).unwrap() = m - 1.0;
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains(f.name), "{}: {err}", f.name);
+            *c.get_mut(f.name).unwrap() = m;
+            c.validate().unwrap();
+            bounded += 1;
+        }
+    }
+    // At least m, rho, g, Ixx, Iyy, Izz, fin_limit (twice), rpm_limit, B, water_depth,
+    // depth_rating, current.zeta, current.sigma: the loops did look at the bounds.
+    assert!(bounded >= 14, "{bounded}");
+}

@@ -2,8 +2,8 @@
 //! the integrator, under the value references of [`crate::table`] (AUVPlant declares
 //! them there; AUVMission reuses the same variables).
 
-use crate::table::{plant_table, vr, CURRENT_PARAMS};
-use auv_fmu::current::CurrentParams;
+use crate::table::{plant_table, vr};
+use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::FIELDS;
 use auv_fmu::{Method, StepConfig, VehicleParams};
 use fmi2::{check_integer, check_real, ModelError, Var};
@@ -48,29 +48,13 @@ fn in_block(v: u32, first: u32, len: usize) -> Option<usize> {
 }
 
 impl PlantParameters {
-    fn current_field(&mut self, i: usize) -> &mut f64 {
-        let c = &mut self.current;
-        [
-            &mut c.U_c0,
-            &mut c.alpha_c,
-            &mut c.beta_c,
-            &mut c.zeta,
-            &mut c.mu_mean,
-            &mut c.sigma,
-        ]
-        .into_iter()
-        .nth(i)
-        .expect("index of CURRENT_PARAMS")
-    }
-
     /// The value of a Real plant parameter, `None` if `v` is not one.
     pub fn get_real(&self, v: u32) -> Option<f64> {
         if let Some(i) = in_block(v, vr::VEHICLE, FIELDS.len()) {
             return self.vehicle.get(FIELDS[i].name);
         }
-        if let Some(i) = in_block(v, vr::CURRENT, CURRENT_PARAMS.len()) {
-            let c = &self.current;
-            return Some([c.U_c0, c.alpha_c, c.beta_c, c.zeta, c.mu_mean, c.sigma][i]);
+        if let Some(i) = in_block(v, vr::CURRENT, CURRENT_FIELDS.len()) {
+            return self.current.get(CURRENT_FIELDS[i].name);
         }
         match v {
             vr::H => Some(self.step.h),
@@ -84,7 +68,7 @@ impl PlantParameters {
     pub fn set_real(&mut self, var: Var, value: f64) -> Option<Result<(), ModelError>> {
         let v = var.vr;
         let vehicle = in_block(v, vr::VEHICLE, FIELDS.len());
-        let current = in_block(v, vr::CURRENT, CURRENT_PARAMS.len());
+        let current = in_block(v, vr::CURRENT, CURRENT_FIELDS.len());
         if vehicle.is_none() && current.is_none() && v != vr::H && v != vr::RTOL {
             return None;
         }
@@ -99,7 +83,10 @@ impl PlantParameters {
                     .map_err(|e| ModelError::error(e.to_string()))?;
                 self.vehicle = candidate;
             } else if let Some(i) = current {
-                *self.current_field(i) = value;
+                *self
+                    .current
+                    .get_mut(CURRENT_FIELDS[i].name)
+                    .expect("FIELDS names are fields") = value;
             } else if v == vr::H {
                 self.step.h = value;
             } else {

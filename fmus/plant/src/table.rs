@@ -5,10 +5,11 @@
 //! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter
 //! added to the library appears in the FMU with the next build.
 
+use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
-use model_description::units::UnitSet;
+use model_description::units::{self, UnitSet};
 use model_description::*;
 
 /// Value references of the plant's variables (Real unless noted).
@@ -132,41 +133,6 @@ pub fn derivative_index(v: u32) -> Option<usize> {
     STATES.iter().position(|s| s.der_vr == v)
 }
 
-/// Names of the current-model parameters, in vr order from [`vr::CURRENT`].
-pub const CURRENT_PARAMS: [(&str, &str, f64, &str); 6] = [
-    ("current.U_c0", "m/s", 0.0, "Initial current speed U_c(0)"),
-    (
-        "current.alpha_c",
-        "rad",
-        0.0,
-        "Vertical direction of the current (positive: flowing down)",
-    ),
-    (
-        "current.beta_c",
-        "rad",
-        0.0,
-        "Horizontal direction of the current, from north towards east",
-    ),
-    (
-        "current.zeta",
-        "1/s",
-        0.0,
-        "Gauss-Markov rate zeta in U_c' + zeta U_c = mu (0: random walk)",
-    ),
-    (
-        "current.mu_mean",
-        "m/s^2",
-        0.0,
-        "Mean forcing mu; the steady speed is mu_mean / zeta",
-    ),
-    (
-        "current.sigma",
-        "m/s^2",
-        0.0,
-        "White-noise intensity of mu (Co-Simulation only; 0: deterministic)",
-    ),
-];
-
 /// Initial-state parameters, in vr order from [`vr::INITIAL`].
 pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
     ("x0", "m", "Initial north position"),
@@ -224,18 +190,6 @@ fn sourced(mut v: Variable, source: &'static str) -> Variable {
     v
 }
 
-/// Parameters that physics requires to be positive (validated again by the library).
-const POSITIVE: [&str; 8] = [
-    "m",
-    "rho",
-    "g",
-    "Ixx",
-    "Iyy",
-    "Izz",
-    "fin_limit",
-    "rpm_limit",
-];
-
 /// Where a vehicle parameter's default comes from, as a reference a reader can follow (the
 /// paper's printed table and equation numbers, Prestero 2001, the page's modelling notes).
 fn vehicle_source(name: &str) -> &'static str {
@@ -284,12 +238,20 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
         Start::Real(default),
         vehicle_description(info),
     );
-    let v = sourced(v, vehicle_source(info.name));
-    if POSITIVE.contains(&info.name) {
-        with_min(v, f64::MIN_POSITIVE)
-    } else {
-        v
+    let mut v = sourced(v, vehicle_source(info.name));
+    // The sheet's bounds (the library validates the same). FMI 2.0 has only inclusive bounds:
+    // > 0 is declared as min = the smallest positive normal number (no other exclusive bound
+    // is in the sheet; one would fail here, at the first build of the table, in every test).
+    if let Kind::Real { min, max, .. } = &mut v.kind {
+        let r = info.range;
+        let above = r.above.map(|a| {
+            assert_eq!(a, 0.0, "{}: only above(0.0) maps to an FMI min", info.name);
+            f64::MIN_POSITIVE
+        });
+        *min = r.min.or(above);
+        *max = r.max;
     }
+    v
 }
 
 fn variables() -> Vec<Variable> {
@@ -635,10 +597,18 @@ fn variables() -> Vec<Variable> {
     for (i, info) in FIELDS.iter().enumerate() {
         v.push(vehicle_parameter(i, info, &defaults));
     }
-    for (i, (name, unit, start, desc)) in CURRENT_PARAMS.into_iter().enumerate() {
-        let p = sourced(
+    let still = CurrentParams::default();
+    for (i, info) in CURRENT_FIELDS.iter().enumerate() {
+        let start = still.get(info.name).expect("FIELDS names are fields");
+        // FMI 2.0's base units have integer exponents: a unit such as m/s^(3/2) is stated in
+        // the description instead of declared.
+        let (unit, desc) = match units::unit_of(info.unit) {
+            Some(_) => (info.unit, info.doc.to_string()),
+            None => ("", format!("{}, in {}", info.doc, info.unit)),
+        };
+        let mut p = sourced(
             real(
-                name,
+                info.name,
                 vr::CURRENT + i as u32,
                 Parameter,
                 unit,
@@ -647,11 +617,10 @@ fn variables() -> Vec<Variable> {
             ),
             "model note 7",
         );
-        v.push(if name == "current.zeta" || name == "current.sigma" {
-            with_min(p, 0.0)
-        } else {
-            p
-        });
+        if let Kind::Real { min, max, .. } = &mut p.kind {
+            (*min, *max) = (info.range.min, info.range.max);
+        }
+        v.push(p);
     }
     for (i, (name, unit, desc)) in INITIAL_PARAMS.into_iter().enumerate() {
         v.push(real(

@@ -47,7 +47,7 @@ pub struct Controls {
 }
 
 /// Which commands a clamp changed (for a one-time warning in the FMU).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct ClampReport {
     pub rpm: bool,
     pub fins: bool,
@@ -250,8 +250,8 @@ impl Plant {
 
         // Propeller (paper eqs. exprop, ekprop; MODEL.md 6: n|n| so reverse thrust is reverse).
         let n = c.n_rpm / 60.0;
-        let x_prop = (p.a1 * n * n.abs() + p.a2 * n + p.a3) * prop;
-        let k_prop = (p.b1 * n * n.abs() + p.b2 * n + p.b3) * prop;
+        let x_prop = p.propeller_thrust(n) * prop;
+        let k_prop = p.propeller_torque(n) * prop;
 
         // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
         let uu = u * u.abs();

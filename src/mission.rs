@@ -323,7 +323,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
         }
         max_rpm = max_rpm.max(c.n_rpm.abs());
         let ns = c.n_rpm / 60.0;
-        let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
+        let thrust = p.propeller_thrust(ns);
         energy += (thrust * y.nu_r[0]).abs() * dt;
         if cfg.record_every > 0 && steps % cfg.record_every == 0 {
             trajectory.push(Sample {

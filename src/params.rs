@@ -390,8 +390,24 @@ impl VehicleParams {
         Ok(params)
     }
 
+    /// Propeller thrust X_prop, N, at `n_rps` rev/s (paper eq. (30)).
+    pub fn propeller_thrust(&self, n_rps: f64) -> f64 {
+        propeller_polynomial([self.a1, self.a2, self.a3], n_rps)
+    }
+
+    /// Propeller torque K_prop, N m, at `n_rps` rev/s (paper eq. (31)).
+    pub fn propeller_torque(&self, n_rps: f64) -> f64 {
+        propeller_polynomial([self.b1, self.b2, self.b3], n_rps)
+    }
+
     /// Writes the whole set as TOML (every field), so that a user can edit a copy.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a struct of f64 serialises to TOML")
     }
+}
+
+/// The propeller's thrust or torque polynomial c1 n|n| + c2 n + c3 at `n_rps` rev/s (paper eqs.
+/// (30), (31); n|n| rather than n^2 so that reverse thrust is reverse: MODEL.md 6).
+pub fn propeller_polynomial(c: [f64; 3], n_rps: f64) -> f64 {
+    c[0] * n_rps * n_rps.abs() + c[1] * n_rps + c[2]
 }

@@ -622,7 +622,7 @@ impl Autopilot {
         // Roll: the fin command that cancels the propeller torque at the commanded n, plus the
         // loop.
         let ns = n / 60.0;
-        let k_prop = self.b1 * ns * ns.abs() + self.b2 * ns + self.b3;
+        let k_prop = crate::params::propeller_polynomial([self.b1, self.b2, self.b3], ns);
         let uu = (u * u.abs()).max(0.25);
         let da_ff = -k_prop / (self.k_roll * uu);
         let da_dev = (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)

@@ -156,7 +156,7 @@ impl MissionRun {
             }
             let p = &self.vehicle;
             let ns = c.n_rpm / 60.0;
-            let thrust = p.a1 * ns * ns.abs() + p.a2 * ns + p.a3;
+            let thrust = p.propeller_thrust(ns);
             self.energy += (thrust * y.nu_r[0]).abs() * dt;
             self.steps += 1;
         }

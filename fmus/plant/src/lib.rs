@@ -70,7 +70,7 @@ pub struct PlantModel {
     current_input: [f64; 3],
     running: Option<Running>,
     /// Clamps already reported (each kind is reported once per instance).
-    warned: (bool, bool),
+    warned: ClampReport,
     /// depth_rating exceeded, seabed touched: reported once per instance.
     warned_depth: bool,
     warned_seabed: bool,
@@ -78,8 +78,9 @@ pub struct PlantModel {
     start_time: f64,
 }
 
-/// Bumped whenever the serialised layout of [`PlantModel`] changes.
-const STATE_FORMAT: u32 = 2;
+/// Bumped whenever the serialised layout of [`PlantModel`] changes (3: `warned` is a
+/// ClampReport, rpm before fins).
+const STATE_FORMAT: u32 = 3;
 
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
@@ -143,21 +144,21 @@ impl PlantModel {
             self.controls.clamped(&self.settings.plant.vehicle);
         let p = &self.settings.plant.vehicle;
         let mut warned = false;
-        if report.fins && !self.warned.0 {
+        if report.fins && !self.warned.fins {
             let c = self.controls;
             log.warn(&format!(
                 "fin command (delta_s1 {:.4}, delta_s2 {:.4}, delta_r1 {:.4}, delta_r2 {:.4} rad) beyond fin_limit {:.4} rad: clamped (reported once)",
                 c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2, p.fin_limit
             ));
-            self.warned.0 = true;
+            self.warned.fins = true;
             warned = true;
         }
-        if report.rpm && !self.warned.1 {
+        if report.rpm && !self.warned.rpm {
             log.warn(&format!(
                 "n_prop = {:.1} rpm beyond rpm_limit {:.1} rpm: clamped (reported once)",
                 self.controls.n_rpm, p.rpm_limit
             ));
-            self.warned.1 = true;
+            self.warned.rpm = true;
             warned = true;
         }
         warned
@@ -260,7 +261,7 @@ impl Model for PlantModel {
             controls: Controls::default(),
             current_input: [0.0; 3],
             running: None,
-            warned: (false, false),
+            warned: ClampReport::default(),
             warned_depth: false,
             warned_seabed: false,
             model_exchange: info.fmu_type == FmuType::ModelExchange,

@@ -26,18 +26,21 @@ pub const FIELDS: [ParamInfo; 6] = [
         unit: "m/s",
         doc: "Initial current speed U_c(0)",
         range: Range::ANY,
+        source: "model note 7",
     },
     ParamInfo {
         name: "current.alpha_c",
         unit: "rad",
         doc: "Vertical direction of the current (positive: flowing down)",
         range: Range::ANY,
+        source: "model note 7",
     },
     ParamInfo {
         name: "current.beta_c",
         unit: "rad",
         doc: "Horizontal direction of the current, from north towards east",
         range: Range::ANY,
+        source: "model note 7",
     },
     ParamInfo {
         name: "current.zeta",
@@ -45,12 +48,14 @@ pub const FIELDS: [ParamInfo; 6] = [
         doc: "Gauss-Markov rate zeta in U_c' + zeta U_c = mu (0: random walk)",
         // >= 0: a stable process.
         range: Range::ANY.min(0.0),
+        source: "model note 7",
     },
     ParamInfo {
         name: "current.mu_mean",
         unit: "m/s^2",
         doc: "Mean forcing mu; the steady speed is mu_mean / zeta",
         range: Range::ANY,
+        source: "model note 7",
     },
     ParamInfo {
         name: "current.sigma",
@@ -59,6 +64,7 @@ pub const FIELDS: [ParamInfo; 6] = [
         unit: "m/s^(3/2)",
         doc: "White-noise intensity of mu (Co-Simulation only; 0: deterministic)",
         range: Range::ANY.min(0.0),
+        source: "model note 7",
     },
 ];
 

@@ -29,6 +29,50 @@ pub struct ParamInfo {
     /// The values a parameter set may hold (checked by [`VehicleParams::validate`], declared as
     /// min/max by the FMUs).
     pub range: Range,
+    /// Where the value comes from, as a reference a user can follow (the printed paper's
+    /// numbers, Prestero 2001, the model notes of the FMUs' documentation).
+    pub source: &'static str,
+}
+
+/// The source of most of the sheet: the hydrodynamic coefficients.
+pub const DEFAULT_SOURCE: &str = "paper Table 7 (Prestero 2001)";
+
+impl ParamInfo {
+    /// A parameter with any finite value and [`DEFAULT_SOURCE`].
+    pub const fn new(name: &'static str, unit: &'static str, doc: &'static str) -> ParamInfo {
+        ParamInfo {
+            name,
+            unit,
+            doc,
+            range: Range::ANY,
+            source: DEFAULT_SOURCE,
+        }
+    }
+
+    pub const fn above(self, x: f64) -> ParamInfo {
+        ParamInfo {
+            range: self.range.above(x),
+            ..self
+        }
+    }
+
+    pub const fn min(self, x: f64) -> ParamInfo {
+        ParamInfo {
+            range: self.range.min(x),
+            ..self
+        }
+    }
+
+    pub const fn max(self, x: f64) -> ParamInfo {
+        ParamInfo {
+            range: self.range.max(x),
+            ..self
+        }
+    }
+
+    pub const fn source(self, source: &'static str) -> ParamInfo {
+        ParamInfo { source, ..self }
+    }
 }
 
 /// The values a parameter may take, besides being finite: every bound optional.
@@ -92,9 +136,10 @@ impl Range {
 }
 
 /// Declares the parameter struct, its defaults and its field table from one list, so that
-/// names, units, defaults, documentation and allowed values cannot drift apart. An entry is
-/// `name: "unit" = default;`, optionally with bounds: `name: "unit" = default, above(0.0);`
-/// (also `min(x)`, `max(x)`, chained with commas).
+/// names, units, defaults, documentation, allowed values and sources cannot drift apart. An
+/// entry is `name: "unit" = default;`, optionally with bounds and a source:
+/// `name: "unit" = default, above(0.0), source("paper Table 2");` (also `min(x)`, `max(x)`;
+/// without `source`, [`DEFAULT_SOURCE`]).
 macro_rules! parameter_sheet {
     ($( $(#[doc = $doc:literal])* $name:ident : $unit:literal = $default:expr
         $(, $bound:ident ( $bval:expr ))* ; )*) => {
@@ -116,12 +161,7 @@ macro_rules! parameter_sheet {
 
         /// Every parameter, in declaration order.
         pub const FIELDS: &[ParamInfo] = &[
-            $( ParamInfo {
-                name: stringify!($name),
-                unit: $unit,
-                doc: concat!($($doc),*),
-                range: Range::ANY $( .$bound($bval) )*,
-            }, )*
+            $( ParamInfo::new(stringify!($name), $unit, concat!($($doc),*)) $( .$bound($bval) )*, )*
         ];
 
         impl VehicleParams {
@@ -148,31 +188,31 @@ parameter_sheet! {
 
     // --- Mass properties (paper table tmodpara; MODEL.md 2) ---
     /// Vehicle mass, kg (paper table tmodpara).
-    m: "kg" = 30.5, above(0.0);
+    m: "kg" = 30.5, above(0.0), source("paper Table 2");
     /// Sea-water density, kg/m^3 (paper table tmodpara). Documented only: B is given directly.
-    rho: "kg/m^3" = 1030.0, above(0.0);
+    rho: "kg/m^3" = 1030.0, above(0.0), source("paper Table 2");
     /// Gravitational acceleration, m/s^2 (MODEL.md 2).
-    g: "m/s^2" = 9.81, above(0.0);
+    g: "m/s^2" = 9.81, above(0.0), source("model note 2");
     /// Buoyancy force, N. MODEL.md 2: W + 0.75 lbf (340 g light); the paper's table says 306 N.
-    B: "N" = 30.5 * 9.81 + 3.336166, min(0.0);
+    B: "N" = 30.5 * 9.81 + 3.336166, min(0.0), source("model note 2 (paper Table 2 prints 306 N)");
     /// Roll moment of inertia about the CB, kg m^2 (paper table tmodpara).
-    Ixx: "kg.m^2" = 0.177, above(0.0);
+    Ixx: "kg.m^2" = 0.177, above(0.0), source("paper Table 2");
     /// Pitch moment of inertia, kg m^2. Not in the paper; Prestero's value (MODEL.md 2).
-    Iyy: "kg.m^2" = 3.45, above(0.0);
+    Iyy: "kg.m^2" = 3.45, above(0.0), source("Prestero 2001 (model note 2)");
     /// Yaw moment of inertia, kg m^2 (paper table tmodpara).
-    Izz: "kg.m^2" = 3.45, above(0.0);
+    Izz: "kg.m^2" = 3.45, above(0.0), source("paper Table 2");
     /// Centre of gravity relative to the CB, m (paper table tmodpara, rows labelled "CB").
-    x_g: "m" = 0.0;
+    x_g: "m" = 0.0, source("paper Table 2");
     /// Centre of gravity, y, m.
-    y_g: "m" = 0.0;
+    y_g: "m" = 0.0, source("paper Table 2");
     /// Centre of gravity, z (down), m.
-    z_g: "m" = 0.0192;
+    z_g: "m" = 0.0192, source("paper Table 2");
     /// Centre of buoyancy, m: zero, as it is the origin (MODEL.md 2).
-    x_b: "m" = 0.0;
+    x_b: "m" = 0.0, source("model note 2");
     /// Centre of buoyancy, y, m.
-    y_b: "m" = 0.0;
+    y_b: "m" = 0.0, source("model note 2");
     /// Centre of buoyancy, z, m.
-    z_b: "m" = 0.0;
+    z_b: "m" = 0.0, source("model note 2");
 
     // --- Surge coefficients (paper table tfc) ---
     /// Axial drag X_{u|u|}, kg/m.
@@ -182,11 +222,11 @@ parameter_sheet! {
     /// Added-mass cross term X_{wq}, kg/rad.
     X_wq: "kg/rad" = -35.5;
     /// X_{qq} (even in q, MODEL.md 3), kg m/rad. Printed +1.93 in the paper; Prestero has -1.93.
-    X_qq: "kg.m/rad" = 1.93;
+    X_qq: "kg.m/rad" = 1.93, source("paper Table 7; model note 3");
     /// Added-mass cross term X_{vr}, kg/rad.
     X_vr: "kg/rad" = 35.5;
     /// X_{rr} (even in r, MODEL.md 3), kg m/rad.
-    X_rr: "kg.m/rad" = -1.93;
+    X_rr: "kg.m/rad" = -1.93, source("paper Table 7; model note 3");
 
     // --- Sway coefficients (paper table tfc) ---
     /// Cross-flow drag Y_{v|v|}, kg/m.
@@ -235,7 +275,7 @@ parameter_sheet! {
     K_pdot: "kg.m^2/rad" = -0.014;
     /// Roll moment of differential fin deflection K_{uu delta_roll}, kg/rad (MODEL.md 6:
     /// per-fin lift slope 9.64 kg/(m rad) times a roll arm of 0.135 m).
-    K_uudroll: "kg/rad" = 1.30;
+    K_uudroll: "kg/rad" = 1.30, source("model note 6");
 
     // --- Pitch coefficients (paper table tfc) ---
     /// Cross-flow drag M_{w|w|}, kg.
@@ -279,23 +319,23 @@ parameter_sheet! {
 
     // --- Propeller (paper eqs. exprop, ekprop; coefficients MODEL.md 6), n in rev/s ---
     /// Thrust a1 n|n|, N/(rev/s)^2 (MODEL.md 6: fitted to n = 1413 rpm at 4 kn).
-    a1: "N.s^2/rev^2" = 0.012438;
+    a1: "N.s^2/rev^2" = 0.012438, source("paper eq. (30); model note 6");
     /// Thrust a2 n, N/(rev/s).
-    a2: "N.s/rev" = 0.0;
+    a2: "N.s/rev" = 0.0, source("paper eq. (30); model note 6");
     /// Thrust a3, N.
-    a3: "N" = 0.0;
+    a3: "N" = 0.0, source("paper eq. (30); model note 6");
     /// Torque b1 n|n|, N m/(rev/s)^2 (MODEL.md 6: fitted to phi = -2.5941 deg at 4 kn).
-    b1: "N.m.s^2/rev^2" = -4.6878e-4;
+    b1: "N.m.s^2/rev^2" = -4.6878e-4, source("paper eq. (31); model note 6");
     /// Torque b2 n, N m/(rev/s).
-    b2: "N.m.s/rev" = 0.0;
+    b2: "N.m.s/rev" = 0.0, source("paper eq. (31); model note 6");
     /// Torque b3, N m.
-    b3: "N.m" = 0.0;
+    b3: "N.m" = 0.0, source("paper eq. (31); model note 6");
 
     // --- Actuator limits (MODEL.md 6) ---
     /// Maximum deflection of every fin, rad (15 deg).
-    fin_limit: "rad" = 15f64.to_radians(), above(0.0), max(std::f64::consts::FRAC_PI_2);
+    fin_limit: "rad" = 15f64.to_radians(), above(0.0), max(std::f64::consts::FRAC_PI_2), source("model note 6");
     /// Maximum propeller speed magnitude, rpm.
-    rpm_limit: "rpm" = 2000.0, above(0.0);
+    rpm_limit: "rpm" = 2000.0, above(0.0), source("model note 6");
 
     // --- Free surface (MODEL.md 12) ---
     /// Free surface at z = 0: 1 on (buoyancy from the submerged hull, fins and propeller
@@ -305,9 +345,9 @@ parameter_sheet! {
     free_surface: "1" = 0.0;
     /// Depth of a flat seabed, m (MODEL.md 12); 0: no seabed. The hull rests on it through a
     /// stiff spring-damper at its lowest points (a few mm of give, never through).
-    water_depth: "m" = 0.0, min(0.0);
+    water_depth: "m" = 0.0, min(0.0), source("model note 12");
     /// Depth rating, m (REMUS 100: 100 m). Deeper is a warning through the FMI logger, once.
-    depth_rating: "m" = 100.0, min(0.0);
+    depth_rating: "m" = 100.0, min(0.0), source("model note 12");
 }
 
 impl VehicleParams {

@@ -190,23 +190,6 @@ fn sourced(mut v: Variable, source: &'static str) -> Variable {
     v
 }
 
-/// Where a vehicle parameter's default comes from, as a reference a reader can follow (the
-/// paper's printed table and equation numbers, Prestero 2001, the page's modelling notes).
-fn vehicle_source(name: &str) -> &'static str {
-    match name {
-        "m" | "rho" | "Ixx" | "Izz" | "x_g" | "y_g" | "z_g" => "paper Table 2",
-        "B" => "model note 2 (paper Table 2 prints 306 N)",
-        "Iyy" => "Prestero 2001 (model note 2)",
-        "g" | "x_b" | "y_b" | "z_b" => "model note 2",
-        "K_uudroll" => "model note 6",
-        "X_qq" | "X_rr" => "paper Table 7; model note 3",
-        "a1" | "a2" | "a3" => "paper eq. (30); model note 6",
-        "b1" | "b2" | "b3" => "paper eq. (31); model note 6",
-        "fin_limit" | "rpm_limit" => "model note 6",
-        _ => "paper Table 7 (Prestero 2001)",
-    }
-}
-
 /// The user-facing text of a library parameter's documentation: its first sentence, with the
 /// internal citations rewritten ([`pages::refs::readable`]); owned by the table (freed at unload).
 fn vehicle_description(info: &ParamInfo) -> String {
@@ -238,7 +221,7 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
         Start::Real(default),
         vehicle_description(info),
     );
-    let mut v = sourced(v, vehicle_source(info.name));
+    let mut v = sourced(v, info.source);
     // The sheet's bounds (the library validates the same). FMI 2.0 has only inclusive bounds:
     // > 0 is declared as min = the smallest positive normal number (no other exclusive bound
     // is in the sheet; one would fail here, at the first build of the table, in every test).
@@ -615,7 +598,7 @@ fn variables() -> Vec<Variable> {
                 Start::Real(start),
                 desc,
             ),
-            "model note 7",
+            info.source,
         );
         if let Kind::Real { min, max, .. } = &mut p.kind {
             (*min, *max) = (info.range.min, info.range.max);

@@ -45,6 +45,8 @@ pub struct Page {
     pub notes: Vec<Note>,
     /// The references section (a list).
     pub references: String,
+    /// The platforms the FMU carries binaries for, as the capabilities table states them.
+    pub platforms: &'static str,
 }
 
 impl Page {
@@ -61,6 +63,7 @@ impl Page {
             notes_intro: "",
             notes: vec![],
             references: String::new(),
+            platforms: "",
         }
     }
 }
@@ -323,7 +326,7 @@ fn parameter_table(h: &mut String, table: &ModelTable) {
     h.push_str("</table>\n");
 }
 
-fn capabilities_list(h: &mut String, table: &ModelTable) {
+fn capabilities_list(h: &mut String, table: &ModelTable, platforms: &str) {
     let c = &table.capabilities;
     let yes = |b: bool| if b { "yes" } else { "no" };
     h.push_str("<table>\n");
@@ -344,7 +347,7 @@ fn capabilities_list(h: &mut String, table: &ModelTable) {
             "Several instances per process",
             yes(!c.can_be_instantiated_only_once_per_process),
         ),
-        ("Platforms", "linux64 (glibc 2.17 and later)"),
+        ("Platforms", platforms),
     ] {
         let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", html_escape(k), v);
     }
@@ -564,7 +567,7 @@ pub fn documentation_html(table: &ModelTable, p: &Page) -> String {
     );
     parameter_table(&mut h, table);
     section(&mut h, "interfaces", "Interfaces and step sizes");
-    capabilities_list(&mut h, table);
+    capabilities_list(&mut h, table, p.platforms);
     h.push_str(&link_notes(p.stepping));
     if let (Some(advice), true) = (p.solver_advice, table.capabilities.model_exchange) {
         section(&mut h, "solver", "Model Exchange solver advice");

@@ -22,6 +22,9 @@ fn notes(numbers: &[u32]) -> Vec<Note> {
 const NOTES_INTRO: &str = "Where the paper is silent, inconsistent or has a typo, the project \
     decided; the decisions that this FMU depends on:";
 
+/// The platforms row of every page's capabilities table.
+const PLATFORMS: &str = "linux64 (glibc 2.17 and later)";
+
 /// The sources every page cites.
 fn references() -> String {
     let e = model_description::html_escape;
@@ -253,6 +256,7 @@ pub fn page(model_identifier: &str) -> Page {
             notes_intro: NOTES_INTRO,
             notes: notes(&[1, 2, 3, 4, 5, 6, 7, 8, 12]),
             references: references(),
+            platforms: PLATFORMS,
         },
         "AUVAutopilot" => Page {
             overview: "<p>The autopilot of the REMUS-class vehicle: it takes AUVPlant's \
@@ -274,6 +278,7 @@ pub fn page(model_identifier: &str) -> Page {
             notes_intro: NOTES_INTRO,
             notes: notes(&[9, 10]),
             references: references(),
+            platforms: PLATFORMS,
         },
         "AUVMission" => Page {
             overview: "<p>A closed-loop lawnmower survey in one FMU: AUVPlant, AUVAutopilot and \
@@ -293,6 +298,7 @@ pub fn page(model_identifier: &str) -> Page {
             notes_intro: NOTES_INTRO,
             notes: notes(&[1, 2, 6, 7, 8, 9, 10, 12]),
             references: references(),
+            platforms: PLATFORMS,
         },
         "Trivial" => Page {
             overview: "<p>A do-nothing FMU on the same FMI layer as the vehicle's: one \
@@ -308,7 +314,11 @@ pub fn page(model_identifier: &str) -> Page {
             notes_intro: NOTES_INTRO,
             notes: notes(&[]),
             references: references(),
+            platforms: PLATFORMS,
         },
-        _ => Page::empty(),
+        _ => Page {
+            platforms: PLATFORMS,
+            ..Page::empty()
+        },
     }
 }

@@ -47,7 +47,7 @@ pub struct Controls {
 }
 
 /// Which commands a clamp changed (for a one-time warning in the FMU).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct ClampReport {
     pub rpm: bool,
     pub fins: bool,
@@ -355,10 +355,7 @@ impl Plant {
         let p = &self.params;
         let n = n_rpm / 60.0;
         if p.prop_model == 0.0 {
-            return (
-                p.a1 * n * n.abs() + p.a2 * n + p.a3,
-                p.b1 * n * n.abs() + p.b2 * n + p.b3,
-            );
+            return (p.propeller_thrust(n), p.propeller_torque(n));
         }
         let d = p.prop_D;
         let d4 = p.rho * d * d * d * d;

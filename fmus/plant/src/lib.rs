@@ -1,23 +1,28 @@
 //! `AUVPlant`: the 6-DOF vehicle of the `auv_fmu` library as an FMI 2.0 FMU (Co-Simulation
 //! and Model Exchange in one binary).
 //!
-//! The variables and their value references are the table
-//! `model_description::tables::plant`; this crate maps them onto the library:
+//! The variables and their value references are the table [`table`]; this crate maps them
+//! onto the library:
 //! parameters into [`VehicleParams`](auv_fmu::VehicleParams), [`CurrentParams`](auv_fmu::current::CurrentParams) and the start settings, inputs into
 //! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
 //! Everything physical lives in the library, so the FMU and the library give the same numbers.
 
 use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
-use auv_fmu::hull::Immersion;
-use auv_fmu::{Controls, InitialCondition, Outputs, Plant, Simulator, State, Trim};
+use auv_fmu::{Controls, InitialCondition, Plant, Simulator, State, Trim};
 use fmi2::{
     check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
 };
-use fmu_settings::PlantParameters;
-use model_description::tables::plant::{plant_table, vr, INITIAL_PARAMS, STATE_VRS};
 use model_description::ModelTable;
+use outputs::Reading;
+use table::{derivative_index, plant_table, state_index, vr, INITIAL_PARAMS};
+
+pub mod outputs;
+pub mod parameters;
+pub mod table;
+
 use nalgebra::Vector3;
+pub use parameters::PlantParameters;
 use serde::{Deserialize, Serialize};
 
 /// The table accessor the packager reads.
@@ -54,9 +59,6 @@ struct Running {
     sim: Simulator,
     /// The trim at `trim_speed`, or why there is none.
     trim: Result<Trim, String>,
-    /// Output cache, cleared whenever the state or an input changes.
-    #[serde(skip)]
-    outputs: Option<Outputs>,
 }
 
 /// The FMU instance.
@@ -68,7 +70,7 @@ pub struct PlantModel {
     current_input: [f64; 3],
     running: Option<Running>,
     /// Clamps already reported (each kind is reported once per instance).
-    warned: (bool, bool),
+    warned: ClampReport,
     /// depth_rating exceeded, seabed touched: reported once per instance.
     warned_depth: bool,
     warned_seabed: bool,
@@ -76,8 +78,9 @@ pub struct PlantModel {
     start_time: f64,
 }
 
-/// Bumped whenever the serialised layout of [`PlantModel`] changes.
-const STATE_FORMAT: u32 = 3;
+/// Bumped whenever the serialised layout of [`PlantModel`] changes (3: the simulator's shaft
+/// energy; 4: `warned` is a ClampReport, rpm before fins).
+const STATE_FORMAT: u32 = 4;
 
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
@@ -104,11 +107,7 @@ impl PlantModel {
             self.start_time,
         )
         .map_err(|e| e.to_string())?;
-        Ok(Running {
-            sim,
-            trim,
-            outputs: None,
-        })
+        Ok(Running { sim, trim })
     }
 
     fn running(&mut self) -> Result<&mut Running, ModelError> {
@@ -129,17 +128,14 @@ impl PlantModel {
         let r = self.running()?;
         r.sim.set_controls(controls);
         r.sim.set_current_input(current);
-        r.outputs = None;
         Ok(())
     }
 
-    fn outputs(&mut self) -> Result<Outputs, ModelError> {
+    /// A state or output of the simulator at the present inputs ([`outputs`], shared with
+    /// AUVMission).
+    fn reading(&mut self, reading: Reading) -> Result<f64, ModelError> {
         self.apply_inputs()?;
-        let r = self.running()?;
-        if r.outputs.is_none() {
-            r.outputs = Some(r.sim.outputs());
-        }
-        Ok(r.outputs.expect("just computed"))
+        Ok(reading.read(&self.running()?.sim))
     }
 
     /// Reports a clamped command once per kind; returns whether it warned now.
@@ -148,29 +144,24 @@ impl PlantModel {
             self.controls.clamped(&self.settings.plant.vehicle);
         let p = &self.settings.plant.vehicle;
         let mut warned = false;
-        if report.fins && !self.warned.0 {
+        if report.fins && !self.warned.fins {
             let c = self.controls;
             log.warn(&format!(
                 "fin command (delta_s1 {:.4}, delta_s2 {:.4}, delta_r1 {:.4}, delta_r2 {:.4} rad) beyond fin_limit {:.4} rad: clamped (reported once)",
                 c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2, p.fin_limit
             ));
-            self.warned.0 = true;
+            self.warned.fins = true;
             warned = true;
         }
-        if report.rpm && !self.warned.1 {
+        if report.rpm && !self.warned.rpm {
             log.warn(&format!(
                 "n_prop = {:.1} rpm beyond rpm_limit {:.1} rpm: clamped (reported once)",
                 self.controls.n_rpm, p.rpm_limit
             ));
-            self.warned.1 = true;
+            self.warned.rpm = true;
             warned = true;
         }
         warned
-    }
-
-    /// Immersion of hull, fins and propeller at the current state (MODEL.md 12).
-    fn immersion(&mut self) -> Result<Immersion, ModelError> {
-        Ok(self.running()?.sim.immersion())
     }
 
     /// Warns once when the depth passes depth_rating and once when the hull touches the
@@ -199,10 +190,6 @@ impl PlantModel {
             warned = true;
         }
         warned
-    }
-
-    fn state_value(&mut self, index: usize) -> Result<f64, ModelError> {
-        Ok(self.running()?.sim.state()[index])
     }
 
     fn derivative_vector(&mut self) -> Result<State, ModelError> {
@@ -246,12 +233,11 @@ impl PlantModel {
         let mut s = *r.sim.state();
         s[index] = value;
         r.sim.set_state(s);
-        r.outputs = None;
         Ok(())
     }
 
     fn set_known(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        if let Some(i) = STATE_VRS.iter().position(|&s| s == var.vr) {
+        if let Some(i) = state_index(var.vr) {
             return self.set_state_component(i, value);
         }
         match var.vr {
@@ -275,7 +261,7 @@ impl Model for PlantModel {
             controls: Controls::default(),
             current_input: [0.0; 3],
             running: None,
-            warned: (false, false),
+            warned: ClampReport::default(),
             warned_depth: false,
             warned_seabed: false,
             model_exchange: info.fmu_type == FmuType::ModelExchange,
@@ -295,29 +281,12 @@ impl Model for PlantModel {
             vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
                 self.current_input[(v - vr::CURRENT_NORTH) as usize]
             }
-            vr::X..=vr::Z => self.state_value((v - vr::X) as usize)?,
-            vr::U_R..=vr::R => self.state_value(7 + (v - vr::U_R) as usize)?,
-            vr::PHI..=vr::PSI => self.outputs()?.euler[(v - vr::PHI) as usize],
-            vr::U..=vr::W => self.outputs()?.velocity_ground[(v - vr::U) as usize],
-            vr::SPEED => self.outputs()?.speed,
-            vr::ALPHA => self.outputs()?.alpha,
-            vr::BETA => self.outputs()?.beta,
-            vr::CURRENT_SPEED => self.outputs()?.current_speed,
+            o if Reading::of(o).is_some() => self.reading(Reading::of(o).expect("matched"))?,
             vr::TRIM_N_PROP => self.trim_output(|t| t.n_rpm)?,
             vr::TRIM_DELTA_S => self.trim_output(|t| t.delta_s)?,
             vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
-            vr::IMMERSED_FRACTION => self.immersion()?.volume_fraction,
-            vr::ALTITUDE => self.running()?.sim.altitude(),
-            vr::SHAFT_POWER => {
-                self.apply_inputs()?;
-                self.running()?.sim.shaft_power()
-            }
-            vr::SHAFT_ENERGY => self.running()?.sim.shaft_energy(),
-            q if (vr::QUAT..vr::QUAT + 4).contains(&q) => {
-                self.state_value(3 + (q - vr::QUAT) as usize)?
-            }
-            d if (vr::DER..vr::DER + 13).contains(&d) => {
-                self.derivative_vector()?[(d - vr::DER) as usize]
+            d if derivative_index(d).is_some() => {
+                self.derivative_vector()?[derivative_index(d).expect("matched")]
             }
             i if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&i) => {
                 s.initial[(i - vr::INITIAL) as usize]
@@ -366,9 +335,6 @@ impl Model for PlantModel {
                 return Ok(());
             }
         }
-        if let Some(r) = self.running.as_mut() {
-            r.outputs = None;
-        }
         Ok(())
     }
 
@@ -391,7 +357,10 @@ impl Model for PlantModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
-            vr::SURFACED => Ok(self.immersion()?.volume_fraction < 1.0),
+            b if outputs::is_boolean(b) => {
+                let r = self.running()?;
+                Ok(outputs::boolean(&r.sim, b).expect("a Boolean output"))
+            }
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()
@@ -451,7 +420,6 @@ impl Model for PlantModel {
                  sources on the documentation page): check them, or try a shorter h"
             )));
         }
-        r.outputs = None;
         let deep = self.report_depth(log);
         Ok(if warned || deep {
             Status::Warning
@@ -469,7 +437,6 @@ impl Model for PlantModel {
         let speed = self.settings.plant.current.mean_speed_at(t - start);
         if let Ok(r) = self.running() {
             r.sim.set_model_current_speed(speed);
-            r.outputs = None;
         }
     }
 
@@ -496,7 +463,6 @@ impl Model for PlantModel {
         }
         let r = self.running()?;
         r.sim.set_state(s);
-        r.outputs = None;
         Ok(())
     }
 
@@ -589,6 +555,9 @@ impl Model for PlantModel {
     }
 }
 
+// The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
+// that other crates (AUVMission, the packager, tests) can link this one as a plain rlib.
+#[cfg(feature = "export")]
 fmi2::export_fmi2!(PlantModel);
 
 #[cfg(test)]

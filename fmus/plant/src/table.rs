@@ -5,11 +5,12 @@
 //! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter
 //! added to the library appears in the FMU with the next build.
 
+use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
-use crate::table::*;
-use crate::units::UnitSet;
+use model_description::units::{self, UnitSet};
+use model_description::*;
 
 /// Value references of the plant's variables (Real unless noted).
 pub mod vr {
@@ -73,57 +74,67 @@ pub mod vr {
     pub const SURFACED: u32 = 35;
 }
 
-/// The 13 continuous states in ME order, as value references (x y z, quaternion, nu_r).
-pub const STATE_VRS: [u32; 13] = [
-    vr::X,
-    vr::Y,
-    vr::Z,
-    vr::QUAT,
-    vr::QUAT + 1,
-    vr::QUAT + 2,
-    vr::QUAT + 3,
-    vr::U_R,
-    vr::V_R,
-    vr::W_R,
-    vr::P,
-    vr::Q,
-    vr::R,
+/// One continuous state: its value reference, whether it is an output (else a local), and the
+/// name, value reference and unit of its derivative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateVar {
+    pub vr: u32,
+    pub output: bool,
+    pub der_name: &'static str,
+    pub der_vr: u32,
+    pub der_unit: &'static str,
+}
+
+const fn state(vr: u32, i: u32, der_name: &'static str, der_unit: &'static str) -> StateVar {
+    StateVar {
+        vr,
+        // The quaternion is the only state that is not an output (users read phi, theta, psi).
+        output: !(vr >= vr::QUAT && vr < vr::QUAT + 4),
+        der_name,
+        der_vr: vr::DER + i,
+        der_unit,
+    }
+}
+
+/// The 13 continuous states in ME order, the library's state layout
+/// (`auv_fmu::sim::STATE_NAMES`: x y z, quaternion, nu_r): the one declaration the value
+/// references, the derivatives and the adapters' state indices come from.
+pub const STATES: [StateVar; 13] = [
+    state(vr::X, 0, "der(x)", "m/s"),
+    state(vr::Y, 1, "der(y)", "m/s"),
+    state(vr::Z, 2, "der(z)", "m/s"),
+    state(vr::QUAT, 3, "der(quat.w)", "1/s"),
+    state(vr::QUAT + 1, 4, "der(quat.x)", "1/s"),
+    state(vr::QUAT + 2, 5, "der(quat.y)", "1/s"),
+    state(vr::QUAT + 3, 6, "der(quat.z)", "1/s"),
+    state(vr::U_R, 7, "der(u_r)", "m/s^2"),
+    state(vr::V_R, 8, "der(v_r)", "m/s^2"),
+    state(vr::W_R, 9, "der(w_r)", "m/s^2"),
+    state(vr::P, 10, "der(p)", "rad/s^2"),
+    state(vr::Q, 11, "der(q)", "rad/s^2"),
+    state(vr::R, 12, "der(r)", "rad/s^2"),
 ];
 
-/// Names of the current-model parameters, in vr order from [`vr::CURRENT`].
-pub const CURRENT_PARAMS: [(&str, &str, f64, &str); 6] = [
-    ("current.U_c0", "m/s", 0.0, "Initial current speed U_c(0)"),
-    (
-        "current.alpha_c",
-        "rad",
-        0.0,
-        "Vertical direction of the current (positive: flowing down)",
-    ),
-    (
-        "current.beta_c",
-        "rad",
-        0.0,
-        "Horizontal direction of the current, from north towards east",
-    ),
-    (
-        "current.zeta",
-        "1/s",
-        0.0,
-        "Gauss-Markov rate zeta in U_c' + zeta U_c = mu (0: random walk)",
-    ),
-    (
-        "current.mu_mean",
-        "m/s^2",
-        0.0,
-        "Mean forcing mu; the steady speed is mu_mean / zeta",
-    ),
-    (
-        "current.sigma",
-        "m/s^2",
-        0.0,
-        "White-noise intensity of mu (Co-Simulation only; 0: deterministic)",
-    ),
-];
+/// The value references of [`STATES`], in state order.
+pub const STATE_VRS: [u32; 13] = {
+    let mut out = [0; 13];
+    let mut i = 0;
+    while i < 13 {
+        out[i] = STATES[i].vr;
+        i += 1;
+    }
+    out
+};
+
+/// The index in the state vector of the state with value reference `v`.
+pub fn state_index(v: u32) -> Option<usize> {
+    STATE_VRS.iter().position(|&s| s == v)
+}
+
+/// The index in the state vector of the derivative with value reference `v`.
+pub fn derivative_index(v: u32) -> Option<usize> {
+    STATES.iter().position(|s| s.der_vr == v)
+}
 
 /// Initial-state parameters, in vr order from [`vr::INITIAL`].
 pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
@@ -153,20 +164,13 @@ fn real(
 ) -> Variable {
     Variable {
         source: SOURCE_MODEL,
-        ..super::real_variable(name, vr, c, Variability::Continuous, unit, start, desc)
+        ..model_description::real_variable(name, vr, c, Variability::Continuous, unit, start, desc)
     }
 }
 
 fn with_min(mut v: Variable, lo: f64) -> Variable {
     if let Kind::Real { min, .. } = &mut v.kind {
         *min = Some(lo);
-    }
-    v
-}
-
-fn with_max(mut v: Variable, hi: f64) -> Variable {
-    if let Kind::Real { max, .. } = &mut v.kind {
-        *max = Some(hi);
     }
     v
 }
@@ -189,45 +193,10 @@ fn sourced(mut v: Variable, source: &'static str) -> Variable {
     v
 }
 
-/// Parameters that physics requires to be positive (validated again by the library).
-const POSITIVE: [&str; 8] = [
-    "m",
-    "rho",
-    "g",
-    "Ixx",
-    "Iyy",
-    "Izz",
-    "fin_limit",
-    "rpm_limit",
-];
-
-/// Where a vehicle parameter's default comes from, as a reference a reader can follow (the
-/// paper's printed table and equation numbers, Prestero 2001, the page's modelling notes).
-fn vehicle_source(name: &str) -> &'static str {
-    match name {
-        "m" | "rho" | "Ixx" | "Izz" | "x_g" | "y_g" | "z_g" => "paper Table 2",
-        "B" => "model note 2 (paper Table 2 prints 306 N)",
-        "Iyy" => "Prestero 2001 (model note 2)",
-        "g" | "x_b" | "y_b" | "z_b" => "model note 2",
-        "K_uudroll" => "model note 6",
-        "X_qq" | "X_rr" => "paper Table 7; model note 3",
-        "a1" | "a2" | "a3" => "paper eq. (30); model note 6",
-        "b1" | "b2" | "b3" => "paper eq. (31); model note 6",
-        "fin_limit" | "rpm_limit" => "model note 6",
-        "fin_pair_mean" | "prop_model" => "model note 12 (0: the paper's form)",
-        "K_up" => "model note 12 (remus100 profile: fin strip theory)",
-        "prop_D" | "K_T0" | "K_TJ" | "K_Q0" | "K_QJ" | "prop_wake" | "prop_thrust_deduction" => {
-            "Fossen's remus100 after Allen et al. 2000 (model note 12)"
-        }
-        "prop_reverse" => "model note 12 (remus100 profile: 0.6, an assumption)",
-        _ => "paper Table 7 (Prestero 2001)",
-    }
-}
-
 /// The user-facing text of a library parameter's documentation: its first sentence, with the
-/// internal citations rewritten ([`crate::refs::readable`]); owned by the table (freed at unload).
+/// internal citations rewritten ([`pages::refs::readable`]); owned by the table (freed at unload).
 fn vehicle_description(info: &ParamInfo) -> String {
-    let mut text = crate::refs::readable(info.doc.trim());
+    let mut text = pages::refs::readable(info.doc.trim());
     // The unit is the variable's own attribute and the table reference its source: drop
     // them from the text ("Vehicle mass, kg (paper Table 2)." -> "Vehicle mass").
     for cite in [" (paper Table 2)", " (paper Table 7)", " (model note 2)"] {
@@ -255,20 +224,20 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
         Start::Real(default),
         vehicle_description(info),
     );
-    let v = sourced(v, vehicle_source(info.name));
-    if POSITIVE.contains(&info.name) {
-        return with_min(v, f64::MIN_POSITIVE);
+    let mut v = sourced(v, info.source);
+    // The sheet's bounds (the library validates the same). FMI 2.0 has only inclusive bounds:
+    // > 0 is declared as min = the smallest positive normal number (no other exclusive bound
+    // is in the sheet; one would fail here, at the first build of the table, in every test).
+    if let Kind::Real { min, max, .. } = &mut v.kind {
+        let r = info.range;
+        let above = r.above.map(|a| {
+            assert_eq!(a, 0.0, "{}: only above(0.0) maps to an FMI min", info.name);
+            f64::MIN_POSITIVE
+        });
+        *min = r.min.or(above);
+        *max = r.max;
     }
-    // The ranges the library's validation enforces (MODEL.md 12), declared so that a master
-    // sees them; values inside still pass the library's own checks.
-    match info.name {
-        "fin_pair_mean" | "prop_model" | "prop_reverse" => with_range(v, 0.0, 1.0),
-        "K_up" => with_max(v, 0.0),
-        "prop_D" => with_range(v, f64::MIN_POSITIVE, 1.0),
-        "K_T0" | "K_Q0" => with_range(v, 0.0, 2.0),
-        "prop_wake" | "prop_thrust_deduction" => with_range(v, 0.0, 0.999),
-        _ => v,
-    }
+    v
 }
 
 fn variables() -> Vec<Variable> {
@@ -612,31 +581,12 @@ fn variables() -> Vec<Variable> {
             "Attitude quaternion component (state)",
         ));
     }
-    const DER_NAMES: [&str; 13] = [
-        "der(x)",
-        "der(y)",
-        "der(z)",
-        "der(quat.w)",
-        "der(quat.x)",
-        "der(quat.y)",
-        "der(quat.z)",
-        "der(u_r)",
-        "der(v_r)",
-        "der(w_r)",
-        "der(p)",
-        "der(q)",
-        "der(r)",
-    ];
-    const DER_UNITS: [&str; 13] = [
-        "m/s", "m/s", "m/s", "1/s", "1/s", "1/s", "1/s", "m/s^2", "m/s^2", "m/s^2", "rad/s^2",
-        "rad/s^2", "rad/s^2",
-    ];
-    for i in 0..13 {
+    for s in STATES {
         let mut d = real(
-            DER_NAMES[i],
-            vr::DER + i as u32,
+            s.der_name,
+            s.der_vr,
             Local,
-            DER_UNITS[i],
+            s.der_unit,
             Start::None,
             "State derivative",
         );
@@ -646,7 +596,7 @@ fn variables() -> Vec<Variable> {
             ..
         } = &mut d.kind
         {
-            *derivative_of = Some(STATE_VRS[i]);
+            *derivative_of = Some(s.vr);
             *display_unit = None;
         }
         v.push(d);
@@ -655,23 +605,30 @@ fn variables() -> Vec<Variable> {
     for (i, info) in FIELDS.iter().enumerate() {
         v.push(vehicle_parameter(i, info, &defaults));
     }
-    for (i, (name, unit, start, desc)) in CURRENT_PARAMS.into_iter().enumerate() {
-        let p = sourced(
+    let still = CurrentParams::default();
+    for (i, info) in CURRENT_FIELDS.iter().enumerate() {
+        let start = still.get(info.name).expect("FIELDS names are fields");
+        // FMI 2.0's base units have integer exponents: a unit such as m/s^(3/2) is stated in
+        // the description instead of declared.
+        let (unit, desc) = match units::unit_of(info.unit) {
+            Some(_) => (info.unit, info.doc.to_string()),
+            None => ("", format!("{}, in {}", info.doc, info.unit)),
+        };
+        let mut p = sourced(
             real(
-                name,
+                info.name,
                 vr::CURRENT + i as u32,
                 Parameter,
                 unit,
                 Start::Real(start),
                 desc,
             ),
-            "model note 7",
+            info.source,
         );
-        v.push(if name == "current.zeta" || name == "current.sigma" {
-            with_min(p, 0.0)
-        } else {
-            p
-        });
+        if let Kind::Real { min, max, .. } = &mut p.kind {
+            (*min, *max) = (info.range.min, info.range.max);
+        }
+        v.push(p);
     }
     for (i, (name, unit, desc)) in INITIAL_PARAMS.into_iter().enumerate() {
         v.push(real(
@@ -737,7 +694,7 @@ fn variables() -> Vec<Variable> {
         initial: Some(Initial::Exact),
         // An Integer with its codes in the description, not an FMI Enumeration: DNV's libcosim
         // does not expose Enumeration variables (the autopilot's choices are Integers for the
-        // same reason, tables::autopilot).
+        // same reason, auv_autopilot_fmu::table).
         kind: Kind::Integer {
             min: Some(1),
             max: Some(2),
@@ -808,17 +765,17 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         dep(vr::SHAFT_ENERGY, Some(vec![])),
     ];
     let mut derivatives = vec![];
-    for i in 0..3 {
-        derivatives.push(dep(vr::DER + i, join(&[&quat, &lin, &current_in])));
+    for s in &STATES[0..3] {
+        derivatives.push(dep(s.der_vr, join(&[&quat, &lin, &current_in])));
     }
-    for i in 3..7 {
-        derivatives.push(dep(vr::DER + i, join(&[&quat, &rates])));
+    for s in &STATES[3..7] {
+        derivatives.push(dep(s.der_vr, join(&[&quat, &rates])));
     }
-    for i in 7..13 {
+    for s in &STATES[7..13] {
         // z: buoyancy, fin and propeller immersion near the surface, seabed contact
         // (MODEL.md 12).
         derivatives.push(dep(
-            vr::DER + i,
+            s.der_vr,
             join(&[&[vr::Z], &quat, &lin, &rates, &commands]),
         ));
     }
@@ -827,7 +784,7 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
 
 /// The table of `AUVPlant` (built once).
 pub fn plant_table() -> &'static ModelTable {
-    static TABLE: crate::TableCell = crate::TableCell::new();
+    static TABLE: TableCell = TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut units = UnitSet::default();
@@ -863,4 +820,28 @@ pub fn plant_table() -> &'static ModelTable {
             initial_unknowns: vec![],
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table's states are the library's state vector, element by element, and each
+    /// derivative is named after its state.
+    #[test]
+    fn the_states_are_the_library_state_layout() {
+        let t = plant_table();
+        for (s, name) in STATES.iter().zip(auv_fmu::sim::STATE_NAMES) {
+            let (_, var) = t.real(s.vr).expect("state declared");
+            assert_eq!(var.name, name);
+            assert_eq!(s.output, var.causality == Causality::Output, "{name}");
+            assert_eq!(s.der_name, format!("der({name})"));
+            let (_, der) = t.real(s.der_vr).expect("derivative declared");
+            assert!(
+                matches!(der.kind, Kind::Real { derivative_of: Some(of), .. } if of == s.vr),
+                "{}",
+                s.der_name
+            );
+        }
+    }
 }

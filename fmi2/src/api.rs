@@ -414,7 +414,7 @@ static LIVE_INSTANCES: AtomicUsize = AtomicUsize::new(0);
 pub unsafe fn unload(cache: &'static TypeCache) {
     if LIVE_INSTANCES.load(Ordering::Acquire) == 0 {
         cache.release();
-        model_description::release_tables();
+        crate::release_tables();
     }
 }
 

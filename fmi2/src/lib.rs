@@ -178,6 +178,10 @@
 //! with it, and every other crate links the model crate as a plain rlib (no clashing C
 //! symbols). It should export `pub fn model_table()` for the packaging tool.
 
+// The C ABI of FMI 2.0 is raw pointers and callbacks: this crate is where the project allows
+// unsafe code (denied in every other crate by the workspace lints).
+#![allow(unsafe_code)]
+
 pub mod api;
 pub mod bytes;
 mod instance;
@@ -187,6 +191,7 @@ mod model;
 mod restore;
 pub mod snapshot;
 pub mod state;
+mod table_cell;
 mod typedata;
 pub mod types;
 pub mod uri;
@@ -198,4 +203,5 @@ pub use model::{
 };
 pub use model_description::ModelTable;
 pub use state::State;
+pub use table_cell::{release_tables, TableCell};
 pub use typedata::{Base, TypeCache, TypeData};

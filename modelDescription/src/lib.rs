@@ -20,7 +20,6 @@ pub mod mathml;
 pub mod sample;
 pub mod structure;
 pub mod table;
-pub mod table_cell;
 pub mod units;
 pub mod xml;
 
@@ -33,7 +32,6 @@ pub use lookup::VrIndex;
 pub use sample::sample_table;
 pub use structure::ResolvedUnknown;
 pub use table::*;
-pub use table_cell::{release_tables, TableCell};
 pub use xml::{model_description_xml, model_description_xml_dated, GENERATION_TOOL};
 
 #[cfg(test)]

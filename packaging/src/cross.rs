@@ -12,6 +12,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use crate::apt::apt_install;
 use std::time::Instant;
 
 use crate::fmus::FmuCrate;
@@ -59,49 +61,6 @@ pub struct Built {
     pub platform: Platform,
     pub result: Result<PathBuf, String>,
     pub seconds: f64,
-}
-
-extern "C" {
-    fn geteuid() -> u32;
-}
-
-fn installed(package: &str) -> bool {
-    Command::new("dpkg-query")
-        .args(["-W", "-f=${Status}", package])
-        .output()
-        .is_ok_and(|o| {
-            o.status.success() && String::from_utf8_lossy(&o.stdout) == "install ok installed"
-        })
-}
-
-/// Installs the Debian `packages` that are missing (root only), printing each command.
-fn apt_install(packages: &[&str], why: &str) -> Result<(), String> {
-    let missing: Vec<&str> = packages.iter().copied().filter(|p| !installed(p)).collect();
-    if missing.is_empty() {
-        return Ok(());
-    }
-    let hint = format!("{why}: apt-get install {}", missing.join(" "));
-    if !Path::new("/usr/bin/apt-get").exists() {
-        return Err(format!("not a Debian system (no apt-get); {hint}"));
-    }
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    if unsafe { geteuid() } != 0 {
-        return Err(format!("not root, so not installing; {hint}"));
-    }
-    let mut install = vec!["install", "-y", "-q", "--no-install-recommends"];
-    install.extend(&missing);
-    for args in [&["update", "-q"][..], &install[..]] {
-        println!("$ apt-get {}", args.join(" "));
-        let status = Command::new("apt-get")
-            .args(args)
-            .env("DEBIAN_FRONTEND", "noninteractive")
-            .status()
-            .map_err(|e| format!("apt-get: {e}; {hint}"))?;
-        if !status.success() {
-            return Err(format!("apt-get {} failed ({status}); {hint}", args[0]));
-        }
-    }
-    Ok(())
 }
 
 fn debian_rust() -> Result<(), String> {

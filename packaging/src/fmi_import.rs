@@ -45,29 +45,11 @@ fn libclang_found() -> Option<String> {
         .map(|l| l.split(" => ").last().unwrap_or(l).to_string())
 }
 
-extern "C" {
-    fn geteuid() -> u32;
-}
-
-/// Installs `libclang-dev` with apt-get (root only), printing each command.
+/// Installs `libclang-dev` with apt-get (root only).
 fn install_libclang() -> Result<(), String> {
     let hint = "the fmi-import tests need libclang for bindgen: install Debian's libclang-dev \
                 (apt-get install libclang-dev) or set LIBCLANG_PATH to the directory of libclang.so";
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    if unsafe { geteuid() } != 0 {
-        return Err(format!(
-            "libclang not found and not root, so not installing it: {hint}"
-        ));
-    }
-    for args in [
-        &["update"][..],
-        &["install", "-y", "--no-install-recommends", "libclang-dev"][..],
-    ] {
-        println!("$ apt-get {}", args.join(" "));
-        let mut apt = Command::new("apt-get");
-        apt.args(args).env("DEBIAN_FRONTEND", "noninteractive");
-        run(apt, &format!("apt-get {}", args.join(" "))).map_err(|e| format!("{e}: {hint}"))?;
-    }
+    crate::apt::apt_install(&["libclang-dev"], hint)?;
     libclang_found().map(|_| ()).ok_or_else(|| {
         format!("apt-get installed libclang-dev, yet libclang is still not found: {hint}")
     })

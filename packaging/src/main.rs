@@ -5,6 +5,7 @@
 //! - `cargo xtask test`: `cargo test --workspace`, `dist`, the Python venv, pytest, then the
 //!   `fmi`-crate import tests of `tests/fmi-import` (see [`fmi_import`]).
 
+mod apt;
 mod cross;
 mod fmi_import;
 mod fmus;

@@ -9,6 +9,10 @@
 //! the `cc` crate, which formats the message with `vsnprintf` exactly as a real master would
 //! and passes the result to a fixed-signature Rust sink.
 
+// A test master of the FMI layer: it calls the C functions and provides the C callbacks, so
+// it needs unsafe code like the layer itself (denied in every other crate by the workspace lints).
+#![allow(unsafe_code)]
+
 pub mod every_variable;
 
 use std::ffi::{c_char, c_int, c_void, CStr};

@@ -689,7 +689,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVAutopilot` (built once).
 pub fn autopilot_table() -> &'static ModelTable {
-    static TABLE: TableCell = TableCell::new();
+    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables

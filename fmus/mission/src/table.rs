@@ -117,7 +117,7 @@ fn variables() -> Vec<Variable> {
 
 /// The table of `AUVMission` (built once).
 pub fn mission_table() -> &'static ModelTable {
-    static TABLE: TableCell = TableCell::new();
+    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut outputs: Vec<Dependency> = variables

@@ -784,7 +784,7 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
 
 /// The table of `AUVPlant` (built once).
 pub fn plant_table() -> &'static ModelTable {
-    static TABLE: TableCell = TableCell::new();
+    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
     TABLE.get_or_init(|| {
         let variables = variables();
         let mut units = UnitSet::default();

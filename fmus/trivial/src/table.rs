@@ -47,7 +47,7 @@ fn real_kind(min: Option<f64>, derivative_of: Option<u32>) -> Kind {
 
 /// The variable table of `Trivial` (built once).
 pub fn trivial_table() -> &'static ModelTable {
-    static TABLE: model_description::TableCell = model_description::TableCell::new();
+    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
     TABLE.get_or_init(|| {
         use Causality as C;
         use Variability as V;

@@ -5,12 +5,14 @@
 //! and unloads again and again (fmpy's `simulate_fmu` does so on every call) each load builds
 //! the table anew and the last one's heap blocks are lost when the library is unmapped, some
 //! 40 KiB per cycle for AUVPlant. A `TableCell` registers itself on first use, and
-//! [`release_tables`] (called by the FMI layer's unload hook) frees every registered table.
+//! [`release_tables`] (called by this layer's unload hook) frees every registered table. It
+//! lives here, not in the model-description crate, because it is the FFI lifetime of a shared
+//! library that needs it, and this crate holds all the unsafe code.
 
 use std::ptr::null_mut;
 use std::sync::atomic::{AtomicPtr, Ordering};
 
-use crate::table::ModelTable;
+use model_description::ModelTable;
 
 /// A lazily built `&'static ModelTable` that [`release_tables`] can free.
 pub struct TableCell {
@@ -84,7 +86,9 @@ pub unsafe fn release_tables() {
     for slot in &REGISTERED {
         let cell = slot.swap(null_mut(), Ordering::AcqRel);
         if !cell.is_null() {
-            (*cell).release();
+            // SAFETY: a registered cell is a `static TableCell` (get_or_init takes
+            // `&'static self`), so the pointer is valid for the program's life.
+            unsafe { (*cell).release() };
         }
     }
 }
@@ -101,7 +105,7 @@ mod tests {
         let mut builds = 0;
         let a = CELL.get_or_init(|| {
             builds += 1;
-            crate::sample_table()
+            model_description::sample_table()
         }) as *const ModelTable;
         let b = CELL.get_or_init(|| unreachable!()) as *const ModelTable;
         assert_eq!((a, builds), (b, 1));

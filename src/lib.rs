@@ -10,7 +10,8 @@
 //! - [`current`]: the ocean current.
 //! - [`hull`]: the submerged part of the hull near the free surface (MODEL.md 12).
 //! - [`integrate`], [`sim`]: RK4 and Dormand-Prince stepping on a fixed grid.
-//! - [`trim`], [`linearize`]: level flight and the linear subsystems.
+//! - [`trim`], [`linearize`]: level flight and the linear subsystems; [`float`]: at rest at
+//!   the surface.
 
 pub mod cli;
 pub mod control;
@@ -18,6 +19,7 @@ pub mod current;
 pub mod dynamics;
 pub mod eigen;
 pub mod error;
+pub mod float;
 pub mod guidance;
 pub mod hull;
 pub mod integrate;

@@ -227,10 +227,9 @@ parameter_sheet! {
 
     // --- Free surface (MODEL.md 12) ---
     /// Free surface at z = 0: 1 on (buoyancy from the submerged hull, fins and propeller
-    /// lose effect out of the water), 0 off (the water has no top). No effect submerged.
-    /// Off by default for now: the existing runs that start at z = 0 (the FMU's default z0)
-    /// would start half out of the water (issue 11 note).
-    free_surface: "1" = 0.0;
+    /// lose effect out of the water), 0 off (the water has no top). No effect while the hull
+    /// is more than 0.73 m deep (the deep-water model bit for bit).
+    free_surface: "1" = 1.0;
     /// Depth of a flat seabed, m (MODEL.md 12); 0: no seabed. The hull rests on it through a
     /// stiff spring-damper at its lowest points (a few mm of give, never through).
     water_depth: "m" = 0.0;

@@ -402,3 +402,135 @@ fn a_heavy_vehicle_rests_on_the_seabed_without_going_through() {
     assert!(plant.touches_seabed(s[2], &down));
     assert!(!plant.touches_seabed(20.0, &down));
 }
+
+/// The tests that start deep (tests/common::DEEP_M) stand for the runs that started at z = 0
+/// before the surface was on by default: z enters the model only through the surface and the
+/// seabed, so a surface-off run from 0 m and a surface-on run from 50 m are the same run,
+/// every state but z bit for bit and z shifted by 50 m to round-off.
+#[test]
+fn a_deep_start_is_the_old_surface_free_run_shifted_in_depth() {
+    let on = surface_on();
+    let off = surface_off();
+    let trim = trim_4kn(&on);
+    let mut a = simulator(on, rk4(0.01), trim.state([0.0, 0.0, DEEP_M], 0.0));
+    let mut b = simulator(off, rk4(0.01), trim.state([0.0; 3], 0.0));
+    let mut c = trim.controls();
+    c.delta_r1 += 10f64.to_radians();
+    c.delta_r2 += 10f64.to_radians();
+    c.delta_s1 += 5f64.to_radians();
+    c.n_rpm = 1800.0;
+    a.set_controls(c);
+    b.set_controls(c);
+    let mut dz_max: f64 = 0.0;
+    for _ in 0..2000 {
+        a.advance(0.01).unwrap();
+        b.advance(0.01).unwrap();
+        let (sa, sb) = (a.state(), b.state());
+        for i in (0..13).filter(|&i| i != 2) {
+            assert_eq!(sa[i].to_bits(), sb[i].to_bits(), "state {i}");
+        }
+        dz_max = dz_max.max((sa[2] - DEEP_M - sb[2]).abs());
+    }
+    println!("z - 50 m vs the surface-free run from 0 m: max difference {dz_max:.2e} m");
+    assert!(dz_max <= 1e-12, "{dz_max}");
+}
+
+/// Submerged volume (m^3) and the submerged centroid in body axes (x from the hull's centroid,
+/// z from the axis), from the fine midpoint rule of [`submerged`] with each segment's first
+/// moment (2/3 h^3 about the centre, h the half chord at the cut).
+fn submerged_centroid(z: f64, theta: f64) -> (f64, f64, f64) {
+    let n = 8_000;
+    let h = myring::LENGTH / n as f64;
+    let full = submerged(1.0, 0.0);
+    let x_full = full.1 / full.0;
+    let (mut v, mut mx, mut mz) = (0.0, 0.0, 0.0);
+    for k in 0..n {
+        let s = (k as f64 + 0.5) * h;
+        let x = myring::CB_FROM_NOSE - s;
+        let r = myring::radius(s);
+        let d = (z - x * theta.sin()) / theta.cos();
+        let a = segment(r, d) * h;
+        let half_chord = if d.abs() < r { (r * r - d * d).sqrt() } else { 0.0 };
+        v += a;
+        mx += a * x;
+        mz += 2.0 / 3.0 * half_chord.powi(3) * h;
+    }
+    (v / full.0, mx / v - x_full, mz / v)
+}
+
+/// The float at rest from first principles, independently of the library: the depth where
+/// V_sub / V_hull = W / B at each pitch (bisection), and the pitch where the submerged
+/// centroid lies on the vertical through the CG (bisection on the horizontal lever).
+fn analytic_float() -> (f64, f64) {
+    let p = VehicleParams::default();
+    let target = p.weight() / p.B;
+    let depth_at = |theta: f64| {
+        let (mut lo, mut hi) = (-0.1, 0.2);
+        for _ in 0..45 {
+            let mid = 0.5 * (lo + hi);
+            if submerged_centroid(mid, theta).0 < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    // Buoyancy lever minus weight lever, north of the CB (NED x), at the float depth.
+    let lever = |theta: f64| {
+        let (_, xc, zc) = submerged_centroid(depth_at(theta), theta);
+        (xc * theta.cos() + zc * theta.sin()) - (p.x_g * theta.cos() + p.z_g * theta.sin())
+    };
+    let (mut lo, mut hi) = (-0.1f64, 0.1f64);
+    let f_lo = lever(lo);
+    assert!(f_lo * lever(hi) < 0.0, "pitch not bracketed");
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if lever(mid) * f_lo > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let theta = 0.5 * (lo + hi);
+    (depth_at(theta), theta)
+}
+
+/// The library's float (where missions start and end) against the analytic float; released
+/// there at rest, the vehicle stays put: no transient.
+#[test]
+fn the_float_equilibrium_is_archimedes_and_a_release_there_stays_put() {
+    let plant = surface_on();
+    let f = auv_fmu::float::float_equilibrium(&plant).unwrap();
+    let (z, theta) = analytic_float();
+    println!(
+        "float: library z {:.5} m theta {:.5} rad (residual {:.1e}); analytic z {z:.5} m theta {theta:.5} rad",
+        f.depth, f.theta, f.residual
+    );
+    // 56 stations against the fine integral: the volume agrees to 6e-5 (hull test), i.e.
+    // well under a millimetre of draft; the pitch to a milliradian.
+    assert!((f.depth - z).abs() < 5e-4, "depth {} vs {z}", f.depth);
+    assert!((f.theta - theta).abs() < 1e-3, "pitch {} vs {theta}", f.theta);
+    let p = plant.params().clone();
+    assert!((f.immersed_fraction - p.weight() / p.B).abs() < 1e-9);
+    let mut sim = simulator(plant, rk4(0.01), f.state(0.0, 0.0, 0.0));
+    let mut drift: f64 = 0.0;
+    for _ in 0..600 {
+        sim.advance(0.1).unwrap();
+        let s = sim.state();
+        let (_, th, _) = euler(s);
+        drift = drift
+            .max((s[2] - f.depth).abs())
+            .max((th - f.theta).abs());
+    }
+    println!("released at the float: largest drift over 60 s {drift:.2e} (m, rad)");
+    assert!(drift < 1e-6, "drifted {drift}");
+    // A vehicle that sinks or a sea without a top has no float.
+    let heavy = Plant::new(VehicleParams {
+        B: p.weight() - 1.0,
+        ..p.clone()
+    })
+    .unwrap();
+    assert!(auv_fmu::float::float_equilibrium(&heavy).is_err());
+    assert!(auv_fmu::float::float_equilibrium(&surface_off()).is_err());
+}

@@ -8,7 +8,7 @@ use common::*;
 /// A brisk manoeuvre from trim: rudder and stern steps with a propeller surge, 10 s.
 fn manoeuvre(plant: &Plant, config: StepConfig) -> State {
     let t = trim_4kn(plant);
-    let mut sim = simulator(plant.clone(), config, t.state([0.0; 3], 0.0));
+    let mut sim = simulator(plant.clone(), config, t.state([0.0, 0.0, DEEP_M], 0.0));
     sim.set_controls(Controls {
         n_rpm: 1800.0,
         delta_s1: 5f64.to_radians(),
@@ -71,7 +71,7 @@ fn dopri5_meets_its_tolerance() {
 fn an_interval_that_is_not_a_multiple_of_h_lands_exactly_and_stays_on_the_grid() {
     let plant = default_plant();
     let t = trim_4kn(&plant);
-    let x0 = t.state([0.0; 3], 0.0);
+    let x0 = t.state([0.0, 0.0, DEEP_M], 0.0);
     let controls = Controls {
         delta_r1: 5f64.to_radians(),
         delta_r2: 5f64.to_radians(),
@@ -108,7 +108,7 @@ fn an_interval_that_is_not_a_multiple_of_h_lands_exactly_and_stays_on_the_grid()
 fn an_interval_needing_absurd_step_counts_is_refused_not_run() {
     let plant = default_plant();
     let t = trim_4kn(&plant);
-    let mut sim = simulator(plant, rk4(0.01), t.state([0.0; 3], 0.0));
+    let mut sim = simulator(plant, rk4(0.01), t.state([0.0, 0.0, DEEP_M], 0.0));
     let before = *sim.state();
     let err = sim.advance(1e300).unwrap_err().to_string();
     assert!(err.contains("internal steps"), "{err}");

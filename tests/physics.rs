@@ -29,6 +29,7 @@ fn vehicle_at_rest_is_carried_along_by_the_current_by_the_quadratic_drag_law() {
     let u_r0 = -0.5;
     let initial = InitialCondition {
         nu_r: [u_r0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        position: [0.0, 0.0, DEEP_M],
         ..InitialCondition::default()
     };
     let mut sim = Simulator::new(plant, current, rk4(0.01), initial.to_state(), 0.0).unwrap();
@@ -65,6 +66,7 @@ fn elliptic_k(k: f64) -> f64 {
 fn roll_run(p: VehicleParams, seconds: f64) -> (Vec<f64>, Vec<f64>) {
     let initial = InitialCondition {
         euler: [20f64.to_radians(), 0.0, 0.0],
+        position: [0.0, 0.0, DEEP_M],
         ..InitialCondition::default()
     };
     let mut sim = simulator(Plant::new(p).unwrap(), rk4(0.001), initial.to_state());
@@ -157,6 +159,7 @@ fn pitching_through_ninety_degrees_stays_finite() {
     let initial = InitialCondition {
         euler: [0.0, 89.9f64.to_radians(), 0.3],
         nu_r: [1.0, 0.0, 0.0, 0.0, 0.5, 0.0],
+        position: [0.0, 0.0, DEEP_M],
         ..InitialCondition::default()
     };
     let mut sim = simulator(plant, rk4(0.01), initial.to_state());

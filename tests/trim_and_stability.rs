@@ -89,7 +89,8 @@ fn perturbation_grows_at_the_linearisations_unstable_rate() {
         "MODEL.md 8: the trim is open-loop unstable, got {lambda}"
     );
 
-    let base = t.euler_state(0.0);
+    let mut base = t.euler_state(0.0);
+    base[2] = DEEP_M;
     let eps = 1e-9;
     let run = |x0: EulerState, seconds: usize| -> Vec<EulerState> {
         let mut sim = simulator(plant.clone(), rk4(0.01), from_euler(&x0));

@@ -11,6 +11,7 @@ use crate::linearize::{
     linearize, paper_formulas, paper_printed, Subsystems, INPUT_LABELS, STATE_LABELS,
 };
 use crate::params::{VehicleParams, KNOT_MPS};
+use crate::float::float_equilibrium;
 use crate::sim::{InitialCondition, Simulator, StepConfig};
 use crate::trim::{trim, Trim};
 
@@ -245,7 +246,14 @@ pub struct OpenLoopRun {
     pub output_dt: f64,
     /// s
     pub h: f64,
+    /// Start depth of the CB, m; None: [`TRIM_START_DEPTH_M`] from trim, floating at the
+    /// surface (the float equilibrium, MODEL.md 12) from rest.
+    pub depth: Option<f64>,
 }
+
+/// Depth of a trimmed start when none is given, m: deep water (nothing of the free surface
+/// acts below 0.73 m), so the run is the deep-water model of MODEL.md 1-8.
+pub const TRIM_START_DEPTH_M: f64 = 50.0;
 
 /// CSV header of [`simulate`]: each column's name and unit.
 pub const CSV_HEADER: &str = "t [s],x [m],y [m],z [m],phi [rad],theta [rad],psi [rad],u [m/s],v [m/s],w [m/s],\
@@ -261,11 +269,23 @@ pub fn simulate(params: &VehicleParams, run: &OpenLoopRun) -> Result<String, Mod
         return Err(ModelError::input("dt", "must be finite and > 0 s"));
     }
     let plant = Plant::new(params.clone())?;
-    let (initial, base): (State, Controls) = if run.from_trim {
-        let t = trim(&plant, run.speed.mps())?;
-        (t.state([0.0; 3], 0.0), t.controls())
-    } else {
-        (InitialCondition::default().to_state(), Controls::default())
+    let (initial, base): (State, Controls) = match (run.from_trim, run.depth) {
+        (true, depth) => {
+            let t = trim(&plant, run.speed.mps())?;
+            let z = depth.unwrap_or(TRIM_START_DEPTH_M);
+            (t.state([0.0, 0.0, z], 0.0), t.controls())
+        }
+        (false, Some(z)) => {
+            let at_rest = InitialCondition {
+                position: [0.0, 0.0, z],
+                ..InitialCondition::default()
+            };
+            (at_rest.to_state(), Controls::default())
+        }
+        (false, None) => {
+            let f = float_equilibrium(&plant)?;
+            (f.state(0.0, 0.0, 0.0), Controls::default())
+        }
     };
     let stepped = Controls {
         n_rpm: base.n_rpm + run.rpm_step,

@@ -76,6 +76,10 @@ struct SimulateArgs {
     /// Start at the level-flight trim (otherwise at rest, fins neutral).
     #[arg(long)]
     from_trim: bool,
+    /// Start depth of the centre of buoyancy, m. Default: 50 m from trim (deep water), and
+    /// from rest floating at the surface (the float equilibrium).
+    #[arg(long)]
+    depth: Option<f64>,
     #[command(flatten)]
     speed: Speed,
     /// Simulated time, s.
@@ -161,6 +165,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 },
                 output_dt: a.dt,
                 h: a.h,
+                depth: a.depth,
             };
             let csv = simulate(&params, &run)?;
             if a.out == "-" {

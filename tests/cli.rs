@@ -47,6 +47,7 @@ fn simulate_writes_a_header_with_units_and_one_row_per_sample() {
         current: CurrentParams::default(),
         output_dt: 0.5,
         h: 0.01,
+        depth: None,
     };
     let csv = simulate(&VehicleParams::default(), &run).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
@@ -76,6 +77,7 @@ fn a_step_between_samples_starts_at_its_own_time() {
             current: CurrentParams::default(),
             output_dt,
             h: 0.01,
+            depth: None,
         };
         let csv = simulate(&VehicleParams::default(), &r).unwrap();
         let last: Vec<f64> = csv
@@ -95,4 +97,37 @@ fn a_step_between_samples_starts_at_its_own_time() {
         (coarse - run(1.0, 0.5)).abs() > 1e-4,
         "the step time matters"
     );
+}
+
+/// The first observation: released at rest with no thrust, the positively buoyant
+/// vehicle rose at 0.16 m/s and was 97 m above the sea after 600 s. With the free surface (on
+/// by default) and the default start at rest (floating, MODEL.md 12), it stays afloat.
+#[test]
+fn released_at_rest_it_floats_instead_of_rising_out_of_the_sea() {
+    let run = OpenLoopRun {
+        from_trim: false,
+        speed: SpeedArg::Knots(4.0),
+        duration: 600.0,
+        stern_deg: 0.0,
+        rudder_deg: 0.0,
+        diff_stern_deg: 0.0,
+        rpm_step: 0.0,
+        step_at: 0.0,
+        current: CurrentParams::default(),
+        output_dt: 1.0,
+        h: 0.01,
+        depth: None,
+    };
+    let csv = simulate(&VehicleParams::default(), &run).unwrap();
+    let z: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(z.len(), 601);
+    let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+        (a.min(v), b.max(v))
+    });
+    // The float draft is 0.0872 m (tests/free_surface.rs); at rest there it does not move.
+    assert!(lo > 0.087 && hi < 0.0875, "z between {lo} and {hi} m");
 }

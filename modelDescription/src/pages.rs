@@ -138,9 +138,10 @@ const PLANT_LIMITATIONS: &[&str] = &[
      autopilot the vehicle leaves level flight after some 20 s, so long open-loop runs show the \
      departure, not a manoeuvre. Couple AUVAutopilot (or use AUVMission) for runs longer than a \
      minute.",
-    "The free surface and the seabed are off by default (free_surface = 0, water_depth = 0): \
-     then depth z may become negative (above the surface) in an uncontrolled run. With them \
-     on (model note 12) added mass and damping keep their deep-water values at the surface \
+    "The free surface is on by default (free_surface = 1), the seabed off (water_depth = 0). \
+     By default the vehicle starts at rest floating at the surface (start_floating); a start \
+     at depth is start_at_trim with z0 (or the initial values x0 .. r0). Near the surface \
+     (model note 12) added mass and damping keep their deep-water values \
      (no waves, no surface suction, no radiation damping: a floating vehicle's small motions \
      die out slowly), the seabed has no friction, and the Boolean surfaced is read at the \
      points the master asks (no event indicator in Model Exchange).",

@@ -160,7 +160,7 @@ pub const MODEL_NOTES: [(u32, &str, &str); 11] = [
     (
         12,
         "The free surface and the seabed",
-        "With free_surface = 1 the sea has a top at z = 0: the buoyancy is B V_sub / V_hull, \
+        "With free_surface = 1 (the default) the sea has a top at z = 0: the buoyancy is B V_sub / V_hull, \
          acting at the centroid of the submerged part of the Myring hull (paper Table 6), from \
          circular sections cut by the water plane at the vehicle's depth, pitch and roll; each \
          fin's and the propeller's force is scaled by its immersion (0 in the air, 1 under \

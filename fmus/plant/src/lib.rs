@@ -33,9 +33,24 @@ struct Settings {
     /// x0 y0 z0 (m), phi0 theta0 psi0 (rad), u0 v0 w0 (m/s), p0 q0 r0 (rad/s).
     initial: [f64; 12],
     start_at_trim: bool,
+    /// start_floating as set by the master (None: not set).
+    start_floating: Option<bool>,
+    /// A start at depth was asked for: start_at_trim or an initial value other than x0, y0,
+    /// psi0 was set (switches the floating start off unless start_floating is set).
+    start_at_depth_set: bool,
     /// m/s
     trim_speed: f64,
 }
+
+impl Settings {
+    /// Whether the vehicle starts floating at the surface (model note 12).
+    fn floating(&self) -> bool {
+        self.start_floating.unwrap_or(!self.start_at_depth_set)
+    }
+}
+
+/// Initial values that apply to the floating start too: x0, y0, psi0.
+const FLOATING_INITIALS: [usize; 3] = [0, 1, 5];
 
 impl Default for Settings {
     fn default() -> Self {
@@ -43,6 +58,8 @@ impl Default for Settings {
             plant: PlantParameters::default(),
             initial: [0.0; 12],
             start_at_trim: true,
+            start_floating: None,
+            start_at_depth_set: false,
             trim_speed: plant_table().real_start(vr::TRIM_SPEED),
         }
     }
@@ -77,7 +94,7 @@ pub struct PlantModel {
 }
 
 /// Bumped whenever the serialised layout of [`PlantModel`] changes.
-const STATE_FORMAT: u32 = 2;
+const STATE_FORMAT: u32 = 3;
 
 impl PlantModel {
     fn build(&self) -> Result<Running, String> {
@@ -86,7 +103,15 @@ impl PlantModel {
         let current = OceanCurrent::new(s.plant.current.clone()).map_err(|e| e.to_string())?;
         let trim = auv_fmu::trim(&plant, s.trim_speed).map_err(|e| e.to_string());
         let i = &s.initial;
-        let initial = if s.start_at_trim {
+        let initial = if s.floating() {
+            let f = auv_fmu::float::float_equilibrium(&plant).map_err(|e| {
+                format!(
+                    "start_floating: {e}; set start_floating = false for a start at depth \
+                     (start_at_trim with z0, or x0 .. r0)"
+                )
+            })?;
+            f.initial_condition(i[0], i[1], i[5])
+        } else if s.start_at_trim {
             let t = trim.as_ref().map_err(|e| format!("start_at_trim: {e}"))?;
             t.initial_condition([i[0], i[1], i[2]], i[5])
         } else {
@@ -348,7 +373,9 @@ impl Model for PlantModel {
                 if let Some(result) = s.plant.set_real(var, value) {
                     result?;
                 } else if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&v) {
-                    s.initial[(v - vr::INITIAL) as usize] = value;
+                    let i = (v - vr::INITIAL) as usize;
+                    s.initial[i] = value;
+                    s.start_at_depth_set |= !FLOATING_INITIALS.contains(&i);
                 } else if v == vr::TRIM_SPEED {
                     s.trim_speed = value;
                 } else {
@@ -386,6 +413,7 @@ impl Model for PlantModel {
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
         match var.vr {
             vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
+            vr::START_FLOATING => Ok(self.settings.floating()),
             vr::SURFACED => Ok(self.immersion()?.volume_fraction < 1.0),
             _ => Err(ModelError::error(format!(
                 "{} has no Boolean value",
@@ -396,7 +424,11 @@ impl Model for PlantModel {
 
     fn set_boolean(&mut self, var: Var, value: bool) -> Result<(), ModelError> {
         match var.vr {
-            vr::START_AT_TRIM => self.settings.start_at_trim = value,
+            vr::START_AT_TRIM => {
+                self.settings.start_at_trim = value;
+                self.settings.start_at_depth_set = true;
+            }
+            vr::START_FLOATING => self.settings.start_floating = Some(value),
             _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
         }
         self.settings_changed();
@@ -423,6 +455,26 @@ impl Model for PlantModel {
         let mut status = Status::Ok;
         if let Err(e) = &r.trim {
             log.warn(&format!("no trim at trim_speed, trim.* outputs are 0: {e}"));
+            status = Status::Warning;
+        }
+        let wet = r.sim.immersion();
+        let s = &self.settings;
+        if s.start_floating == Some(true) && s.start_at_depth_set {
+            log.warn(
+                "start_floating = true: the vehicle starts floating at the surface at x0, y0, psi0; \
+                 start_at_trim and z0, phi0, theta0, u0 .. r0 are not used",
+            );
+            status = Status::Warning;
+        }
+        if !s.floating() && !wet.is_full() {
+            log.warn(&format!(
+                "the start at z0 = {:.3} m breaks the free surface (immersed fraction {:.3}{}): \
+                 the vehicle starts partly in the air; the level-flight trim and a start at rest \
+                 mean deep water (z0 > 0.73 m), or start_floating for the surface",
+                s.initial[2],
+                wet.volume_fraction,
+                if s.start_at_trim { ", started at the trim" } else { "" }
+            ));
             status = Status::Warning;
         }
         if model_exchange && sigma > 0.0 {

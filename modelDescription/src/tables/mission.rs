@@ -5,8 +5,9 @@
 //! The vehicle, current and integrator parameters are the `AUVPlant` table's own parameter
 //! variables (same names, value references, units, bounds and documentation), so a robustness
 //! variation is the same parameter set for both FMUs. Left out: the plant's initial state,
-//! `start_at_trim` and `trim_speed` (the mission starts as run_mission does: at the level trim
-//! of the survey speed, at the origin, at the survey depth, heading north). The controller
+//! `start_at_trim`, `start_floating` and `trim_speed` (the mission starts as run_mission does:
+//! at the level trim of the survey speed at the survey depth, or floating at the surface for
+//! the whole profile; at the origin, heading north). The controller
 //! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
 
 use crate::table::*;
@@ -34,7 +35,8 @@ pub fn is_mission_parameter(v: &Variable) -> bool {
     let initial = plant_vr::INITIAL..plant_vr::INITIAL + INITIAL_PARAMS.len() as u32;
     let real_start = matches!(v.kind, Kind::Real { .. })
         && (initial.contains(&v.vr) || v.vr == plant_vr::TRIM_SPEED);
-    let bool_start = matches!(v.kind, Kind::Boolean) && v.vr == plant_vr::START_AT_TRIM;
+    let bool_start = matches!(v.kind, Kind::Boolean)
+        && (v.vr == plant_vr::START_AT_TRIM || v.vr == plant_vr::START_FLOATING);
     v.causality == Causality::Parameter && !real_start && !bool_start
 }
 
@@ -185,7 +187,7 @@ mod tests {
             let m = t.variables.iter().find(|v| v.name == p.name).unwrap();
             assert_eq!(m, p);
         }
-        for name in ["x0", "z0", "start_at_trim", "trim_speed"] {
+        for name in ["x0", "z0", "start_at_trim", "start_floating", "trim_speed"] {
             assert!(t.variables.iter().all(|v| v.name != name), "{name}");
         }
     }

@@ -66,6 +66,7 @@ pub mod vr {
     pub const INTEGRATOR: u32 = 1;
     // Boolean.
     pub const START_AT_TRIM: u32 = 0;
+    pub const START_FLOATING: u32 = 2;
     /// Output; a vr no Real output has, so ModelStructure stays unambiguous.
     pub const SURFACED: u32 = 35;
 }
@@ -708,11 +709,28 @@ fn variables() -> Vec<Variable> {
         initial: Some(Initial::Exact),
         kind: Kind::Boolean,
         start: Start::Boolean(true),
-        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0)".into(),
+        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0); used when start_floating is false".into(),
         source: "model note 8",
+    });
+    v.push(Variable {
+        name: "start_floating",
+        vr: vr::START_FLOATING,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Boolean,
+        start: Start::Boolean(true),
+        description: START_FLOATING_DOC.into(),
+        source: "model note 12",
     });
     v
 }
+
+/// What `start_floating` does, and when it switches itself off.
+pub const START_FLOATING_DOC: &str = "Start at rest floating at the free surface (the float \
+    equilibrium: depth and pitch where B V_sub/V_hull = W and the submerged centroid lies under \
+    the CG) at x0, y0, psi0. Unless set itself, it is switched off by setting start_at_trim or \
+    any of z0, phi0, theta0, u0, v0, w0, p0, q0, r0 (a start at depth, as before)";
 
 fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
     let quat: Vec<u32> = (0..4).map(|i| vr::QUAT + i).collect();

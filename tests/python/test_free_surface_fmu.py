@@ -96,3 +96,27 @@ def test_model_exchange_and_co_simulation_agree_at_the_surface(fmu_path):
     for name in out:
         assert me[name][-1] == pytest.approx(cs[name][-1], abs=1e-3), name
     assert 0.08 < cs["z"][-1] < 0.1
+
+
+def test_the_default_start_floats_and_a_start_that_breaks_the_surface_warns(fmu_path):
+    """Default: floating at rest at the float equilibrium, no warning; set start_floating with a
+    depth it does not use: a warning naming them; the trim at z0 = 0 (half out of the water): a
+    warning that the start breaks the surface."""
+    cases = [
+        ({}, None),
+        ({"start_floating": True, "z0": 20.0}, "not used"),
+        ({"start_at_trim": True}, "breaks the free surface"),
+    ]
+    for params, warning in cases:
+        p = Plant(fmu_path("AUVPlant"))
+        try:
+            p.initialize(params)
+            texts = [m.text for m in p.messages if m.status == WARNING]
+            if warning is None:
+                assert texts == []
+                assert flag(p, "start_floating")
+                assert p.get("z")[0] == pytest.approx(0.08718, abs=5e-5)
+            else:
+                assert any(warning in t for t in texts), (params, texts)
+        finally:
+            p.close()

@@ -21,6 +21,9 @@ REPO = Path(__file__).resolve().parents[2]
 POSE = ["x", "y", "z", "phi", "theta", "psi"]
 ALL_OUT = POSE + ["u", "v", "w", "u_r", "v_r", "w_r", "p", "q", "r"]
 FMI2_ERROR = 3
+# A start at depth: the 4 kn trim in deep water (free surface on by default, model note 12;
+# nothing of it acts below 0.73 m), where the CLI's trimmed runs start too.
+DEEP = {"z0": 50.0}
 
 
 @pytest.fixture()
@@ -52,18 +55,30 @@ def test_default_experiment_simulates(plant_fmu, fmi_type):
     assert result["time"][-1] == pytest.approx(10.0)
     for name in ALL_OUT:
         assert np.all(np.isfinite(result[name])), name
-    # Default: released at the 4 kn trim with the propeller stopped and the fins neutral: the
-    # vehicle slows down and departs from level flight (open-loop unstable, model note 8).
-    assert result["u_r"][0] == pytest.approx(2.0576, abs=1e-3)
-    assert result["u_r"][-1] < 0.5 * result["u_r"][0]
-    assert np.degrees(np.abs(result["theta"]).max()) > 10.0
+    # Default: at rest floating at the surface (start_floating, model note 12) with the propeller
+    # stopped and the fins neutral: it stays afloat where it is, at the float draft (0.0872 m,
+    # tests/free_surface.rs), never above the sea, no transient.
+    for name in ["u_r", "v_r", "w_r", "p", "q", "r", "x", "y", "phi"]:
+        assert np.abs(result[name]).max() <= 1e-9, name
+    assert np.all(np.abs(result["z"] - 0.08718) <= 5e-5)
+    assert np.all(np.abs(result["theta"] + 0.00433) <= 5e-5)
+    assert np.all(result["surfaced"])
+
+
+def test_default_start_at_depth_is_the_trim_when_z0_is_set(plant):
+    """Setting z0 asks for a start at depth: the 4 kn trim there (start_at_trim), as before the
+    surface existed; the floating start reports itself off."""
+    plant.initialize(DEEP)
+    assert plant.fmu.getBoolean([plant.vr("start_floating")]) == [False]
+    u_r, z, frac = plant.get("u_r", "z", "immersed_fraction")
+    assert u_r == pytest.approx(2.0576, abs=1e-3) and z == 50.0 and frac == 1.0
 
 
 def test_stern_step_equals_the_library_run(plant, cli, tmp_path):
     out = tmp_path / "lib.csv"
     subprocess.run(
         [str(cli), "simulate", "--from-trim", "--knots", "4", "--duration", "20", "--stern", "5", "--at", "5",
-         "--dt", "0.1", "--out", str(out)],
+         "--dt", "0.1", "--depth", str(DEEP["z0"]), "--out", str(out)],
         check=True,
     )
     with out.open() as f:
@@ -71,7 +86,7 @@ def test_stern_step_equals_the_library_run(plant, cli, tmp_path):
     header, data = rows[0], np.array(rows[1:], dtype=float)
     col = {h.split(" ")[0]: i for i, h in enumerate(header)}
 
-    plant.initialize()
+    plant.initialize(DEEP)
     base = plant.feed_trim()
     worst = 0.0
     for k in range(200):
@@ -87,7 +102,7 @@ def test_stern_step_equals_the_library_run(plant, cli, tmp_path):
 
 def test_model_exchange_with_cvode_agrees_with_cosimulation(plant_fmu, plant):
     """60 s rudder step (+5 deg at 5 s) from trim: ME (CVode, rtol 1e-10) vs CS (dopri5, rtol 1e-10)."""
-    plant.initialize({"integrator": 2, "rtol": 1e-10, "h": 0.1})
+    plant.initialize({"integrator": 2, "rtol": 1e-10, "h": 0.1, **DEEP})
     n, ds, dr = plant.get("trim.n_prop", "trim.delta_s", "trim.delta_r")
     cs = run_rudder_step(plant, [0.1] * 600, POSE)
 
@@ -98,7 +113,7 @@ def test_model_exchange_with_cvode_agrees_with_cosimulation(plant_fmu, plant):
         dtype=[("time", float)] + [(k, float) for k in names],
     )
     me = simulate_fmu(str(plant_fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
-                      output_interval=0.1, stop_time=60.0, input=signal, output=POSE)
+                      output_interval=0.1, stop_time=60.0, input=signal, output=POSE, start_values=DEEP)
     cs_t = np.array([t for t, _ in cs])
     cs_xyz = np.array([v[:3] for _, v in cs])
     worst = 0.0
@@ -126,7 +141,7 @@ def test_communication_steps_do_not_change_the_trajectory(plant_fmu, name):
     runs = []
     for comm in ([0.01] * 1000, steps):
         p = Plant(plant_fmu)
-        p.initialize()
+        p.initialize(DEEP)
         rows = run_rudder_step(p, comm, POSE, step_at=0.0)
         runs.append({round(t, 6): v for t, v in rows})
         p.close()
@@ -138,7 +153,7 @@ def test_communication_steps_do_not_change_the_trajectory(plant_fmu, name):
 
 
 def test_fmu_state_round_trips_bit_for_bit(plant):
-    plant.initialize()
+    plant.initialize(DEEP)
     plant.feed_trim(rudder_step=math.radians(3))
     for _ in range(50):
         plant.step(0.1)
@@ -166,7 +181,7 @@ def test_fmu_state_round_trips_bit_for_bit(plant):
 
 
 def test_garbage_state_bytes_are_rejected_and_the_instance_still_works(plant):
-    plant.initialize()
+    plant.initialize(DEEP)
     plant.feed_trim()
     plant.step(0.1)
     blob = bytes(plant.fmu.serializeFMUstate(plant.fmu.getFMUstate()))
@@ -183,12 +198,12 @@ def test_garbage_state_bytes_are_rejected_and_the_instance_still_works(plant):
 def test_two_instances_are_independent_and_reset_starts_fresh(plant_fmu):
     a, b = Plant(plant_fmu, instance_name="a"), Plant(plant_fmu, instance_name="b")
     try:
-        a.initialize()
-        b.initialize({"x0": 100.0, "psi0": 1.0})
+        a.initialize(DEEP)
+        b.initialize({"x0": 100.0, "psi0": 1.0, **DEEP})
         a.feed_trim()
         b.feed_trim(rudder_step=math.radians(10))
         solo = Plant(plant_fmu, instance_name="solo")
-        solo.initialize()
+        solo.initialize(DEEP)
         solo.feed_trim()
         for _ in range(30):
             a.step(0.1)
@@ -199,9 +214,9 @@ def test_two_instances_are_independent_and_reset_starts_fresh(plant_fmu):
         solo.close()
 
         a.fmu.reset()
-        a.initialize()
+        a.initialize(DEEP)
         fresh = Plant(plant_fmu, instance_name="fresh")
-        fresh.initialize()
+        fresh.initialize(DEEP)
         assert a.get(*ALL_OUT) == fresh.get(*ALL_OUT)
         fresh.close()
     finally:
@@ -210,7 +225,7 @@ def test_two_instances_are_independent_and_reset_starts_fresh(plant_fmu):
 
 
 def test_start_at_trim_fed_its_trim_outputs_holds_the_trim(plant):
-    plant.initialize()
+    plant.initialize(DEEP)
     start = plant.get(*ALL_OUT)
     plant.feed_trim()
     for _ in range(500):
@@ -223,7 +238,7 @@ def test_start_at_trim_fed_its_trim_outputs_holds_the_trim(plant):
 
 
 def test_clamped_fin_command_is_a_warning_logged_once(plant):
-    plant.initialize()
+    plant.initialize(DEEP)
     plant.set(delta_r1=math.radians(40))
     plant.step(0.1)
     plant.step(0.1)
@@ -242,7 +257,7 @@ def expect_error(plant: Plant, call, *fragments: str):
 
 
 def test_bad_input_gets_an_error_with_a_message_and_the_instance_stays_usable(plant):
-    plant.initialize()
+    plant.initialize(DEEP)
     plant.feed_trim()
     plant.step(0.1)
     before = plant.get(*ALL_OUT)
@@ -267,6 +282,7 @@ def test_invalid_parameters_are_rejected_by_name_during_initialisation(plant_fmu
     try:
         p.fmu.setupExperiment(startTime=0.0)
         p.fmu.enterInitializationMode()
+        p.set(**DEEP)  # the trim start, so that an infeasible trim_speed is an error
         expect_error(p, lambda: p.set(Z_wdot=40.0), "Z_wdot")
         expect_error(p, lambda: p.set(h=-0.01), "h")
         expect_error(p, lambda: p.set(Iyy=float("nan")), "Iyy")
@@ -284,7 +300,7 @@ def test_directional_derivatives_match_the_kinematics(plant_fmu):
     d der(z)/d w_r = cos(theta) cos(phi), d der(z)/d u_r = -sin(theta)."""
     p = Plant(plant_fmu, fmi_type="ModelExchange")
     try:
-        p.initialize({"psi0": 0.7})
+        p.initialize({"psi0": 0.7, **DEEP})
         p.fmu.enterContinuousTimeMode()
         phi, theta, psi = p.get("phi", "theta", "psi")
         der = [p.vr(n) for n in ("der(x)", "der(z)")]

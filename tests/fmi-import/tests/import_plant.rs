@@ -100,6 +100,10 @@ fn controls(c: [f64; 5]) -> auv_fmu::Controls {
     }
 }
 
+/// Start depth of the trimmed runs, m: deep water (the free surface, on by default, acts only
+/// above 0.73 m; model note 12). Setting z0 switches the FMU's floating start off.
+const DEPTH_M: f64 = 50.0;
+
 /// The FMU's default vehicle, trimmed at the default trim_speed (4 kn), in the library.
 fn library_trim() -> (Plant, Trim) {
     let plant = Plant::new(VehicleParams::default()).expect("default vehicle");
@@ -115,7 +119,7 @@ fn library_simulator() -> (Simulator, Trim) {
         plant,
         current,
         StepConfig::default(),
-        trim.state([0.0; 3], 0.0),
+        trim.state([0.0, 0.0, DEPTH_M], 0.0),
         0.0,
     )
     .expect("simulator");
@@ -140,7 +144,7 @@ fn library_run(rudder_step: bool) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// A Co-Simulation instance initialised at t = 0 (start_at_trim, its default).
+/// A Co-Simulation instance initialised at t = 0 at z0 = DEPTH_M (start_at_trim, its default).
 struct CsRun {
     inst: InstanceCS,
     vrs: Vrs,
@@ -156,6 +160,8 @@ impl CsRun {
         inst.setup_experiment(None, 0.0, Some(STEPS as f64 * DT))
             .expect("setup experiment");
         inst.enter_initialization_mode().expect("enter init");
+        inst.set_real(&[vr(import.model_description(), "z0")], &[DEPTH_M])
+            .expect("set z0");
         inst.exit_initialization_mode().expect("exit init");
         let mut trim = [0.0; 3];
         inst.get_real(&vrs.trim, &mut trim).expect("get trim.*");
@@ -294,7 +300,7 @@ fn co_simulation_rudder_step_matches_library() {
     assert!(
         (before[0] - 5.0 * trim.speed).abs() < 1e-6
             && before[1].abs() < 1e-3
-            && before[2].abs() < 1e-3
+            && (before[2] - DEPTH_M).abs() < 1e-3
             && before[3].abs() < 1e-3,
         "at t = 5 s the vehicle should still be on trim: {before:?}"
     );
@@ -338,6 +344,7 @@ fn model_exchange_states_and_derivatives() {
     inst.setup_experiment(None, 0.0, None)
         .expect("setup experiment");
     inst.enter_initialization_mode().expect("enter init");
+    inst.set_real(&[vr(md, "z0")], &[DEPTH_M]).expect("set z0");
     inst.exit_initialization_mode().expect("exit init");
     for i in 0.. {
         assert!(i < 10, "event iteration does not converge");
@@ -362,7 +369,7 @@ fn model_exchange_states_and_derivatives() {
     assert_eq!(x.len(), 13);
     assert_eq!(
         x,
-        lib_trim.state([0.0; 3], 0.0).as_slice(),
+        lib_trim.state([0.0, 0.0, DEPTH_M], 0.0).as_slice(),
         "states at start are the trim"
     );
 

@@ -7,11 +7,11 @@ use serde_json::json;
 use crate::current::{CurrentParams, OceanCurrent};
 use crate::dynamics::{Controls, Plant, State};
 use crate::error::ModelError;
+use crate::float::float_equilibrium;
 use crate::linearize::{
     linearize, paper_formulas, paper_printed, Subsystems, INPUT_LABELS, STATE_LABELS,
 };
 use crate::params::{VehicleParams, KNOT_MPS};
-use crate::float::float_equilibrium;
 use crate::sim::{InitialCondition, Simulator, StepConfig};
 use crate::trim::{trim, Trim};
 

@@ -89,7 +89,10 @@ pub fn float_equilibrium(plant: &Plant) -> Result<Float, ModelError> {
             let (mut xp, mut xm) = (x, x);
             xp[j] += dx;
             xm[j] -= dx;
-            jac.set_column(j, &((residual(plant, &xp) - residual(plant, &xm)) / (2.0 * dx)));
+            jac.set_column(
+                j,
+                &((residual(plant, &xp) - residual(plant, &xm)) / (2.0 * dx)),
+            );
         }
         let step = jac.lu().solve(&f).ok_or_else(|| {
             ModelError::Trim(format!("float: singular Jacobian (iteration {iterations})"))

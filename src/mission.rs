@@ -6,11 +6,13 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use crate::control::surface::surfaced;
 use crate::control::{Autopilot, ControllerKind, Gains, References};
 use crate::current::{CurrentParams, OceanCurrent};
 use crate::dynamics::Controls;
 use crate::dynamics::Plant;
 use crate::error::ModelError;
+use crate::float::float_equilibrium;
 use crate::guidance::TrackReference;
 use crate::guidance::{Lawnmower, Path, PathFollower};
 use crate::params::VehicleParams;
@@ -42,7 +44,46 @@ pub struct MissionConfig {
     /// How the commands reach the plant (in-process: direct).
     #[serde(default)]
     pub coupling: Coupling,
+    /// The survey at depth (the paper's) or the whole mission from launch to recovery.
+    #[serde(default)]
+    pub profile: Profile,
 }
+
+/// What a mission flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Profile {
+    /// The paper's: starts trimmed at the survey depth, complete at the end of the last leg.
+    #[default]
+    Survey,
+    /// Launch to recovery: starts floating at rest at the surface, gains speed there, dives
+    /// to the survey depth, flies the survey, climbs back to the surface along the last
+    /// leg's line; complete when the hull breaks the surface, where the propeller stops and
+    /// the vehicle coasts to rest, floating.
+    LaunchToRecovery,
+}
+
+/// Where a launch-to-recovery mission is (a survey-profile mission is always in `Survey`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Phase {
+    /// At the surface, gaining speed on the first leg's course at the present depth.
+    Launch,
+    /// Dive to the survey depth and the survey itself.
+    #[default]
+    Survey,
+    /// After the last leg: up to the surface along the last leg's line (the depth
+    /// reference ramps to z = 0, so the vehicle arrives at the ramp's rate or slower).
+    Climb,
+    /// The hull broke the surface: propeller stopped, the fin loops on down to
+    /// [`RECOVERY_NEUTRAL_SPEED_MPS`], then fins neutral; the vehicle coasts to rest, floating.
+    Recovered,
+}
+
+/// Launch: the dive starts at this fraction of the survey speed (the fins need the flow).
+pub const LAUNCH_SPEED_FRACTION: f64 = 0.9;
+/// Recovered: below this speed through the water the fins go neutral, m/s.
+pub const RECOVERY_NEUTRAL_SPEED_MPS: f64 = 0.6;
+/// Launch: the propeller ramps to the trim speed over this time, s (about ten roll periods).
+pub const LAUNCH_RAMP_S: f64 = 10.0;
 
 impl Default for MissionConfig {
     fn default() -> Self {
@@ -59,6 +100,7 @@ impl Default for MissionConfig {
             max_time: 2000.0,
             record_every: 0,
             coupling: Coupling::Direct,
+            profile: Profile::Survey,
         }
     }
 }
@@ -87,6 +129,7 @@ pub struct Sample {
     pub q: f64,
     pub r: f64,
     pub segment: usize,
+    pub phase: Phase,
 }
 
 /// What a mission produced.
@@ -96,7 +139,8 @@ pub struct MissionSummary {
     pub cross_track_rmse: f64,
     /// max |e_ct|, m.
     pub cross_track_max: f64,
-    /// max |z - z_ref| after the first 60 s, m.
+    /// max |z - z_ref| after the first 60 s (launch to recovery: from 60 s after the survey
+    /// depth is reached, during the survey), m.
     pub depth_error_max_after_60s: f64,
     /// Mission time when the end of the last leg was passed, s (None: not completed).
     pub time_to_complete: Option<f64>,
@@ -139,6 +183,11 @@ pub struct GuidedAutopilot {
     /// Survey depth, m, and speed, m/s.
     pub depth: f64,
     pub speed: f64,
+    pub profile: Profile,
+    pub phase: Phase,
+    /// Time spent in the launch, s (the propeller's soft start).
+    #[serde(default)]
+    pub launch_time: f64,
 }
 
 /// What one control sample saw and commanded.
@@ -151,12 +200,49 @@ pub struct ControlSample {
 }
 
 impl GuidedAutopilot {
+    /// The survey profile (the paper's).
     pub fn new(ap: Autopilot, path: Path, depth: f64, speed: f64) -> Self {
+        Self::with_profile(ap, path, depth, speed, Profile::Survey)
+    }
+
+    pub fn with_profile(
+        ap: Autopilot,
+        path: Path,
+        depth: f64,
+        speed: f64,
+        profile: Profile,
+    ) -> Self {
         GuidedAutopilot {
             ap,
             follower: PathFollower::new(path),
             depth,
             speed,
+            profile,
+            phase: match profile {
+                Profile::Survey => Phase::Survey,
+                Profile::LaunchToRecovery => Phase::Launch,
+            },
+            launch_time: 0.0,
+        }
+    }
+
+    /// Whether the mission is complete: the end of the last leg (survey profile), or back
+    /// at the surface (launch to recovery).
+    pub fn is_complete(&self) -> bool {
+        match self.profile {
+            Profile::Survey => self.follower.is_complete(),
+            Profile::LaunchToRecovery => self.phase == Phase::Recovered,
+        }
+    }
+
+    /// The next phase of a launch-to-recovery mission, from the measurements.
+    fn next_phase(&self, y: &Outputs) -> Phase {
+        let z = y.position[2];
+        match self.phase {
+            Phase::Launch if y.speed >= LAUNCH_SPEED_FRACTION * self.speed => Phase::Survey,
+            Phase::Survey if self.follower.is_complete() => Phase::Climb,
+            Phase::Climb if surfaced(z, y.euler[0], y.euler[1]) => Phase::Recovered,
+            same => same,
         }
     }
 
@@ -173,17 +259,49 @@ impl GuidedAutopilot {
         let rot = crate::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
         let v_ned = rot * y.velocity_ground;
         let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
+        if self.profile == Profile::LaunchToRecovery {
+            self.phase = self.next_phase(y);
+        }
+        let z_ref = match self.phase {
+            Phase::Survey => self.depth,
+            // The CB at the surface: the hull breaks it before the CB gets there.
+            Phase::Climb => 0.0,
+            // No depth error: the depth loop keeps the pitch at trim on the surface, and the
+            // dive's reference ramp starts from the present depth.
+            Phase::Launch | Phase::Recovered => {
+                self.ap.reset_depth_reference(y.position[2]);
+                y.position[2]
+            }
+        };
         let refs = References {
-            z: self.depth,
+            z: z_ref,
             u: self.speed,
             phi: phi_ref,
             track,
         };
-        let commands = self.ap.step(y, &refs, dt)?;
+        let commands = match self.phase {
+            Phase::Launch => {
+                // Soft start: the propeller torque, stepped onto the vehicle at rest, would
+                // ring the almost undamped roll mode (the fins have no flow yet to hold it).
+                self.launch_time += dt;
+                let ramp = (self.launch_time / LAUNCH_RAMP_S).min(1.0);
+                let n = ramp * self.ap.n_trim()?;
+                self.ap.step_with_propeller(y, &refs, dt, Some(n))?
+            }
+            // Recovered: propeller stopped. The fin loops hold pitch and heading while the
+            // flow gives them authority (with the fins neutral at 2 m/s the unstable hull
+            // pitched 65 deg down and dived again), then the fins go neutral (kept on, the
+            // rudders ran into their limits as the vehicle coasted to rest).
+            Phase::Recovered if y.speed > RECOVERY_NEUTRAL_SPEED_MPS => {
+                self.ap.step_with_propeller(y, &refs, dt, Some(0.0))?
+            }
+            Phase::Recovered => Controls::default(),
+            _ => self.ap.step(y, &refs, dt)?,
+        };
         Ok(ControlSample {
             track,
             commands,
-            complete: self.follower.is_complete(),
+            complete: self.is_complete(),
         })
     }
 }
@@ -252,19 +370,58 @@ pub fn start(cfg: &MissionConfig, t0: f64) -> Result<ClosedLoop, ModelError> {
     let design = Plant::new(cfg.design.clone())?;
     let speed = cfg.survey.speed;
     let depth = cfg.survey.depth;
-    let start_trim = trim(&plant, speed).or_else(|_| trim(&design, speed))?;
-    let state = start_trim.state([0.0, 0.0, depth], 0.0);
+    let (state, controls) = match cfg.profile {
+        Profile::Survey => {
+            let start_trim = trim(&plant, speed).or_else(|_| trim(&design, speed))?;
+            (
+                start_trim.state([0.0, 0.0, depth], 0.0),
+                start_trim.controls(),
+            )
+        }
+        // Launched: at rest, floating, propeller stopped.
+        Profile::LaunchToRecovery => (
+            float_equilibrium(&plant)?.state(0.0, 0.0, 0.0),
+            Controls::default(),
+        ),
+    };
+    let start_depth = state[2];
     let current = OceanCurrent::new(cfg.current.clone())?;
     let mut sim = Simulator::new(plant, current, cfg.step, state, t0)?;
-    sim.set_controls(start_trim.controls());
+    sim.set_controls(controls);
     let mut ap = Autopilot::new(cfg.controller, cfg.gains, &design, speed)?;
-    ap.reset_depth_reference(depth);
+    ap.reset_depth_reference(start_depth);
     let path = match &cfg.path {
         Some(p) => p.clone(),
         None => cfg.survey.path()?,
     };
-    let guided = GuidedAutopilot::new(ap, path, depth, speed);
+    let guided = GuidedAutopilot::with_profile(ap, path, depth, speed, cfg.profile);
     Ok(ClosedLoop::new(sim, guided, cfg.coupling, cfg.control_dt))
+}
+
+/// When the depth error counts in the metrics (MODEL.md 10: max |z - z_ref| after the first
+/// 60 s): from 60 s after the survey depth is first reached, during the survey. The survey
+/// profile starts there, so its window opens at 60 s mission time as before.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DepthErrorWindow {
+    /// Mission time the survey depth was first reached within 0.1 m, s.
+    reached_at: Option<f64>,
+}
+
+impl DepthErrorWindow {
+    /// Whether the depth error at mission time `t` (s, from the start) and depth `z` (m)
+    /// counts.
+    pub fn counts(&mut self, g: &GuidedAutopilot, t: f64, z: f64) -> bool {
+        match g.profile {
+            Profile::Survey => t >= 60.0,
+            Profile::LaunchToRecovery => {
+                let surveying = g.phase == Phase::Survey;
+                if self.reached_at.is_none() && surveying && (z - g.depth).abs() < 0.1 {
+                    self.reached_at = Some(t);
+                }
+                surveying && self.reached_at.is_some_and(|t0| t >= t0 + 60.0)
+            }
+        }
+    }
 }
 
 /// Runs a mission to completion (or `max_time`).
@@ -286,6 +443,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
     let mut any_nan = false;
     let mut steps = 0usize;
     let mut time_to_complete = None;
+    let mut depth_window = DepthErrorWindow::default();
     let mut trajectory = Vec::new();
     let max_steps = (cfg.max_time / dt).ceil() as usize;
 
@@ -301,7 +459,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
         let e = sample.track.cross_track;
         sum_sq += e * e;
         ct_max = ct_max.max(e.abs());
-        if t >= 60.0 {
+        if depth_window.counts(&cl.guided, t, y.position[2]) {
             depth_max = depth_max.max((y.position[2] - depth).abs());
         }
         let fins = [c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
@@ -347,6 +505,7 @@ pub fn run_mission(cfg: &MissionConfig) -> Result<MissionSummary, ModelError> {
                 q: y.nu_r[4],
                 r: y.nu_r[5],
                 segment: cl.guided.follower.active_segment(),
+                phase: cl.guided.phase,
             });
         }
         if !finite {

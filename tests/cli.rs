@@ -125,9 +125,11 @@ fn released_at_rest_it_floats_instead_of_rising_out_of_the_sea() {
         .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
         .collect();
     assert_eq!(z.len(), 601);
-    let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-        (a.min(v), b.max(v))
-    });
+    let (lo, hi) = z
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     // The float draft is 0.0872 m (tests/free_surface.rs); at rest there it does not move.
     assert!(lo > 0.087 && hi < 0.0875, "z between {lo} and {hi} m");
 }

@@ -450,7 +450,11 @@ fn submerged_centroid(z: f64, theta: f64) -> (f64, f64, f64) {
         let r = myring::radius(s);
         let d = (z - x * theta.sin()) / theta.cos();
         let a = segment(r, d) * h;
-        let half_chord = if d.abs() < r { (r * r - d * d).sqrt() } else { 0.0 };
+        let half_chord = if d.abs() < r {
+            (r * r - d * d).sqrt()
+        } else {
+            0.0
+        };
         v += a;
         mx += a * x;
         mz += 2.0 / 3.0 * half_chord.powi(3) * h;
@@ -510,7 +514,11 @@ fn the_float_equilibrium_is_archimedes_and_a_release_there_stays_put() {
     // 56 stations against the fine integral: the volume agrees to 6e-5 (hull test), i.e.
     // well under a millimetre of draft; the pitch to a milliradian.
     assert!((f.depth - z).abs() < 5e-4, "depth {} vs {z}", f.depth);
-    assert!((f.theta - theta).abs() < 1e-3, "pitch {} vs {theta}", f.theta);
+    assert!(
+        (f.theta - theta).abs() < 1e-3,
+        "pitch {} vs {theta}",
+        f.theta
+    );
     let p = plant.params().clone();
     assert!((f.immersed_fraction - p.weight() / p.B).abs() < 1e-9);
     let mut sim = simulator(plant, rk4(0.01), f.state(0.0, 0.0, 0.0));
@@ -519,9 +527,7 @@ fn the_float_equilibrium_is_archimedes_and_a_release_there_stays_put() {
         sim.advance(0.1).unwrap();
         let s = sim.state();
         let (_, th, _) = euler(s);
-        drift = drift
-            .max((s[2] - f.depth).abs())
-            .max((th - f.theta).abs());
+        drift = drift.max((s[2] - f.depth).abs()).max((th - f.theta).abs());
     }
     println!("released at the float: largest drift over 60 s {drift:.2e} (m, rad)");
     assert!(drift < 1e-6, "drifted {drift}");

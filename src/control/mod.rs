@@ -31,6 +31,7 @@ pub mod blocks;
 pub mod design;
 mod design_cache;
 pub mod sampled;
+pub mod surface;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -411,6 +412,32 @@ impl Autopilot {
         self.z_filter.reset(z);
     }
 
+    /// Stern-plane deflection (each plane, rad) whose moment cancels the free surface's part of
+    /// the hydrostatic pitch moment at the measured depth and roll and the pitch reference:
+    /// the design model's moment at rest there minus its deep-water moment, over the planes'
+    /// moment M_uuds u|u| per plane (u|u| no less than 0.25 m^2/s^2, as the roll feed-forward).
+    fn surface_stern_feed_forward(&self, y: &Outputs, u: f64) -> f64 {
+        let design = &self.speed.design;
+        let rot = crate::kinematics::rotation_zyx(y.euler[0], self.theta_ref, 0.0);
+        let down = crate::dynamics::down_in_body(&rot);
+        let still = nalgebra::Vector6::zeros();
+        let none = Controls::default();
+        let mass = crate::dynamics::mass_matrix(design.params());
+        let at = mass * design.acceleration_at_depth(y.position[2], &still, &down, &none);
+        let deep = mass * design.acceleration_unclamped(&still, &down, &none);
+        let excess = at[4] - deep[4];
+        let per_plane = design.params().M_uuds * (u * u.abs()).max(0.25);
+        if per_plane == 0.0 {
+            return 0.0;
+        }
+        (-excess / (2.0 * per_plane)).clamp(-self.gains.fin_limit, self.gains.fin_limit)
+    }
+
+    /// The trim propeller speed of the design speed, rpm (the speed loop's feed-forward).
+    pub fn n_trim(&mut self) -> Result<f64, ModelError> {
+        self.speed.feed_forward(self.u_design)
+    }
+
     pub fn theta_ref(&self) -> f64 {
         self.theta_ref
     }
@@ -519,14 +546,33 @@ impl Autopilot {
 
     /// One control period: measurements from `y`, references `r`, period `dt` (s).
     pub fn step(&mut self, y: &Outputs, r: &References, dt: f64) -> Result<Controls, ModelError> {
+        self.step_with_propeller(y, r, dt, None)
+    }
+
+    /// [`Autopilot::step`] with the propeller speed `n_rpm` given instead of the speed loop's
+    /// (a stopped propeller for an ascent on buoyancy): the roll feed-forward then cancels the
+    /// torque of that speed.
+    pub fn step_with_propeller(
+        &mut self,
+        y: &Outputs,
+        r: &References,
+        dt: f64,
+        n_rpm: Option<f64>,
+    ) -> Result<Controls, ModelError> {
         self.tune(dt)?;
         let g = self.gains;
         let (phi, theta, psi) = (y.euler[0], y.euler[1], y.euler[2]);
         let [p, q, rr] = [y.nu_r[3], y.nu_r[4], y.nu_r[5]];
         // Speed through water U = |v_r|, as the trim defines it (u_r = U cos alpha cos beta).
         let u = y.nu_r[0];
-        let n = self.speed.step(r.u, y.speed, dt)?;
+        let n_loop = self.speed.step(r.u, y.speed, dt)?;
+        let n = n_rpm.unwrap_or(n_loop);
         let mut st = self.state;
+        // Near the surface (None in deep water): no integration while any actuator or part of
+        // the hull is in the air (its loop has no authority there), and no nose-down pitch
+        // reference that would lift the propeller out of the water.
+        let surface = surface::limits(y.position[2], phi, theta);
+        let hold = surface.is_some_and(|s| s.hold_integrators);
 
         // Depth and pitch.
         // The depth reference is low-passed and rate-limited to a depth rate the vehicle
@@ -545,8 +591,12 @@ impl Autopilot {
         let w_e = y.nu_r[2] - self.w_trim;
         let outer_z = |int: f64| g.k_pd * e_z + g.k_id * int;
         let lim = g.theta_ref_limit;
-        let pushing =
-            ref_moving || (outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0);
+        let floor = surface.map_or(f64::NEG_INFINITY, |s| s.theta_floor);
+        let floor_binds = self.theta_trim - outer_z(st.int_z).clamp(-lim, lim) < floor;
+        let pushing = ref_moving
+            || hold
+            || (floor_binds && e_z > 0.0)
+            || (outer_z(st.int_z).abs() >= lim && outer_z(st.int_z) * e_z > 0.0);
         st.int_z = integrate(
             st.int_z,
             e_z,
@@ -556,9 +606,18 @@ impl Autopilot {
             g.k_id,
             lim / 2.0,
         );
-        self.theta_ref = self.theta_trim - outer_z(st.int_z).clamp(-lim, lim);
+        self.theta_ref = (self.theta_trim - outer_z(st.int_z).clamp(-lim, lim)).max(floor);
         let e_theta = theta - self.theta_ref;
-        let ds_dev = g.k_w * w_e
+        // Near the surface the water plane's stiffness (about 375 N m/rad in pitch, model note
+        // 12) holds the hull against any pitch the loop's design (deep water) asks: the stern
+        // planes' feed-forward cancels the surface's part of the hydrostatic moment at the
+        // pitch reference.
+        let ds_surface = match surface {
+            Some(s) if s.hold_integrators => self.surface_stern_feed_forward(y, u),
+            _ => 0.0,
+        };
+        let ds_dev = ds_surface
+            + g.k_w * w_e
             + g.k_ms * st.mu_s
             + match self.kind {
                 ControllerKind::Conventional => g.k_pp * e_theta + g.k_dp * q,
@@ -583,7 +642,7 @@ impl Autopilot {
             HeadingLaw::CrossTrackPd => g.k_py * e_y + g.k_iy * int,
             HeadingLaw::Los { lookahead } => -los_heading(0.0, e_y, lookahead) + g.k_iy * int,
         };
-        let pushing = outer_y(st.int_y).abs() >= ilim && outer_y(st.int_y) * e_y > 0.0;
+        let pushing = hold || (outer_y(st.int_y).abs() >= ilim && outer_y(st.int_y) * e_y > 0.0);
         st.int_y = integrate(
             st.int_y,
             e_y,

@@ -11,7 +11,7 @@
 use auv_fmu::control::{Autopilot, References, MAX_SAMPLE_TIME};
 use auv_fmu::guidance::TrackReference;
 use auv_fmu::kinematics::rotation_zyx;
-use auv_fmu::mission::GuidedAutopilot;
+use auv_fmu::mission::{GuidedAutopilot, Profile};
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::tables::autopilot::{autopilot_table, vr, MEASUREMENTS};
@@ -70,7 +70,7 @@ pub struct AutopilotModel {
 }
 
 /// Bumped whenever the serialised layout of [`AutopilotModel`] changes.
-const STATE_FORMAT: u32 = 2;
+const STATE_FORMAT: u32 = 3;
 
 const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF];
 
@@ -135,14 +135,24 @@ impl AutopilotModel {
         Ok(Running {
             theta_ref: ap.theta_ref(),
             psi_cmd: ap.psi_ref(),
-            guided: GuidedAutopilot::new(ap, path, c.survey.depth, c.survey.speed),
+            guided: GuidedAutopilot::with_profile(
+                ap,
+                path,
+                c.survey.depth,
+                c.survey.speed,
+                c.profile,
+            ),
             started: false,
-            commands: Controls {
-                n_rpm: trim.n_rpm,
-                delta_s1: trim.delta_s,
-                delta_s2: trim.delta_s,
-                delta_r1: trim.delta_r,
-                delta_r2: trim.delta_r,
+            // Launched floating at rest, the propeller starts stopped (the mission's soft start).
+            commands: match (s.guidance, c.profile) {
+                (Guidance::Lawnmower, Profile::LaunchToRecovery) => Controls::default(),
+                _ => Controls {
+                    n_rpm: trim.n_rpm,
+                    delta_s1: trim.delta_s,
+                    delta_s2: trim.delta_s,
+                    delta_r1: trim.delta_r,
+                    delta_r2: trim.delta_r,
+                },
             },
             cross_track: 0.0,
             complete: false,
@@ -223,7 +233,7 @@ impl Model for AutopilotModel {
     fn new(_info: &InstanceInfo) -> Result<Self, ModelError> {
         Ok(AutopilotModel {
             settings: Settings {
-                controller: ControllerSettings::default(),
+                controller: ControllerSettings::with_profile(Profile::LaunchToRecovery),
                 guidance: Guidance::Lawnmower,
                 design_speed: start_of(vr::DESIGN_SPEED),
             },

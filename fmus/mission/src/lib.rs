@@ -12,7 +12,7 @@
 //! last leg.
 
 use auv_fmu::control::MAX_SAMPLE_TIME;
-use auv_fmu::mission::{ClosedLoop, MissionConfig};
+use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::tables::mission::{mission_table, vr};
@@ -61,6 +61,7 @@ pub struct MissionRun {
     sum_sq: f64,
     pub cross_track_max: f64,
     pub depth_error_max_after_60s: f64,
+    depth_window: DepthErrorWindow,
     pub energy: f64,
     pub time_to_complete: Option<f64>,
     pub commands: Controls,
@@ -92,6 +93,7 @@ impl MissionRun {
             survey: s.controller.survey,
             control_dt: s.control_dt,
             step: s.plant.step,
+            profile: s.controller.profile,
             ..MissionConfig::default()
         };
         let cl = auv_fmu::mission::start(&cfg, t0).map_err(|e| e.to_string())?;
@@ -106,6 +108,7 @@ impl MissionRun {
             sum_sq: 0.0,
             cross_track_max: 0.0,
             depth_error_max_after_60s: 0.0,
+            depth_window: DepthErrorWindow::default(),
             energy: 0.0,
             time_to_complete: None,
             commands: Controls::default(),
@@ -146,7 +149,10 @@ impl MissionRun {
             let e = sample.track.cross_track;
             self.sum_sq += e * e;
             self.cross_track_max = self.cross_track_max.max(e.abs());
-            if t - self.t0 >= 60.0 {
+            if self
+                .depth_window
+                .counts(&self.cl.guided, t - self.t0, y.position[2])
+            {
                 self.depth_error_max_after_60s = self
                     .depth_error_max_after_60s
                     .max((y.position[2] - depth).abs());
@@ -220,7 +226,7 @@ pub struct MissionModel {
 }
 
 /// Bumped whenever the serialised layout of [`MissionModel`] changes.
-const STATE_FORMAT: u32 = 2;
+const STATE_FORMAT: u32 = 3;
 
 impl MissionModel {
     /// An instance at its start values (what fmi2Instantiate makes).

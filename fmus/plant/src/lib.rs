@@ -473,7 +473,11 @@ impl Model for PlantModel {
                  mean deep water (z0 > 0.73 m), or start_floating for the surface",
                 s.initial[2],
                 wet.volume_fraction,
-                if s.start_at_trim { ", started at the trim" } else { "" }
+                if s.start_at_trim {
+                    ", started at the trim"
+                } else {
+                    ""
+                }
             ));
             status = Status::Warning;
         }

@@ -5,7 +5,7 @@
 
 use auv_fmu::control::{ControllerKind, Gains};
 use auv_fmu::guidance::{HeadingLaw, Lawnmower};
-use auv_fmu::mission::GuidedAutopilot;
+use auv_fmu::mission::{GuidedAutopilot, Profile};
 use fmi2::{check_integer, check_real, ModelError, Var};
 use model_description::tables::autopilot::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
 use serde::{Deserialize, Serialize};
@@ -21,6 +21,8 @@ pub struct ControllerSettings {
     /// m
     lookahead: f64,
     pub survey: Lawnmower,
+    /// What the mission flies (`mission_profile`).
+    pub profile: Profile,
 }
 
 impl Default for ControllerSettings {
@@ -31,6 +33,7 @@ impl Default for ControllerSettings {
             los: false,
             lookahead: DEFAULT_LOS_LOOKAHEAD,
             survey: Lawnmower::default(),
+            profile: Profile::Survey,
         }
     }
 }
@@ -87,6 +90,14 @@ fn lawnmower_index(v: u32) -> Option<usize> {
 }
 
 impl ControllerSettings {
+    /// The defaults with the mission profile `profile`.
+    pub fn with_profile(profile: Profile) -> Self {
+        ControllerSettings {
+            profile,
+            ..ControllerSettings::default()
+        }
+    }
+
     /// A restored autopilot and path follower: built from these settings and within their
     /// own run-time limits. Gains designed for the sample time differ from the settings' by
     /// design, so they are held only to the autopilot's own checks.
@@ -164,6 +175,10 @@ impl ControllerSettings {
             }),
             vr::LAWNMOWER_LEGS => Some(self.survey.legs as i32),
             vr::HEADING_LAW => Some(if self.los { 2 } else { 1 }),
+            vr::MISSION_PROFILE => Some(match self.profile {
+                Profile::Survey => 1,
+                Profile::LaunchToRecovery => 2,
+            }),
             _ => None,
         }
     }
@@ -189,6 +204,13 @@ impl ControllerSettings {
                     1 => false,
                     2 => true,
                     _ => return bad("HeadingLaw (1 cross_track_pd, 2 los)"),
+                }
+            }
+            vr::MISSION_PROFILE => {
+                self.profile = match value {
+                    1 => Profile::Survey,
+                    2 => Profile::LaunchToRecovery,
+                    _ => return bad("mission profile (1 survey, 2 launch_to_recovery)"),
                 }
             }
             vr::LAWNMOWER_LEGS => {

@@ -62,6 +62,8 @@ pub mod vr {
     pub const GUIDANCE: u32 = 11;
     pub const LAWNMOWER_LEGS: u32 = 12;
     pub const HEADING_LAW: u32 = 13;
+    /// 1 survey at depth, 2 launch to recovery (AUVAutopilot's default 2, AUVMission's 1).
+    pub const MISSION_PROFILE: u32 = 20;
     // Boolean (a vr no Real output has, so ModelStructure is unambiguous).
     pub const MISSION_COMPLETE: u32 = 90;
 }
@@ -607,6 +609,17 @@ pub(crate) fn units_of(variables: &[Variable]) -> Vec<Unit> {
     units.into_units()
 }
 
+/// The `mission_profile` parameter with its default `start` (1 or 2).
+pub(crate) fn mission_profile(start: i32) -> Variable {
+    discrete(
+        "mission_profile",
+        vr::MISSION_PROFILE,
+        CHOICE,
+        Start::Integer(start),
+        "What the lawnmower mission flies: 1 survey (the paper's: starts trimmed at lawnmower.depth, complete at the end of the last leg), 2 launch_to_recovery (starts floating at rest at the surface, soft-starts the propeller, dives to lawnmower.depth, flies the survey, climbs to the surface; mission_complete when the hull breaks the surface, then propeller stopped)",
+    )
+}
+
 /// The mission-complete flag.
 pub(crate) fn mission_complete(description: &'static str) -> Variable {
     Variable {
@@ -663,9 +676,12 @@ fn variables() -> Vec<Variable> {
     ));
     v.extend(controller_outputs());
     v.push(mission_complete(
-        "True once the vehicle passed the end of the last lawnmower leg (lawnmower guidance; control goes on along the last leg)",
+        "True once the mission is complete (lawnmower guidance): mission_profile 1, the end of the last leg passed (control goes on along the last leg); 2, back at the surface (the hull breaks it; propeller stopped from then on)",
     ));
     v.extend(controller_parameters());
+    // The SSP system (this autopilot and AUVPlant, which starts floating) flies the whole
+    // mission by default.
+    v.push(mission_profile(2));
     v.push(discrete(
         "guidance",
         vr::GUIDANCE,
@@ -719,11 +735,12 @@ pub fn autopilot_table() -> &'static ModelTable {
             },
             units: units_of(&variables),
             enumerations,
-            // The standard survey (~776 s) at the step the defaults are designed for; the same
-            // as AUVSystem.ssp's default experiment.
+            // The whole default mission from launch to recovery (complete at ~1044 s) at the
+            // step the defaults are designed for; the same as AUVSystem.ssp's default
+            // experiment.
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
-                stop_time: 800.0,
+                stop_time: 1200.0,
                 tolerance: 1e-6,
                 step_size: 0.05,
             },

@@ -12,8 +12,8 @@
 
 use crate::table::*;
 use crate::tables::autopilot::{
-    controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
-    units_of, with_min,
+    controller_enumerations, controller_outputs, controller_parameters, mission_complete,
+    mission_profile, real, units_of, with_min,
 };
 use crate::tables::plant::{plant_table, vr as plant_vr, INITIAL_PARAMS};
 
@@ -94,10 +94,12 @@ fn variables() -> Vec<Variable> {
         "Largest |z - lawnmower.depth| after the first 60 s of the mission (frozen at completion)",
     ));
     v.push(mission_complete(
-        "True once the vehicle passed the end of the last leg; the metrics are frozen from then on and the vehicle keeps following the last leg",
+        "True once the mission is complete: mission_profile 1, the end of the last leg passed (the vehicle keeps following the last leg); 2, back at the surface (the hull breaks it; propeller stopped). The metrics are frozen from then on",
     ));
     v.extend(plant_parameters().cloned());
     v.extend(controller_parameters());
+    // The paper's survey by default (the report and the campaigns keep their numbers).
+    v.push(mission_profile(1));
     let mut dt = with_min(
         real(
             "control_dt",

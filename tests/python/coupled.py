@@ -36,8 +36,11 @@ def run_coupled(fmus, h, controller, order, limit=400.0, plant_parameters=None, 
     p = Plant(fmus["AUVPlant"], instance_name="plant")
     a = Plant(fmus["AUVAutopilot"], instance_name="autopilot")
     try:
+        # The survey at depth (the plant trimmed at 60 m, the autopilot's mission_profile 1);
+        # the SSP's default, launch to recovery, is tested in test_ssp.py.
         p.initialize({"z0": DEPTH, **(plant_parameters or {})})
-        a.initialize({"controller": CONTROLLER[controller], **SHORT_SURVEY, **(autopilot_parameters or {})})
+        a.initialize({"controller": CONTROLLER[controller], "mission_profile": 1, **SHORT_SURVEY,
+                      **(autopilot_parameters or {})})
         pm, am = [p.vr(x) for x in MEAS], [a.vr(x) for x in MEAS]
         pc, ac = [p.vr(x) for x in CMD], [a.vr(x) for x in CMD]
         ct, done = a.vr("cross_track_error"), a.vr("mission_complete")

@@ -80,7 +80,7 @@ def coupled_track(fmus, n, order):
     p = Plant(fmus["AUVPlant"], instance_name="plant")
     a = Plant(fmus["AUVAutopilot"], instance_name="autopilot")
     p.initialize({"z0": 60.0})  # AUVMission starts at the survey depth
-    a.initialize()
+    a.initialize({"mission_profile": 1})  # and flies the survey (AUVAutopilot's default: launch to recovery)
     pm, am = [p.vr(x) for x in MEAS], [a.vr(x) for x in MEAS]
     pc, ac = [p.vr(x) for x in CMD], [a.vr(x) for x in CMD]
     ct, done = a.vr("cross_track_error"), a.vr("mission_complete")

@@ -129,7 +129,8 @@ def mission_rmse(dist_dir):
 
     def get(h, controller):
         if (h, controller) not in cache:
-            cache[(h, controller)] = coupled.mission_reference(fmus, h, controller, survey={},
+            # The SSP's default mission: launch to recovery (AUVMission's mission_profile 2).
+            cache[(h, controller)] = coupled.mission_reference(fmus, h, controller, survey={"mission_profile": 2},
                                                                duration=SSP_DURATION)
         return cache[(h, controller)]
 

@@ -4,8 +4,9 @@ The .ssd is read twice: by fmpy.ssp (which validates it against the SSP 1.0 sche
 ElementTree for what fmpy does not keep (the connectors' units). Every connection must join an
 existing output to an existing input of the same type and unit, in the FMUs inside the .ssp.
 Then fmpy's own SSP master (a Jacobi loop whose connectors start at 0) runs the system for
-60 s: the vehicle, released at the surface, dives towards the survey depth and starts up the
-first (northbound) lawnmower leg.
+60 s: the vehicle, launched floating at the surface, dives towards the survey depth and starts
+up the first (northbound) lawnmower leg (the whole mission, launch to recovery, is
+test_launch_to_recovery.py).
 """
 
 from __future__ import annotations
@@ -101,10 +102,13 @@ def test_system_dives_and_follows_the_first_leg(ssp):
     for name in result.dtype.names:
         if result.dtype[name].kind == "f":
             assert np.all(np.isfinite(result[name])), name
-    # Released at the surface (z0 = 0) with the survey depth 60 m as reference: it dives,
-    # steadily, and does not overshoot. The depth reference ramps at 0.7 U sin(10 deg) =
-    # 0.25 m/s (src/control/mod.rs), so after 60 s the vehicle is 10-15 m down.
-    assert 10.0 < z[-1] < 15.5, z[-1]
+    # Launched floating at rest (AUVPlant's start_floating, AUVAutopilot's mission_profile 2):
+    # the propeller's 10 s soft start and the run-up to 0.9 of the survey speed take ~20 s at
+    # the surface, then it dives, steadily, without overshoot: the depth reference ramps at
+    # 0.7 U sin(10 deg) = 0.25 m/s (src/control/mod.rs), so after 60 s it is 8-12 m down
+    # (measured 9.1 m).
+    assert abs(z[0] - 0.08718) < 1e-4, z[0]
+    assert 7.5 < z[-1] < 12.0, z[-1]
     assert np.all(np.diff(z[t > 5.0]) > -1e-3)
     assert z.max() < 61.0
     # Up the first leg (north along y = 0), close to it.
@@ -184,7 +188,7 @@ def test_libcosim_sets_the_plant_integrator(ssp):
     rk4 = coupled.run_libcosim(ssp, 0.05, "conventional", 60.0, plant_integers={"integrator": 1})
     dopri5 = coupled.run_libcosim(ssp, 0.05, "conventional", 60.0, plant_integers={"integrator": 2})
     assert rk4[("plant", "integrator")] == 1 and dopri5[("plant", "integrator")] == 2
-    assert dopri5["z"][-1] > 10.0  # a real dive, not two runs that stayed at the surface
+    assert dopri5["z"][-1] > 7.5  # a real dive, not two runs that stayed at the surface
     diffs = {n: float(np.abs(dopri5[n] - rk4[n]).max()) for n in INTEGRATOR_TOLERANCE}
     print("libcosim dopri5 - rk4, largest difference over 60 s:", diffs)
     for n, tol in INTEGRATOR_TOLERANCE.items():

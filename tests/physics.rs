@@ -160,7 +160,6 @@ fn pitching_through_ninety_degrees_stays_finite() {
         euler: [0.0, 89.9f64.to_radians(), 0.3],
         nu_r: [1.0, 0.0, 0.0, 0.0, 0.5, 0.0],
         position: [0.0, 0.0, DEEP_M],
-        ..InitialCondition::default()
     };
     let mut sim = simulator(plant, rk4(0.01), initial.to_state());
     sim.set_controls(Controls {

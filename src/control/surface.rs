@@ -35,7 +35,7 @@ fn propeller_arm_m() -> f64 {
 
 /// The limits at CB depth `z` (m), roll `phi` and pitch `theta` (rad); None in deep water.
 pub fn limits(z: f64, phi: f64, theta: f64) -> Option<SurfaceLimits> {
-    if !(z < SURFACE_ZONE_M) {
+    if z.is_nan() || z >= SURFACE_ZONE_M {
         return None;
     }
     let rot = rotation_zyx(phi, theta, 0.0);
@@ -51,7 +51,7 @@ pub fn limits(z: f64, phi: f64, theta: f64) -> Option<SurfaceLimits> {
 /// Whether the hull is out of the water in part at `z`, `phi`, `theta` (the plant's `surfaced`,
 /// from the measurements).
 pub fn surfaced(z: f64, phi: f64, theta: f64) -> bool {
-    if !(z < SURFACE_ZONE_M) {
+    if z.is_nan() || z >= SURFACE_ZONE_M {
         return false;
     }
     let rot = rotation_zyx(phi, theta, 0.0);

@@ -107,6 +107,18 @@ impl ModelTable {
         }
     }
 
+    /// The start value of the Integer variable `vr` (as [`ModelTable::real_start`]).
+    /// Panics if there is no such variable with an Integer start (a table bug).
+    pub fn integer_start(&self, vr: u32) -> i32 {
+        match self.integer(vr).map(|(_, v)| &v.start) {
+            Some(crate::table::Start::Integer(x)) => *x,
+            _ => panic!(
+                "{}: no Integer variable with a start value at vr {vr}",
+                self.model_identifier
+            ),
+        }
+    }
+
     /// The Integer or Enumeration variable with value reference `vr` (O(n)).
     pub fn integer(&self, vr: u32) -> Option<(usize, &Variable)> {
         self.find(BaseType::Integer, vr)

@@ -233,7 +233,9 @@ impl Model for AutopilotModel {
     fn new(_info: &InstanceInfo) -> Result<Self, ModelError> {
         Ok(AutopilotModel {
             settings: Settings {
-                controller: ControllerSettings::with_profile(Profile::LaunchToRecovery),
+                controller: ControllerSettings::with_profile_code(
+                    autopilot_table().integer_start(vr::MISSION_PROFILE),
+                ),
                 guidance: Guidance::Lawnmower,
                 design_speed: start_of(vr::DESIGN_SPEED),
             },

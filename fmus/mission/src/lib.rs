@@ -41,7 +41,9 @@ impl Default for MissionSettings {
     fn default() -> Self {
         MissionSettings {
             plant: PlantParameters::default(),
-            controller: ControllerSettings::default(),
+            controller: ControllerSettings::with_profile_code(
+                mission_table().integer_start(vr::MISSION_PROFILE),
+            ),
             control_dt: mission_table().real_start(vr::CONTROL_DT),
         }
     }

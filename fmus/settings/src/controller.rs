@@ -38,6 +38,15 @@ impl Default for ControllerSettings {
     }
 }
 
+/// The mission profile of a `mission_profile` code.
+fn profile_of(code: i32) -> Option<Profile> {
+    match code {
+        1 => Some(Profile::Survey),
+        2 => Some(Profile::LaunchToRecovery),
+        _ => None,
+    }
+}
+
 /// The declared [min, max] of `lawnmower.legs`.
 fn legs_bounds() -> (usize, usize) {
     let table = model_description::tables::autopilot::autopilot_table();
@@ -90,10 +99,11 @@ fn lawnmower_index(v: u32) -> Option<usize> {
 }
 
 impl ControllerSettings {
-    /// The defaults with the mission profile `profile`.
-    pub fn with_profile(profile: Profile) -> Self {
+    /// The defaults with the `mission_profile` code `code` (an FMU's table start: 1 survey,
+    /// 2 launch to recovery).
+    pub fn with_profile_code(code: i32) -> Self {
         ControllerSettings {
-            profile,
+            profile: profile_of(code).expect("a table start is a valid code"),
             ..ControllerSettings::default()
         }
     }
@@ -206,13 +216,10 @@ impl ControllerSettings {
                     _ => return bad("HeadingLaw (1 cross_track_pd, 2 los)"),
                 }
             }
-            vr::MISSION_PROFILE => {
-                self.profile = match value {
-                    1 => Profile::Survey,
-                    2 => Profile::LaunchToRecovery,
-                    _ => return bad("mission profile (1 survey, 2 launch_to_recovery)"),
-                }
-            }
+            vr::MISSION_PROFILE => match profile_of(value) {
+                Some(p) => self.profile = p,
+                None => return bad("mission profile (1 survey, 2 launch_to_recovery)"),
+            },
             vr::LAWNMOWER_LEGS => {
                 if let Err(e) = check_integer(var, value) {
                     return Some(Err(e));

@@ -24,6 +24,8 @@ struct Record {
     fins: [f64; 4],
     phase: Phase,
     complete: bool,
+    /// The autopilot's depth and cross-track integrators after the sample, m s.
+    integrators: [f64; 2],
 }
 
 fn fly(control_dt: f64) -> (Vec<Record>, f64) {
@@ -53,6 +55,10 @@ fn fly(control_dt: f64) -> (Vec<Record>, f64) {
             fins: [c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2],
             phase: cl.guided.phase,
             complete: s.complete,
+            integrators: {
+                let st = cl.guided.ap.loop_state();
+                [st.int_z, st.int_y]
+            },
         });
         if s.complete && complete_at.is_none() {
             complete_at = Some(cl.sim.time());
@@ -91,6 +97,16 @@ fn a_mission_from_the_surface_ends_floating_at_the_surface() {
             [Phase::Launch, Phase::Survey, Phase::Climb, Phase::Recovered],
             "dt {dt}"
         );
+        // No wind-up while surfaced: the integrators do not move while any part of the
+        // vehicle is out of the water (the whole launch, and after recovery).
+        let mut surfaced = 0;
+        for w in rows.windows(2) {
+            if w[1].immersed < 1.0 {
+                surfaced += 1;
+                assert_eq!(w[1].integrators, w[0].integrators, "t {} dt {dt}", w[1].t);
+            }
+        }
+        assert!(surfaced > 100, "{surfaced} surfaced samples");
         let k = rows.iter().position(|r| r.complete).unwrap();
         assert!(rows[..k].iter().all(|r| !r.complete));
         assert!(rows[k].immersed < 1.0 && rows[k - 1].phase == Phase::Climb);

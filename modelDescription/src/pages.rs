@@ -108,13 +108,14 @@ const PLANT_STEPPING: &str = "<p><b>Co-Simulation</b>: internal steps lie on a f
     step.</p><p><b>Model Exchange</b>: 13 continuous states (x, y, z, quat.w .. quat.z, u_r, \
     v_r, w_r, p, q, r), no event indicators, no time events; directional derivatives are \
     provided. The stochastic part of the current (<code>current.sigma</code>) exists in \
-    Co-Simulation only.</p><p><b>Default experiment</b> (10 s): the vehicle starts at the 4 kn \
-    level-flight trim with its inputs at their start values 0, i.e. the propeller stopped and \
-    the fins neutral. It departs from level flight within seconds: it pitches nose down to \
-    some -75 deg and loses its speed. That is the open-loop instability of the model (model \
-    note 8), shown on purpose; even with the <code>trim.*</code> outputs fed to the inputs it \
-    leaves level flight after some 20 s. For a controlled run couple AUVAutopilot (or use \
-    AUVMission).</p>";
+    Co-Simulation only.</p><p><b>Default experiment</b> (10 s): the vehicle starts at rest \
+    floating at the surface (<code>start_floating</code>, model note 12) with its inputs at \
+    their start values 0, i.e. the propeller stopped and the fins neutral, and stays afloat \
+    where it is (axis 0.0872 m deep, pitch -0.25 deg). Setting <code>z0</code> (say 30 m) \
+    starts it at the 4 kn level-flight trim there instead: with the inputs at 0 it departs \
+    from level flight within seconds, the open-loop instability of the model (model note 8); \
+    even with the <code>trim.*</code> outputs fed to the inputs it leaves level flight after \
+    some 20 s. For a controlled run couple AUVAutopilot (or use AUVMission).</p>";
 
 const PLANT_SOLVER: &str = "<p>The model is smooth, with no events, but stiff enough to \
     matter for fixed-step solvers. Its linearisation at the 4 kn trim has a lightly damped roll \
@@ -197,6 +198,12 @@ const AUTOPILOT_LIMITATIONS: &[&str] = &[
      loops are slower or less damped.",
     "The lawnmower starts at the origin heading north (model note 10); there are no waypoints \
      beyond its legs.",
+    "Near the surface (mission_profile 2, launch to recovery) the autopilot knows what is out \
+     of the water only from the measured depth and attitude and the hull's geometry: it holds \
+     its integrators, floors the pitch reference so the propeller stays in the water and \
+     feeds the stern planes forward against the surface's pitch stiffness; waves are not \
+     modelled. After recovery the fins go neutral below 0.6 m/s and the vehicle drifts and \
+     slowly yaws as it stops.",
     "The sliding-mode loops chatter with a zero boundary layer; the default layer removes the \
      chattering at the cost of a small steady error.",
 ];
@@ -212,9 +219,10 @@ const MISSION_STEPPING: &str = "<p>Co-Simulation only. Plant, autopilot and guid
     communication step, so any step size gives the same run.</p>";
 
 const MISSION_LIMITATIONS: &[&str] = &[
-    "The mission always starts at the level trim of the survey speed, at the origin and the \
-     survey depth, heading north.",
-    "The same model limits as AUVPlant (free surface and seabed off by default, no thruster \
+    "mission_profile 1 (default) starts at the level trim of the survey speed at the survey \
+     depth; 2 starts floating at rest at the surface and ends there; both at the origin, \
+     heading north.",
+    "The same model limits as AUVPlant (the seabed off by default, no waves, no thruster \
      dynamics).",
 ];
 

@@ -10,7 +10,8 @@
 //! - [`current`]: the ocean current.
 //! - [`hull`]: the submerged part of the hull near the free surface (MODEL.md 12).
 //! - [`integrate`], [`sim`]: RK4 and Dormand-Prince stepping on a fixed grid.
-//! - [`trim`](mod@trim), [`linearize`]: level flight and the linear subsystems.
+//! - [`trim`](mod@trim), [`linearize`]: level flight and the linear subsystems; [`float`]: at
+//!   rest at the surface.
 //! - [`profile`]: named parameter sets (the paper's, and the consistent `remus100`).
 
 pub mod cli;
@@ -19,6 +20,7 @@ pub mod current;
 pub mod dynamics;
 pub mod eigen;
 pub mod error;
+pub mod float;
 pub mod guidance;
 pub mod hull;
 pub mod integrate;

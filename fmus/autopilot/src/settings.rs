@@ -6,7 +6,7 @@
 use crate::table::{vr, DEFAULT_LOS_LOOKAHEAD, GAINS, LAWNMOWER};
 use auv_fmu::control::{ControllerKind, Gains};
 use auv_fmu::guidance::{HeadingLaw, Lawnmower};
-use auv_fmu::mission::GuidedAutopilot;
+use auv_fmu::mission::{GuidedAutopilot, Profile};
 use fmi2::{check_integer, check_real, ModelError, Var};
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +21,8 @@ pub struct ControllerSettings {
     /// m
     lookahead: f64,
     pub survey: Lawnmower,
+    /// What the mission flies (`mission_profile`).
+    pub profile: Profile,
 }
 
 impl Default for ControllerSettings {
@@ -31,7 +33,17 @@ impl Default for ControllerSettings {
             los: false,
             lookahead: DEFAULT_LOS_LOOKAHEAD,
             survey: Lawnmower::default(),
+            profile: Profile::Survey,
         }
+    }
+}
+
+/// The mission profile of a `mission_profile` code.
+fn profile_of(code: i32) -> Option<Profile> {
+    match code {
+        1 => Some(Profile::Survey),
+        2 => Some(Profile::LaunchToRecovery),
+        _ => None,
     }
 }
 
@@ -87,6 +99,15 @@ fn lawnmower_index(v: u32) -> Option<usize> {
 }
 
 impl ControllerSettings {
+    /// The defaults with the `mission_profile` code `code` (an FMU's table start: 1 survey,
+    /// 2 launch to recovery).
+    pub fn with_profile_code(code: i32) -> Self {
+        ControllerSettings {
+            profile: profile_of(code).expect("a table start is a valid code"),
+            ..ControllerSettings::default()
+        }
+    }
+
     /// A restored autopilot and path follower: built from these settings and within their
     /// own run-time limits. Gains designed for the sample time differ from the settings' by
     /// design, so they are held only to the autopilot's own checks.
@@ -164,6 +185,10 @@ impl ControllerSettings {
             }),
             vr::LAWNMOWER_LEGS => Some(self.survey.legs as i32),
             vr::HEADING_LAW => Some(if self.los { 2 } else { 1 }),
+            vr::MISSION_PROFILE => Some(match self.profile {
+                Profile::Survey => 1,
+                Profile::LaunchToRecovery => 2,
+            }),
             _ => None,
         }
     }
@@ -191,6 +216,10 @@ impl ControllerSettings {
                     _ => return bad("HeadingLaw (1 cross_track_pd, 2 los)"),
                 }
             }
+            vr::MISSION_PROFILE => match profile_of(value) {
+                Some(p) => self.profile = p,
+                None => return bad("mission profile (1 survey, 2 launch_to_recovery)"),
+            },
             vr::LAWNMOWER_LEGS => {
                 if let Err(e) = check_integer(var, value) {
                     return Some(Err(e));

@@ -5,13 +5,14 @@
 //! The vehicle, current and integrator parameters are the `AUVPlant` table's own parameter
 //! variables (same names, value references, units, bounds and documentation), so a robustness
 //! variation is the same parameter set for both FMUs. Left out: the plant's initial state,
-//! `start_at_trim` and `trim_speed` (the mission starts as run_mission does: at the level trim
-//! of the survey speed, at the origin, at the survey depth, heading north). The controller
+//! `start_at_trim`, `start_floating` and `trim_speed` (the mission starts as run_mission does:
+//! at the level trim of the survey speed at the survey depth, or floating at the surface for
+//! the whole profile; at the origin, heading north). The controller
 //! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
 
 use auv_autopilot_fmu::table::{
     controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
-    units_of, with_min,
+    mission_profile, units_of, with_min,
 };
 use auv_plant_fmu::table::{plant_table, vr as plant_vr, INITIAL_PARAMS};
 use model_description::*;
@@ -34,7 +35,8 @@ pub fn is_mission_parameter(v: &Variable) -> bool {
     let initial = plant_vr::INITIAL..plant_vr::INITIAL + INITIAL_PARAMS.len() as u32;
     let real_start = matches!(v.kind, Kind::Real { .. })
         && (initial.contains(&v.vr) || v.vr == plant_vr::TRIM_SPEED);
-    let bool_start = matches!(v.kind, Kind::Boolean) && v.vr == plant_vr::START_AT_TRIM;
+    let bool_start = matches!(v.kind, Kind::Boolean)
+        && (v.vr == plant_vr::START_AT_TRIM || v.vr == plant_vr::START_FLOATING);
     v.causality == Causality::Parameter && !real_start && !bool_start
 }
 
@@ -92,10 +94,12 @@ fn variables() -> Vec<Variable> {
         "Largest |z - lawnmower.depth| after the first 60 s of the mission (frozen at completion)",
     ));
     v.push(mission_complete(
-        "True once the vehicle passed the end of the last leg; the metrics are frozen from then on and the vehicle keeps following the last leg",
+        "True once the mission is complete: mission_profile 1, the end of the last leg passed (the vehicle keeps following the last leg); 2, back at the surface (the hull breaks it; propeller stopped). The metrics are frozen from then on",
     ));
     v.extend(plant_parameters().cloned());
     v.extend(controller_parameters());
+    // The paper's survey by default (the report and the campaigns keep their numbers).
+    v.push(mission_profile(1));
     let mut dt = with_min(
         real(
             "control_dt",
@@ -185,7 +189,7 @@ mod tests {
             let m = t.variables.iter().find(|v| v.name == p.name).unwrap();
             assert_eq!(m, p);
         }
-        for name in ["x0", "z0", "start_at_trim", "trim_speed"] {
+        for name in ["x0", "z0", "start_at_trim", "start_floating", "trim_speed"] {
             assert!(t.variables.iter().all(|v| v.name != name), "{name}");
         }
     }

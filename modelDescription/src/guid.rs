@@ -27,7 +27,7 @@ impl Canon {
         let _ = writeln!(self.0, "{tag} i{v}");
     }
     fn b(&mut self, tag: &str, v: bool) {
-        let _ = writeln!(self.0, "{tag} b{}", v as u8);
+        let _ = writeln!(self.0, "{tag} b{}", u8::from(v));
     }
     fn of(&mut self, tag: &str, v: Option<f64>) {
         match v {

@@ -53,9 +53,6 @@ pub const DARWIN64: Platform = Platform {
 /// Every platform, in archive order.
 pub const PLATFORMS: [Platform; 3] = [LINUX64, WIN64, DARWIN64];
 
-/// The linux64 platform directory (the one the smoke check loads).
-pub const PLATFORM: &str = LINUX64.dir;
-
 /// Zips `entries` (archive path, contents) in the given order, with a fixed timestamp
 /// (1980-01-01 00:00, the zip epoch), fixed permissions (0644) and fixed compression, so the
 /// same entries always give the same bytes.

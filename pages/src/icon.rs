@@ -121,12 +121,12 @@ pub fn icon_shapes(model_identifier: &str) -> Vec<Shape> {
             let (left, right, r) = (0.2, 0.78, 0.14);
             let mut path = vec![(left, 0.2), (right, 0.2)];
             for k in 0..=16 {
-                let a = std::f64::consts::PI * (k as f64 / 16.0 - 0.5);
+                let a = std::f64::consts::PI * (f64::from(k) / 16.0 - 0.5);
                 path.push((right + r * a.cos(), 0.2 + r + r * a.sin()));
             }
             path.push((left, 0.2 + 2.0 * r));
             for k in 0..=16 {
-                let a = std::f64::consts::PI * (k as f64 / 16.0 - 0.5);
+                let a = std::f64::consts::PI * (f64::from(k) / 16.0 - 0.5);
                 path.push((left - r * a.cos(), 0.2 + 3.0 * r + r * a.sin()));
             }
             path.push((right, 0.2 + 4.0 * r));
@@ -141,7 +141,7 @@ pub fn icon_shapes(model_identifier: &str) -> Vec<Shape> {
         "Trivial" => {
             let curve: Vec<(f64, f64)> = (0..=40)
                 .map(|k| {
-                    let t = k as f64 / 40.0;
+                    let t = f64::from(k) / 40.0;
                     (0.1 + 0.8 * t, 0.85 - 0.7 * (1.0 - (-4.0 * t).exp()))
                 })
                 .collect();

@@ -22,8 +22,6 @@ pub enum Reading {
     CurrentSpeed,
     ImmersedFraction,
     Altitude,
-    /// Flight-path angle theta - alpha, rad.
-    Gamma,
     /// Shaft power at the held commands, W.
     ShaftPower,
     /// Shaft energy since the start, J.
@@ -46,7 +44,6 @@ impl Reading {
             vr::CURRENT_SPEED => Reading::CurrentSpeed,
             vr::IMMERSED_FRACTION => Reading::ImmersedFraction,
             vr::ALTITUDE => Reading::Altitude,
-            vr::GAMMA => Reading::Gamma,
             vr::SHAFT_POWER => Reading::ShaftPower,
             vr::SHAFT_ENERGY => Reading::ShaftEnergy,
             _ => return None,
@@ -74,7 +71,6 @@ impl Reading {
             Reading::CurrentSpeed => sim.outputs().current_speed,
             Reading::ImmersedFraction => sim.immersion().volume_fraction,
             Reading::Altitude => sim.altitude(),
-            Reading::Gamma => sim.outputs().euler[1] - sim.outputs().alpha,
             Reading::ShaftPower => sim.shaft_power(),
             Reading::ShaftEnergy => sim.shaft_energy(),
         }

@@ -49,7 +49,6 @@ pub mod vr {
     /// Free surface and seabed (MODEL.md 12).
     pub const IMMERSED_FRACTION: u32 = 32;
     pub const ALTITUDE: u32 = 33;
-    pub const GAMMA: u32 = 34;
     /// Propeller shaft power and energy (MODEL.md 12).
     pub const SHAFT_POWER: u32 = 36;
     pub const SHAFT_ENERGY: u32 = 37;
@@ -533,14 +532,6 @@ fn variables() -> Vec<Variable> {
             ),
             "model note 12",
         ),
-        real(
-            "gamma",
-            vr::GAMMA,
-            Output,
-            "rad",
-            Start::None,
-            "Flight-path angle theta - alpha (scratch)",
-        ),
         sourced(
             real(
                 "shaft_power",
@@ -783,7 +774,6 @@ fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
         dep(vr::TRIM_DELTA_R, Some(vec![])),
         dep(vr::IMMERSED_FRACTION, join(&[&[vr::Z], &quat])),
         dep(vr::ALTITUDE, join(&[&[vr::Z]])),
-        dep(vr::GAMMA, join(&[&quat, &lin])),
         dep(vr::SURFACED, join(&[&[vr::Z], &quat])),
         dep(
             vr::SHAFT_POWER,

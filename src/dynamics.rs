@@ -231,8 +231,11 @@ impl Plant {
 
     /// The force sums with the buoyancy `b_n` (N) at `cb` (body, m), the fin immersions
     /// [s1, s2, r1, r2] and the propeller immersion.
+    ///
+    /// Named as in Fossen's book: relative velocities u, v, w and rates p, q, r (`par` the
+    /// parameter set), the generalised forces X, Y, Z (N) and moments K, M, N (N m).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments, non_snake_case)]
     fn acceleration_core(
         &self,
         nu_r: &Vector6<f64>,
@@ -243,10 +246,10 @@ impl Plant {
         fins: [f64; 4],
         prop: f64,
     ) -> Vector6<f64> {
-        let p = &self.params;
-        let (u, v, w, pr, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
-        let m = p.m;
-        let (x_g, y_g, z_g) = (p.x_g, p.y_g, p.z_g);
+        let par = &self.params;
+        let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+        let m = par.m;
+        let (x_g, y_g, z_g) = (par.x_g, par.y_g, par.z_g);
 
         let (x_prop, k_prop) = self.propeller(c.n_rpm, u);
         let (x_prop, k_prop) = (x_prop * prop, k_prop * prop);
@@ -254,7 +257,7 @@ impl Plant {
         // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
         // The pair factor is 1 for the paper's sum and 1/2 for the mean (MODEL.md 12); x * 1.0
         // is exact, so the paper's form is unchanged bit for bit.
-        let pair = if p.fin_pair_mean != 0.0 { 0.5 } else { 1.0 };
+        let pair = if par.fin_pair_mean != 0.0 { 0.5 } else { 1.0 };
         let uu = u * u.abs();
         let (ds1, ds2) = (c.delta_s1 * fins[0], c.delta_s2 * fins[1]);
         let (dr1, dr2) = (c.delta_r1 * fins[2], c.delta_r2 * fins[3]);
@@ -263,11 +266,11 @@ impl Plant {
         let delta_roll = ((ds1 - ds2) + (dr1 - dr2)) * pair;
         // Fin roll damping K_up u_r p (MODEL.md 12), lost with the fins' mean immersion.
         let fin_wet = (fins[0] + fins[1] + fins[2] + fins[3]) * 0.25;
-        let k_fin_damping = p.K_up * u * pr * fin_wet;
+        let k_fin_damping = par.K_up * u * p * fin_wet;
 
         // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
         // sign errors in K and N).
-        let w_n = p.weight();
+        let w_n = par.weight();
         let (s_th_neg, cth_sphi, cth_cphi) = (down[0], down[1], down[2]);
         let zw = z_g * w_n - cb[2] * b_n;
         let xw = x_g * w_n - cb[0] * b_n;
@@ -281,60 +284,63 @@ impl Plant {
 
         // Hydrodynamic sums (paper eqs. force_equations, moment_equations; MODEL.md 3: odd
         // cross-flow terms x|x|, even X_qq q^2 and X_rr r^2), added-mass terms moved left.
-        let x = x_hs
-            + p.X_uu * uu
-            + p.X_wq * w * q
-            + p.X_qq * q * q
-            + p.X_vr * v * r
-            + p.X_rr * r * r
+        let X = x_hs
+            + par.X_uu * uu
+            + par.X_wq * w * q
+            + par.X_qq * q * q
+            + par.X_vr * v * r
+            + par.X_rr * r * r
             + x_prop;
-        let y = y_hs
-            + p.Y_vv * v * v.abs()
-            + p.Y_rr * r * r.abs()
-            + p.Y_ur * u * r
-            + p.Y_wp * w * pr
-            + p.Y_pq * pr * q
-            + p.Y_uv * u * v
-            + p.Y_uudr * uu * delta_r;
-        let z = z_hs
-            + p.Z_ww * w * w.abs()
-            + p.Z_qq * q * q.abs()
-            + p.Z_uq * u * q
-            + p.Z_vp * v * pr
-            + p.Z_rp * r * pr
-            + p.Z_uw * u * w
-            + p.Z_uuds * uu * delta_s;
+        let Y = y_hs
+            + par.Y_vv * v * v.abs()
+            + par.Y_rr * r * r.abs()
+            + par.Y_ur * u * r
+            + par.Y_wp * w * p
+            + par.Y_pq * p * q
+            + par.Y_uv * u * v
+            + par.Y_uudr * uu * delta_r;
+        let Z = z_hs
+            + par.Z_ww * w * w.abs()
+            + par.Z_qq * q * q.abs()
+            + par.Z_uq * u * q
+            + par.Z_vp * v * p
+            + par.Z_rp * r * p
+            + par.Z_uw * u * w
+            + par.Z_uuds * uu * delta_s;
         // K_up is 0 in the paper: the added term is +-0 and leaves the sum's bits as they were.
-        let k =
-            k_hs + p.K_pp * pr * pr.abs() + k_prop + p.K_uudroll * uu * delta_roll + k_fin_damping;
-        let mm = m_hs
-            + p.M_ww * w * w.abs()
-            + p.M_qq * q * q.abs()
-            + p.M_uq * u * q
-            + p.M_vp * v * pr
-            + p.M_rp * r * pr
-            + p.M_uw * u * w
-            + p.M_uuds * uu * delta_s;
-        let nn = n_hs
-            + p.N_vv * v * v.abs()
-            + p.N_rr * r * r.abs()
-            + p.N_ur * u * r
-            + p.N_wp * w * pr
-            + p.N_pq * pr * q
-            + p.N_uv * u * v
-            + p.N_uudr * uu * delta_r;
+        let K = k_hs
+            + par.K_pp * p * p.abs()
+            + k_prop
+            + par.K_uudroll * uu * delta_roll
+            + k_fin_damping;
+        let M = m_hs
+            + par.M_ww * w * w.abs()
+            + par.M_qq * q * q.abs()
+            + par.M_uq * u * q
+            + par.M_vp * v * p
+            + par.M_rp * r * p
+            + par.M_uw * u * w
+            + par.M_uuds * uu * delta_s;
+        let N = n_hs
+            + par.N_vv * v * v.abs()
+            + par.N_rr * r * r.abs()
+            + par.N_ur * u * r
+            + par.N_wp * w * p
+            + par.N_pq * p * q
+            + par.N_uv * u * v
+            + par.N_uudr * uu * delta_r;
 
         // Rigid-body velocity terms of MODEL.md 4 (standard Newton-Euler form; the paper's
         // eq. e6dof1 X line has typos), with the acceleration terms in the mass matrix.
         let rb = Vector6::new(
-            m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * pr * q + z_g * pr * r),
-            m * (-w * pr + u * r - y_g * (r * r + pr * pr) + z_g * q * r + x_g * q * pr),
-            m * (-u * q + v * pr - z_g * (pr * pr + q * q) + x_g * r * pr + y_g * r * q),
-            (p.Izz - p.Iyy) * q * r + m * (y_g * (-u * q + v * pr) - z_g * (-w * pr + u * r)),
-            (p.Ixx - p.Izz) * r * pr + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * pr)),
-            (p.Iyy - p.Ixx) * pr * q + m * (x_g * (-w * pr + u * r) - y_g * (-v * r + w * q)),
+            m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * p * q + z_g * p * r),
+            m * (-w * p + u * r - y_g * (r * r + p * p) + z_g * q * r + x_g * q * p),
+            m * (-u * q + v * p - z_g * (p * p + q * q) + x_g * r * p + y_g * r * q),
+            (par.Izz - par.Iyy) * q * r + m * (y_g * (-u * q + v * p) - z_g * (-w * p + u * r)),
+            (par.Ixx - par.Izz) * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
+            (par.Iyy - par.Ixx) * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
         );
-        self.mass_inverse * (Vector6::new(x, y, z, k, mm, nn) - rb)
+        self.mass_inverse * (Vector6::new(X, Y, Z, K, M, N) - rb)
     }
 
     /// Propeller thrust along body x (N, as the hull feels it) and torque on the vehicle about

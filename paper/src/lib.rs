@@ -24,5 +24,5 @@ pub fn generate(
 
 /// The number of worker threads to use: the machine's parallelism.
 pub fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(2, |n| n.get())
+    std::thread::available_parallelism().map_or(2, std::num::NonZero::get)
 }

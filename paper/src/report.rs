@@ -7,7 +7,7 @@ use auv_fmu::cli::{linearize_report, SpeedArg, PAPER_TRIM_4KN};
 use auv_fmu::control::ControllerKind::{self, Conventional, Smc};
 use auv_fmu::linearize::{linearize, paper_formulas, paper_printed, TransferFunction};
 use auv_fmu::mission::MissionSummary;
-use auv_fmu::trim::trim;
+use auv_fmu::trim::{trim, Trim};
 use auv_fmu::{CurrentParams, Plant, VehicleParams};
 
 use crate::experiments::{fin_rate_rms, Results, StepSample, Variation, CONTROL_DT, U_REF, Z_REF};
@@ -217,10 +217,24 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          target that was fitted: each table puts the paper's number beside ours.\n"
     );
 
-    // ---- 1. trim ----
     let params = VehicleParams::default();
     let plant = Plant::new(params.clone()).map_err(|e| e.to_string())?;
     let tr = trim(&plant, U_REF).map_err(|e| e.to_string())?;
+    trim_section(&mut md, &mut t, &data, &tr)?;
+    transfer_function_section(&mut md, &mut t, &data, &params, &plant, &tr)?;
+    depth_step_section(&mut md, &mut t, &data, r)?;
+    ocean_current_section(&mut md, &mut t, &data, r)?;
+    lawnmower_section(&mut md, &mut t, &data, r)?;
+    rmse_section(&mut md, &mut t, &data, r)?;
+    chattering_section(&mut md, &mut t, &data, r)?;
+    coupled_section(&mut md);
+    write(&out_dir.join("paper.md"), &md)?;
+    Ok((t, md))
+}
+
+/// Section 1: the level-flight trim at 4 kn against the paper's table `ttrim`.
+fn trim_section(md: &mut String, t: &mut Tables, data: &Path, tr: &Trim) -> Result<(), String> {
+    // ---- 1. trim ----
     let v = tr.velocity();
     let ours = [
         v[0],
@@ -293,7 +307,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         });
     }
     md_table(
-        &mut md,
+        md,
         &["variable", "unit", "ours", "paper (table; text)", "comment"],
         &rows,
     );
@@ -312,11 +326,22 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         &data.join("trim.csv"),
         &csv(&["paper", "ours"], csv_rows.into_iter()),
     )?;
+    Ok(())
+}
 
+/// Section 2: the three linear subsystems against the paper's formulas and printed ones.
+fn transfer_function_section(
+    md: &mut String,
+    t: &mut Tables,
+    data: &Path,
+    params: &VehicleParams,
+    plant: &Plant,
+    tr: &Trim,
+) -> Result<(), String> {
     // ---- 2. transfer functions ----
-    let lin = linearize(&plant, &tr);
+    let lin = linearize(plant, tr);
     let model = lin.subsystems();
-    let formulas = paper_formulas(&plant, &tr);
+    let formulas = paper_formulas(plant, tr);
     let printed = paper_printed();
     let max_eig = lin
         .eigenvalues()
@@ -402,7 +427,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         });
     }
     md_table(
-        &mut md,
+        md,
         &[
             "subsystem",
             "model (full Jacobian block)",
@@ -420,7 +445,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          shows the instability: the full A has a real eigenvalue at {max_eig:+.3} 1/s (the Munk \
          moments act through w and v, which these blocks hold at trim; MODEL.md 8).\n"
     );
-    if let Ok(text) = linearize_report(&params, SpeedArg::Mps(U_REF), false) {
+    if let Ok(text) = linearize_report(params, SpeedArg::Mps(U_REF), false) {
         if let Some(why) = text.split("\nWhy they differ:\n").nth(1) {
             let _ = writeln!(
                 md,
@@ -430,7 +455,16 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         }
     }
     write(&data.join("transfer_functions.csv"), &tf_csv)?;
+    Ok(())
+}
 
+/// Section 3: the depth step with and without x_g = 8 mm.
+fn depth_step_section(
+    md: &mut String,
+    t: &mut Tables,
+    data: &Path,
+    r: &Results,
+) -> Result<(), String> {
     // ---- 3. depth step with and without x_g ----
     write(
         &data.join("depth_step_nominal.csv"),
@@ -464,11 +498,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             values: vec![(f64::NAN, *a), (f64::NAN, *b)],
         });
     }
-    md_table(
-        &mut md,
-        &["", "x_g = 0", "x_g = 8 mm", "paper (text)"],
-        &rows,
-    );
+    md_table(md, &["", "x_g = 0", "x_g = 8 mm", "paper (text)"], &rows);
     let d_stern = mx[6].1 - mn[6].1;
     let d_pitch = mx[4].1 - mn[4].1;
     let reached = mn[2].1 < 0.5 && mx[2].1 < 0.5;
@@ -497,7 +527,16 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         mn[5].1.max(mx[5].1),
         mn[3].1.max(mx[3].1)
     );
+    Ok(())
+}
 
+/// Section 4: the depth step in the paper's ocean current, beside still water.
+fn ocean_current_section(
+    md: &mut String,
+    t: &mut Tables,
+    data: &Path,
+    r: &Results,
+) -> Result<(), String> {
     // ---- 4. ocean current ----
     write(&data.join("ocean_current.csv"), &step_csv(&r.current))?;
     let c = &r.current;
@@ -601,7 +640,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         });
     }
     md_table(
-        &mut md,
+        md,
         &[
             "",
             "ours, with current",
@@ -623,7 +662,16 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          back to {:.2} m at the end (the paper does not show y).\n",
         rows_c[6].2, rows_c[3].2, rows_c[4].2, still[4], rows_c[8].2, rows_c[9].2
     );
+    Ok(())
+}
 
+/// Section 5: the lawnmower survey with both controllers.
+fn lawnmower_section(
+    md: &mut String,
+    t: &mut Tables,
+    data: &Path,
+    r: &Results,
+) -> Result<(), String> {
     // ---- 5. lawnmower ----
     let nom_c = r.mission(Variation::Nominal, Conventional);
     let nom_s = r.mission(Variation::Nominal, Smc);
@@ -706,7 +754,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             values: vec![(f64::NAN, a), (f64::NAN, b)],
         });
     }
-    md_table(&mut md, &["", "conventional", "SMC"], &rows);
+    md_table(md, &["", "conventional", "SMC"], &rows);
     let _ = writeln!(
         md,
         "![Lawnmower in XY, both controllers](lawnmower.png)\n\n\
@@ -730,8 +778,16 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
              than SMC in the combined case: both stay within centimetres of the path (section 6)."
         }
     );
+    Ok(())
+}
 
+/// Section 6: the cross-track RMSE over the coefficient and buoyancy variations.
+fn rmse_section(md: &mut String, t: &mut Tables, data: &Path, r: &Results) -> Result<(), String> {
     // ---- 6. RMSE tables ----
+    let nom_c = r.mission(Variation::Nominal, Conventional);
+    let nom_s = r.mission(Variation::Nominal, Smc);
+    let comb_c = r.mission(Variation::Combined, Conventional);
+    let comb_s = r.mission(Variation::Combined, Smc);
     let _ = writeln!(
         md,
         "## 6. Robustness: cross-track RMSE (paper tables `coeff_var_lm`, `Buoyancy_var_lm`)\n\n\
@@ -808,7 +864,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         "paper SMC",
         "ours SMC",
     ];
-    md_table(&mut md, &header, &rows);
+    md_table(md, &header, &rows);
     for c in &coeff_comments {
         let _ = writeln!(md, "- {c}");
     }
@@ -844,7 +900,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             ours_all[1].push(os);
         }
     }
-    md_table(&mut md, &header, &rows);
+    md_table(md, &header, &rows);
     let trend = |v: &[f64]| {
         if v.windows(2).all(|w| w[1] < w[0]) {
             "falls monotonically"
@@ -913,7 +969,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             (spread(&paper_all[1]), spread(&ours_all[1])),
         ],
     });
-    md_table(&mut md, &header, &rows);
+    md_table(md, &header, &rows);
     let same_spread = same(spread(&ours_all[1]), spread(&ours_all[0]));
     let smc_tighter = !same_spread && spread(&ours_all[1]) < spread(&ours_all[0]);
     let conv_degrades_more = cc / nc > 1.5 * (cs / ns);
@@ -986,8 +1042,19 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         );
     }
     write(&data.join("rmse.csv"), &rmse_csv)?;
+    Ok(())
+}
 
+/// Section 7: SMC chattering, the boundary layer against the paper's sgn.
+fn chattering_section(
+    md: &mut String,
+    t: &mut Tables,
+    data: &Path,
+    r: &Results,
+) -> Result<(), String> {
     // ---- 7. SMC chattering ----
+    let nom_c = r.mission(Variation::Nominal, Conventional);
+    let nom_s = r.mission(Variation::Nominal, Smc);
     let sgn = r.mission(Variation::SmcSign, Smc);
     let g = auv_fmu::control::Gains::default();
     let cases = [
@@ -1058,7 +1125,7 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
         deg(g.smc_yaw.gamma3)
     );
     md_table(
-        &mut md,
+        md,
         &[
             "",
             "stern rate RMS (deg/s)",
@@ -1098,6 +1165,12 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
             ""
         }
     );
+    Ok(())
+}
+
+/// Section 8: the coupled system in an external master (text only; the figure is drawn from
+/// the FMUs by scripts/plot_paper.py).
+fn coupled_section(md: &mut String) {
     let _ = writeln!(
         md,
         "## 8. The coupled system in an external master\n\n\
@@ -1119,6 +1192,4 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
          in fmpy, libcosim and Ecos, both controllers.\n\n\
          ![Roll, pitch and fins: AUVSystem.ssp in simulate_ssp against AUVMission](coupled_ssp.png)\n"
     );
-    write(&out_dir.join("paper.md"), &md)?;
-    Ok((t, md))
 }

@@ -13,6 +13,7 @@ use auv_fmu::guidance::TrackReference;
 use auv_fmu::kinematics::rotation_zyx;
 use auv_fmu::mission::{GuidedAutopilot, Profile};
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
+use auv_plant_fmu::error::AdapterError;
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::{Causality, ModelTable};
 use nalgebra::{Vector2, Vector3, Vector6};
@@ -121,20 +122,20 @@ pub fn horizontal(y: &Outputs) -> (Vector2<f64>, Vector2<f64>) {
 }
 
 impl AutopilotModel {
-    fn build(&self) -> Result<Running, String> {
+    fn build(&self) -> Result<Running, AdapterError> {
         let s = &self.settings;
         let c = &s.controller;
         // The feed-forwards come from the nominal vehicle (the controller does not know the
         // plant's variations), as in run_mission.
-        let design = Plant::new(VehicleParams::default()).map_err(|e| e.to_string())?;
+        let design = Plant::new(VehicleParams::default())?;
         let u_design = match s.guidance {
             Guidance::Lawnmower => c.survey.speed,
             Guidance::References => s.design_speed,
         };
         let trim = auv_fmu::trim(&design, u_design)
             .map_err(|e| format!("no design trim at {u_design} m/s: {e}"))?;
-        let ap = Autopilot::new(c.kind, c.gains(), &design, u_design).map_err(|e| e.to_string())?;
-        let path = c.survey.path().map_err(|e| e.to_string())?;
+        let ap = Autopilot::new(c.kind, c.gains(), &design, u_design)?;
+        let path = c.survey.path()?;
         Ok(Running {
             theta_ref: ap.theta_ref(),
             psi_cmd: ap.psi_ref(),
@@ -164,7 +165,7 @@ impl AutopilotModel {
 
     fn running(&mut self) -> Result<&mut Running, ModelError> {
         if self.running.is_none() {
-            self.running = Some(self.build().map_err(ModelError::error)?);
+            self.running = Some(self.build()?);
         }
         Ok(self.running.as_mut().expect("just built"))
     }

@@ -14,6 +14,7 @@
 use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
+use auv_plant_fmu::error::AdapterError;
 use auv_plant_fmu::outputs::Reading;
 use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::ModelTable;
@@ -77,18 +78,16 @@ pub struct MissionRun {
 
 impl MissionRun {
     /// Starts as run_mission does and takes the control instant at `t0`.
-    pub fn new(s: &MissionSettings, t0: f64) -> Result<MissionRun, String> {
+    pub fn new(s: &MissionSettings, t0: f64) -> Result<MissionRun, AdapterError> {
         if !(s.control_dt > 0.0 && s.control_dt.is_finite()) {
-            return Err(format!(
-                "control_dt = {} must be finite and > 0",
-                s.control_dt
-            ));
+            return Err(format!("control_dt = {} must be finite and > 0", s.control_dt).into());
         }
         if s.control_dt > MAX_SAMPLE_TIME * (1.0 + 1e-9) {
             return Err(format!(
                 "control_dt = {} s is above the largest sample time the autopilot is designed for, {MAX_SAMPLE_TIME} s",
                 s.control_dt
-            ));
+            )
+            .into());
         }
         let cfg = MissionConfig {
             vehicle: s.plant.vehicle.clone(),
@@ -101,7 +100,7 @@ impl MissionRun {
             profile: s.controller.profile,
             ..MissionConfig::default()
         };
-        let cl = auv_fmu::mission::start(&cfg, t0).map_err(|e| e.to_string())?;
+        let cl = auv_fmu::mission::start(&cfg, t0)?;
         let mut run = MissionRun {
             theta_ref: cl.guided.ap.theta_ref(),
             psi_cmd: cl.guided.ap.psi_ref(),
@@ -137,16 +136,16 @@ impl MissionRun {
     }
 
     /// One control instant at the present time: run_mission's loop body up to the advance.
-    fn tick(&mut self) -> Result<(), String> {
+    fn tick(&mut self) -> Result<(), AdapterError> {
         let t = self.cl.sim.time();
-        let (y, sample) = self.cl.sample().map_err(|e| e.to_string())?;
+        let (y, sample) = self.cl.sample()?;
         let c = sample.commands;
         if self.time_to_complete.is_none() && sample.complete {
             self.time_to_complete = Some(t - self.t0);
         }
         let fins = [c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
         if !(fins.iter().all(|f| f.is_finite()) && c.n_rpm.is_finite()) {
-            return Err(format!("non-finite command at t = {t:.3} s"));
+            return Err(format!("non-finite command at t = {t:.3} s").into());
         }
         let dt = self.cl.dt;
         let depth = self.cl.guided.depth;
@@ -183,7 +182,7 @@ impl MissionRun {
 
     /// Advances by `h` > 0, taking every control instant on the way (one that coincides with
     /// the end, to a billionth of control_dt, included).
-    pub fn advance(&mut self, h: f64) -> Result<(), String> {
+    pub fn advance(&mut self, h: f64) -> Result<(), AdapterError> {
         // The same bound as the plant's, on whichever is finer, the plant's steps or the
         // control instants: a step needing more would hang the master instead of failing.
         let limit = auv_fmu::sim::MAX_GRID_STEPS_PER_ADVANCE;
@@ -196,23 +195,18 @@ impl MissionRun {
         if steps.is_nan() || steps > limit {
             return Err(format!(
                 "communicationStepSize {h} s is {steps:.3e} {what} = {unit} s, more than the limit of {limit:e} per doStep: use shorter steps"
-            ));
+            )
+            .into());
         }
         let t_end = self.cl.sim.time() + h;
         let snap = 1e-9 * self.cl.dt;
         loop {
             let next = self.t0 + self.ticks as f64 * self.cl.dt;
             if next <= t_end + snap {
-                self.cl
-                    .sim
-                    .advance(next - self.cl.sim.time())
-                    .map_err(|e| e.to_string())?;
+                self.cl.sim.advance(next - self.cl.sim.time())?;
                 self.tick()?;
             } else {
-                self.cl
-                    .sim
-                    .advance(t_end - self.cl.sim.time())
-                    .map_err(|e| e.to_string())?;
+                self.cl.sim.advance(t_end - self.cl.sim.time())?;
                 return Ok(());
             }
             if (t_end - self.cl.sim.time()).abs() <= snap {
@@ -247,8 +241,7 @@ impl MissionModel {
     /// The mission, built from the settings on first use.
     pub fn run(&mut self) -> Result<&mut MissionRun, ModelError> {
         if self.run.is_none() {
-            self.run =
-                Some(MissionRun::new(&self.settings, self.start_time).map_err(ModelError::error)?);
+            self.run = Some(MissionRun::new(&self.settings, self.start_time)?);
         }
         Ok(self.run.as_mut().expect("just built"))
     }
@@ -257,7 +250,7 @@ impl MissionModel {
     pub fn communication_step(&mut self, h: f64) -> Result<(), ModelError> {
         let r = self.run()?;
         let mut next = r.clone();
-        next.advance(h).map_err(ModelError::error)?;
+        next.advance(h)?;
         *r = next;
         Ok(())
     }

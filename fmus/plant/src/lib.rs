@@ -10,6 +10,7 @@
 use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
 use auv_fmu::{Controls, InitialCondition, Plant, Simulator, State, Trim};
+use error::AdapterError;
 use fmi2::{
     check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
 };
@@ -17,6 +18,7 @@ use model_description::ModelTable;
 use outputs::Reading;
 use table::{derivative_index, plant_table, state_index, vr, INITIAL_PARAMS};
 
+pub mod error;
 pub mod outputs;
 pub mod parameters;
 pub mod table;
@@ -100,10 +102,10 @@ pub struct PlantModel {
 const STATE_FORMAT: u32 = 5;
 
 impl PlantModel {
-    fn build(&self) -> Result<Running, String> {
+    fn build(&self) -> Result<Running, AdapterError> {
         let s = &self.settings;
-        let plant = Plant::new(s.plant.vehicle.clone()).map_err(|e| e.to_string())?;
-        let current = OceanCurrent::new(s.plant.current.clone()).map_err(|e| e.to_string())?;
+        let plant = Plant::new(s.plant.vehicle.clone())?;
+        let current = OceanCurrent::new(s.plant.current.clone())?;
         let trim = auv_fmu::trim(&plant, s.trim_speed).map_err(|e| e.to_string());
         let i = &s.initial;
         let initial = if s.floating() {
@@ -130,14 +132,13 @@ impl PlantModel {
             s.plant.step,
             initial.to_state(),
             self.start_time,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         Ok(Running { sim, trim })
     }
 
     fn running(&mut self) -> Result<&mut Running, ModelError> {
         if self.running.is_none() {
-            self.running = Some(self.build().map_err(ModelError::error)?);
+            self.running = Some(self.build()?);
         }
         Ok(self.running.as_mut().expect("just built"))
     }

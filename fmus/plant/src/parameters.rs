@@ -2,6 +2,7 @@
 //! the integrator, under the value references of [`crate::table`] (AUVPlant declares
 //! them there; AUVMission reuses the same variables).
 
+use crate::error::AdapterError;
 use crate::table::{plant_table, vr};
 use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::FIELDS;
@@ -78,9 +79,7 @@ impl PlantParameters {
                 *candidate
                     .get_mut(FIELDS[i].name)
                     .expect("FIELDS names are fields") = value;
-                candidate
-                    .validate()
-                    .map_err(|e| ModelError::error(e.to_string()))?;
+                candidate.validate().map_err(AdapterError::from)?;
                 self.vehicle = candidate;
             } else if let Some(i) = current {
                 *self

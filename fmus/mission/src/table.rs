@@ -11,8 +11,8 @@
 //! parameters (controller, lawnmower geometry, gains) are those of `AUVAutopilot`.
 
 use auv_autopilot_fmu::table::{
-    controller_enumerations, controller_outputs, controller_parameters, mission_complete, real,
-    mission_profile, units_of, with_min,
+    controller_enumerations, controller_outputs, controller_parameters, mission_complete,
+    mission_profile, real, units_of, with_min,
 };
 use auv_plant_fmu::table::{plant_table, vr as plant_vr, INITIAL_PARAMS};
 use model_description::*;

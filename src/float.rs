@@ -5,7 +5,7 @@
 //! two equations decide the float: the heave force (W - B V_sub/V_hull) cos(theta) = 0 and the
 //! pitch moment of the buoyancy at the submerged centroid against the weight at the CG. The
 //! unknowns are the CB depth z and the pitch theta; damped Newton with a central-difference
-//! Jacobian, as [`crate::trim`] does for level flight.
+//! Jacobian, as [`crate::trim()`] does for level flight.
 
 use nalgebra::{Matrix2, Vector2, Vector3, Vector6};
 

@@ -593,7 +593,7 @@ const CHOICE: Kind = Kind::Integer {
     max: Some(2),
 };
 
-/// The enumerations of the controller parameters: none (see [`CHOICE`]).
+/// The enumerations of the controller parameters: none (the choices are bounded Integers, 1 or 2).
 pub fn controller_enumerations() -> Vec<Enumeration> {
     vec![]
 }

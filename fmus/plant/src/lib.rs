@@ -341,7 +341,7 @@ impl Model for PlantModel {
             vr::DELTA_R1 => self.controls.delta_r1 = value,
             vr::DELTA_R2 => self.controls.delta_r2 = value,
             vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
-                self.current_input[(v - vr::CURRENT_NORTH) as usize] = value
+                self.current_input[(v - vr::CURRENT_NORTH) as usize] = value;
             }
             _ => {
                 let s = &mut self.settings;

@@ -50,13 +50,13 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// this model type: only the 16-byte [`Tag`] at offset 0 is read to decide (a foreign or freed
 /// handle is refused without reading past it; best effort, since any pointer may be passed).
 unsafe fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
-    if c.is_null() || (c as usize) % std::mem::align_of::<Instance<M>>() != 0 {
+    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
         return None;
     }
     let p = c as *mut Instance<M>;
     // SAFETY: a non-NULL, aligned component is at least a Tag's size of readable memory by
     // the master's contract (any FMU's instance is larger than 16 bytes).
-    let tag = std::ptr::read_volatile(std::ptr::addr_of!((*p).tag));
+    let tag = unsafe { std::ptr::read_volatile(std::ptr::addr_of!((*p).tag)) };
     if tag != Tag::instance::<M>() {
         return None;
     }
@@ -81,12 +81,16 @@ unsafe fn guarded<M: Model>(
     only: Option<FmuType>,
     body: impl FnOnce(&mut Instance<M>) -> ModelResult,
 ) -> fmi2Status {
-    let Some(p) = instance_ptr::<M>(c) else {
+    // SAFETY: `c` is NULL or an instance of `M` by this function's contract (module `# Safety`).
+    let Some(p) = (unsafe { instance_ptr::<M>(c) }) else {
         // Nothing to log through: the logger lives in the instance.
         return fmi2Error;
     };
     {
-        let inst = &mut *p;
+        // SAFETY: `instance_ptr` found the instance tag of `M` at `p`, so `p` is a live
+        // `Instance<M>` from `instantiate`; no other call runs on it (FMI 2.0: one thread per
+        // instance), so this is the only reference.
+        let inst = unsafe { &mut *p };
         let state = inst.ls.state;
         if allowed & state.bit() == 0 {
             let msg = format!("{func}: illegal call sequence in state {}", state.name());
@@ -107,9 +111,12 @@ unsafe fn guarded<M: Model>(
             }
         }
     }
-    let warnings_before = (*p).sink.warnings();
-    let result = catch_unwind(AssertUnwindSafe(|| body(&mut *p)));
-    let inst = &mut *p;
+    // SAFETY: as above; the reference of the checks has ended.
+    let warnings_before = unsafe { (*p).sink.warnings() };
+    // SAFETY: as above; `body` gets the only reference for its duration.
+    let result = catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *p })));
+    // SAFETY: as above; the reference `body` had has ended (a panic in it was caught).
+    let inst = unsafe { &mut *p };
     match result {
         Ok(Ok(Status::Ok)) => fmi2OK,
         Ok(Ok(Status::Warning)) => {
@@ -148,7 +155,7 @@ unsafe fn guarded<M: Model>(
 
 fn check_len(n: usize, size: usize, what: &str) -> Result<(), ModelError> {
     if n.checked_mul(size.max(1))
-        .map_or(true, |b| b > isize::MAX as usize)
+        .is_none_or(|b| b > isize::MAX as usize)
     {
         return Err(ModelError::error(format!(
             "argument {what}: length {n} is too large"
@@ -167,11 +174,13 @@ unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], 
             "argument {what} is NULL but its length is {n}"
         )));
     }
-    if (p as usize) % std::mem::align_of::<T>() != 0 {
+    if !(p as usize).is_multiple_of(std::mem::align_of::<T>()) {
         return Err(ModelError::error(format!("argument {what} is misaligned")));
     }
     check_len(n, std::mem::size_of::<T>(), what)?;
-    Ok(std::slice::from_raw_parts(p, n))
+    // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked above); valid for
+    // reading `n` elements by this function's contract (the master's, FMI 2.0).
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
 /// `p[0..n]` for writing; NULL is fine when `n == 0`.
@@ -184,11 +193,13 @@ unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
             "argument {what} is NULL but its length is {n}"
         )));
     }
-    if (p as usize) % std::mem::align_of::<T>() != 0 {
+    if !(p as usize).is_multiple_of(std::mem::align_of::<T>()) {
         return Err(ModelError::error(format!("argument {what} is misaligned")));
     }
     check_len(n, std::mem::size_of::<T>(), what)?;
-    Ok(std::slice::from_raw_parts_mut(p, n))
+    // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked above); valid for
+    // writing `n` elements and not aliased by this function's contract (the master's, FMI 2.0).
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
 /// A single out-parameter.
@@ -196,17 +207,20 @@ unsafe fn out_ref<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, ModelError>
     if p.is_null() {
         return Err(ModelError::error(format!("argument {what} is NULL")));
     }
-    if (p as usize) % std::mem::align_of::<T>() != 0 {
+    if !(p as usize).is_multiple_of(std::mem::align_of::<T>()) {
         return Err(ModelError::error(format!("argument {what} is misaligned")));
     }
-    Ok(&mut *p)
+    // SAFETY: non-NULL and aligned (checked above); points to a writable, unaliased `T` by
+    // this function's contract (the master's, FMI 2.0).
+    Ok(unsafe { &mut *p })
 }
 
 unsafe fn c_str_lossy(p: fmi2String) -> Option<String> {
     if p.is_null() {
         None
     } else {
-        Some(CStr::from_ptr(p).to_string_lossy().into_owned())
+        // SAFETY: non-NULL (checked above) and NUL-terminated by this function's contract.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }
 
@@ -239,37 +253,44 @@ pub unsafe fn set_debug_logging<M: Model>(
     n_categories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2SetDebugLogging",
-        mask::SET_DEBUG_LOGGING,
-        None,
-        |inst| {
-            let names = in_slice(categories, n_categories, "categories")?;
-            let mut cats = Vec::with_capacity(names.len());
-            let mut unknown = Vec::new();
-            for (i, &p) in names.iter().enumerate() {
-                match c_str_lossy(p) {
-                    None => unknown.push(format!("categories[{i}] = NULL")),
-                    Some(s) => match LogCategory::from_name(&s) {
-                        Some(cat) => cats.push(cat),
-                        None => unknown.push(format!("\"{s}\"")),
-                    },
-                }
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `categories` is NULL or valid for reading `n_categories` elements; `in_slice` refuses NULL and misalignment before reading.
+        let names = unsafe { in_slice(categories, n_categories, "categories") }?;
+        let mut cats = Vec::with_capacity(names.len());
+        let mut unknown = Vec::new();
+        for (i, &p) in names.iter().enumerate() {
+            // SAFETY: by the caller's FMI 2.0 contract `p` is NULL or a NUL-terminated string.
+            match unsafe { c_str_lossy(p) } {
+                None => unknown.push(format!("categories[{i}] = NULL")),
+                Some(s) => match LogCategory::from_name(&s) {
+                    Some(cat) => cats.push(cat),
+                    None => unknown.push(format!("\"{s}\"")),
+                },
             }
-            if names.is_empty() || !cats.is_empty() {
-                inst.sink.set_debug_logging(logging_on != fmi2False, &cats);
-            }
-            if unknown.is_empty() {
-                Ok(Status::Ok)
-            } else {
-                Err(ModelError::error(format!(
+        }
+        if names.is_empty() || !cats.is_empty() {
+            inst.sink.set_debug_logging(logging_on != fmi2False, &cats);
+        }
+        if unknown.is_empty() {
+            Ok(Status::Ok)
+        } else {
+            Err(ModelError::error(format!(
                 "unknown log categories {} (known: logStatusWarning, logStatusError, logEvents, logAll)",
                 unknown.join(", ")
             )))
-            }
-        },
-    )
+        }
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2SetDebugLogging",
+            mask::SET_DEBUG_LOGGING,
+            None,
+            body,
+        )
+    }
 }
 
 /// `fmi2Instantiate`. Returns NULL (after logging the reason, if there is a logger) on: NULL
@@ -287,15 +308,18 @@ pub unsafe fn instantiate<M: Model>(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     if functions.is_null()
-        || (functions as usize) % std::mem::align_of::<fmi2CallbackFunctions>() != 0
+        || !(functions as usize).is_multiple_of(std::mem::align_of::<fmi2CallbackFunctions>())
     {
         return std::ptr::null_mut();
     }
-    let cb = *functions;
+    // SAFETY: non-NULL and aligned (checked above); points to the master's callback struct by
+    // this function's contract (FMI 2.0 fmi2Instantiate).
+    let cb = unsafe { *functions };
     if cb.logger.is_none() {
         return std::ptr::null_mut();
     }
-    let name = c_str_lossy(instance_name);
+    // SAFETY: by the caller's FMI 2.0 contract `instance_name` is NULL or a NUL-terminated string.
+    let name = unsafe { c_str_lossy(instance_name) };
     let sink = LogSink::new(
         cb.logger,
         cb.componentEnvironment,
@@ -313,7 +337,8 @@ pub unsafe fn instantiate<M: Model>(
     let Some(name) = name else {
         return fail("instanceName is NULL".into());
     };
-    let Some(guid) = c_str_lossy(fmu_guid) else {
+    // SAFETY: by the caller's FMI 2.0 contract `fmu_guid` is NULL or a NUL-terminated string.
+    let Some(guid) = (unsafe { c_str_lossy(fmu_guid) }) else {
         return fail("fmuGUID is NULL".into());
     };
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<Box<Instance<M>>, String> {
@@ -342,7 +367,8 @@ pub unsafe fn instantiate<M: Model>(
             }
             other => return Err(format!("invalid fmuType {other}")),
         };
-        let resource_location = c_str_lossy(fmu_resource_location);
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_resource_location` is NULL or a NUL-terminated string.
+        let resource_location = unsafe { c_str_lossy(fmu_resource_location) };
         let info = InstanceInfo {
             instance_name: name.clone(),
             fmu_type: ty,
@@ -382,20 +408,26 @@ pub unsafe fn instantiate<M: Model>(
 /// instance that the master did not free (FMI 2.0.4 section 2.1.5: all memory the FMU
 /// allocated); a stale handle to one of them is then as invalid as the instance handle.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    let Some(p) = instance_ptr::<M>(c) else {
+    // SAFETY: `c` is NULL or an instance of `M` by this function's contract (module `# Safety`).
+    let Some(p) = (unsafe { instance_ptr::<M>(c) }) else {
         return;
     };
-    Tag::clear(std::ptr::addr_of_mut!((*p).tag));
+    // SAFETY: `instance_ptr` found the instance tag of `M` at `p`: a live `Instance<M>`.
+    unsafe { Tag::clear(std::ptr::addr_of_mut!((*p).tag)) };
     LIVE_INSTANCES.fetch_sub(1, Ordering::AcqRel);
-    let boxed = Box::from_raw(p);
+    // SAFETY: `p` came from `Box::into_raw` in `instantiate` and is freed only here (FMI 2.0:
+    // no call on the instance after fmi2FreeInstance; its tag is now cleared).
+    let boxed = unsafe { Box::from_raw(p) };
     // A panicking Drop of the model must not unwind into the master; the memory of whatever
     // was being dropped then leaks, which is the best we can do.
     let _ = catch_unwind(AssertUnwindSafe(move || {
         let mut inst = boxed;
         for addr in std::mem::take(&mut inst.states) {
-            drop_snapshot::<M>(addr as *mut Snapshot<M>);
+            // SAFETY: the registry holds exactly the live states this instance allocated;
+            // `take` removed them, so each is freed once.
+            unsafe { drop_snapshot::<M>(addr as *mut Snapshot<M>) };
         }
-        drop(inst)
+        drop(inst);
     }));
 }
 
@@ -413,8 +445,12 @@ static LIVE_INSTANCES: AtomicUsize = AtomicUsize::new(0);
 /// Only from the unload hook: no call into this library may run or follow.
 pub unsafe fn unload(cache: &'static TypeCache) {
     if LIVE_INSTANCES.load(Ordering::Acquire) == 0 {
-        cache.release();
-        crate::release_tables();
+        // SAFETY: no instance is alive and, by this function's contract, no call runs or
+        // follows, so no reference into the cache or the tables is used again.
+        unsafe {
+            cache.release();
+            crate::release_tables();
+        }
     }
 }
 
@@ -430,102 +466,115 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2SetupExperiment",
-        mask::SETUP_EXPERIMENT,
-        None,
-        |inst| {
-            check_finite(start_time, "startTime")?;
-            let tol = if tolerance_defined != fmi2False {
-                if !(tolerance.is_finite() && tolerance > 0.0) {
-                    return Err(ModelError::error(format!(
-                        "tolerance = {tolerance} must be finite and > 0"
-                    )));
-                }
-                Some(tolerance)
-            } else {
-                None
-            };
-            let stop = if stop_time_defined != fmi2False {
-                check_finite(stop_time, "stopTime")?;
-                if stop_time < start_time {
-                    return Err(ModelError::error(format!(
-                        "stopTime = {stop_time} < startTime = {start_time}"
-                    )));
-                }
-                Some(stop_time)
-            } else {
-                None
-            };
-            let s = inst.model.setup_experiment(tol, start_time, stop)?;
-            inst.ls.tolerance = tol;
-            inst.ls.start_time = start_time;
-            inst.ls.stop_time = stop;
-            inst.ls.time = start_time;
-            inst.ls.last_successful_time = start_time;
-            inst.model.set_time(start_time);
-            Ok(s)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_finite(start_time, "startTime")?;
+        let tol = if tolerance_defined != fmi2False {
+            if !(tolerance.is_finite() && tolerance > 0.0) {
+                return Err(ModelError::error(format!(
+                    "tolerance = {tolerance} must be finite and > 0"
+                )));
+            }
+            Some(tolerance)
+        } else {
+            None
+        };
+        let stop = if stop_time_defined != fmi2False {
+            check_finite(stop_time, "stopTime")?;
+            if stop_time < start_time {
+                return Err(ModelError::error(format!(
+                    "stopTime = {stop_time} < startTime = {start_time}"
+                )));
+            }
+            Some(stop_time)
+        } else {
+            None
+        };
+        let s = inst.model.setup_experiment(tol, start_time, stop)?;
+        inst.ls.tolerance = tol;
+        inst.ls.start_time = start_time;
+        inst.ls.stop_time = stop;
+        inst.ls.time = start_time;
+        inst.ls.last_successful_time = start_time;
+        inst.model.set_time(start_time);
+        Ok(s)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2SetupExperiment", mask::SETUP_EXPERIMENT, None, body) }
 }
 
 /// `fmi2EnterInitializationMode`.
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2EnterInitializationMode",
-        mask::ENTER_INITIALIZATION_MODE,
-        None,
-        |inst| {
-            let s = inst
-                .model
-                .enter_initialization_mode(&Logger::new(&inst.sink))?;
-            inst.ls.state = State::InitializationMode;
-            Ok(s)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        let s = inst
+            .model
+            .enter_initialization_mode(&Logger::new(&inst.sink))?;
+        inst.ls.state = State::InitializationMode;
+        Ok(s)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2EnterInitializationMode",
+            mask::ENTER_INITIALIZATION_MODE,
+            None,
+            body,
+        )
+    }
 }
 
 /// `fmi2ExitInitializationMode`: to StepComplete (CS) or EventMode (ME).
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2ExitInitializationMode",
-        mask::EXIT_INITIALIZATION_MODE,
-        None,
-        |inst| {
-            let s = inst
-                .model
-                .exit_initialization_mode(&Logger::new(&inst.sink))?;
-            inst.ls.state = match inst.fmu_type() {
-                FmuType::CoSimulation => State::StepComplete,
-                FmuType::ModelExchange => State::EventMode,
-            };
-            inst.ls.last_successful_time = inst.ls.time;
-            Ok(s)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        let s = inst
+            .model
+            .exit_initialization_mode(&Logger::new(&inst.sink))?;
+        inst.ls.state = match inst.fmu_type() {
+            FmuType::CoSimulation => State::StepComplete,
+            FmuType::ModelExchange => State::EventMode,
+        };
+        inst.ls.last_successful_time = inst.ls.time;
+        Ok(s)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2ExitInitializationMode",
+            mask::EXIT_INITIALIZATION_MODE,
+            None,
+            body,
+        )
+    }
 }
 
 /// `fmi2Terminate`.
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(c, "fmi2Terminate", mask::TERMINATE, None, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         let s = inst.model.terminate(&Logger::new(&inst.sink))?;
         inst.ls.state = State::Terminated;
         Ok(s)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2Terminate", mask::TERMINATE, None, body) }
 }
 
 /// `fmi2Reset`: back to Instantiated with the start values (also from the Error state).
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(c, "fmi2Reset", mask::RESET, None, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         let info = inst.info.clone();
         inst.model.reset(&info)?;
         inst.ls = LayerState::initial();
         inst.strings.clear();
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2Reset", mask::RESET, None, body) }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -554,15 +603,20 @@ unsafe fn get_values<M: Model, T>(
     value: *mut T,
     mut get: impl FnMut(&mut Instance<M>, Var) -> Result<T, ModelError>,
 ) -> fmi2Status {
-    guarded::<M>(c, func, mask::GET, None, |inst| {
-        let vrs = in_slice(vr, nvr, "vr")?;
-        let out = out_slice(value, nvr, "value")?;
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr` elements; `out_slice` refuses NULL and misalignment before writing.
+        let out = unsafe { out_slice(value, nvr, "value") }?;
         for (v, o) in vrs.iter().zip(out.iter_mut()) {
             let var = inst.data.lookup(base, *v)?;
             *o = get(inst, var)?;
         }
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, func, mask::GET, None, body) }
 }
 
 /// Resolves and checks all value references first (so an unknown or non-settable one changes
@@ -579,9 +633,11 @@ unsafe fn set_values<M: Model, T: Copy>(
     value: *const T,
     mut set: impl FnMut(&mut M, Var, T) -> Result<(), ModelError>,
 ) -> fmi2Status {
-    guarded::<M>(c, func, allowed, None, |inst| {
-        let vrs = in_slice(vr, nvr, "vr")?;
-        let vals = in_slice(value, nvr, "value")?;
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        let vals = unsafe { in_slice(value, nvr, "value") }?;
         let state = inst.ls.state;
         let mut vars = Vec::with_capacity(vrs.len());
         for v in vrs {
@@ -602,7 +658,10 @@ unsafe fn set_values<M: Model, T: Copy>(
             set(&mut inst.model, var, *val)?;
         }
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, func, allowed, None, body) }
 }
 
 /// `fmi2GetReal`.
@@ -612,9 +671,13 @@ pub unsafe fn get_real<M: Model>(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    get_values::<M, f64>(c, "fmi2GetReal", Base::Real, vr, nvr, value, |i, v| {
-        finite_output(v, i.model.get_real(v)?)
-    })
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        get_values::<M, f64>(c, "fmi2GetReal", Base::Real, vr, nvr, value, |i, v| {
+            finite_output(v, i.model.get_real(v)?)
+        })
+    }
 }
 
 /// `fmi2GetInteger` (Integer and Enumeration variables).
@@ -624,15 +687,19 @@ pub unsafe fn get_integer<M: Model>(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    get_values::<M, i32>(
-        c,
-        "fmi2GetInteger",
-        Base::Integer,
-        vr,
-        nvr,
-        value,
-        |i, v| i.model.get_integer(v),
-    )
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        get_values::<M, i32>(
+            c,
+            "fmi2GetInteger",
+            Base::Integer,
+            vr,
+            nvr,
+            value,
+            |i, v| i.model.get_integer(v),
+        )
+    }
 }
 
 /// `fmi2GetBoolean`.
@@ -642,19 +709,23 @@ pub unsafe fn get_boolean<M: Model>(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    get_values::<M, fmi2Boolean>(
-        c,
-        "fmi2GetBoolean",
-        Base::Boolean,
-        vr,
-        nvr,
-        value,
-        |i, v| {
-            i.model
-                .get_boolean(v)
-                .map(|b| if b { fmi2True } else { fmi2False })
-        },
-    )
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        get_values::<M, fmi2Boolean>(
+            c,
+            "fmi2GetBoolean",
+            Base::Boolean,
+            vr,
+            nvr,
+            value,
+            |i, v| {
+                i.model
+                    .get_boolean(v)
+                    .map(|b| if b { fmi2True } else { fmi2False })
+            },
+        )
+    }
 }
 
 /// `fmi2GetString`: the returned pointers stay valid until the next `fmi2GetString`,
@@ -665,9 +736,11 @@ pub unsafe fn get_string<M: Model>(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetString", mask::GET, None, |inst| {
-        let vrs = in_slice(vr, nvr, "vr")?;
-        let out = out_slice(value, nvr, "value")?;
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr` elements; `out_slice` refuses NULL and misalignment before writing.
+        let out = unsafe { out_slice(value, nvr, "value") }?;
         let mut strings = Vec::with_capacity(vrs.len());
         for v in vrs {
             let var = inst.data.lookup(Base::String, *v)?;
@@ -678,7 +751,10 @@ pub unsafe fn get_string<M: Model>(
         }
         inst.strings = strings;
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetString", mask::GET, None, body) }
 }
 
 /// `fmi2SetReal`.
@@ -688,16 +764,20 @@ pub unsafe fn set_real<M: Model>(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_values::<M, f64>(
-        c,
-        "fmi2SetReal",
-        mask::SET_REAL,
-        Base::Real,
-        vr,
-        nvr,
-        value,
-        |m, var, x| m.set_real(var, x),
-    )
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        set_values::<M, f64>(
+            c,
+            "fmi2SetReal",
+            mask::SET_REAL,
+            Base::Real,
+            vr,
+            nvr,
+            value,
+            M::set_real,
+        )
+    }
 }
 
 /// `fmi2SetInteger`.
@@ -707,16 +787,20 @@ pub unsafe fn set_integer<M: Model>(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    set_values::<M, i32>(
-        c,
-        "fmi2SetInteger",
-        mask::SET_DISCRETE,
-        Base::Integer,
-        vr,
-        nvr,
-        value,
-        |m, var, x| m.set_integer(var, x),
-    )
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        set_values::<M, i32>(
+            c,
+            "fmi2SetInteger",
+            mask::SET_DISCRETE,
+            Base::Integer,
+            vr,
+            nvr,
+            value,
+            M::set_integer,
+        )
+    }
 }
 
 /// `fmi2SetBoolean` (any non-zero value is true).
@@ -726,16 +810,20 @@ pub unsafe fn set_boolean<M: Model>(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    set_values::<M, fmi2Boolean>(
-        c,
-        "fmi2SetBoolean",
-        mask::SET_DISCRETE,
-        Base::Boolean,
-        vr,
-        nvr,
-        value,
-        |m, var, x| m.set_boolean(var, x != fmi2False),
-    )
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        set_values::<M, fmi2Boolean>(
+            c,
+            "fmi2SetBoolean",
+            mask::SET_DISCRETE,
+            Base::Boolean,
+            vr,
+            nvr,
+            value,
+            |m, var, x| m.set_boolean(var, x != fmi2False),
+        )
+    }
 }
 
 /// `fmi2SetString` (a NULL string is an error; invalid UTF-8 is decoded lossily).
@@ -745,27 +833,36 @@ pub unsafe fn set_string<M: Model>(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    if let Ok(vals) = in_slice(value, nvr, "value") {
+    // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+    if let Ok(vals) = unsafe { in_slice(value, nvr, "value") } {
         if let Some(i) = vals.iter().position(|p| p.is_null()) {
-            return guarded::<M>(c, "fmi2SetString", mask::SET_DISCRETE, None, |_| {
+            let body = |_: &mut Instance<M>| -> ModelResult {
                 Err(ModelError::error(format!("value[{i}] is NULL")))
-            });
+            };
+            // SAFETY: `c` is NULL or an instance of `M` by the caller's contract (module
+            // `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+            return unsafe { guarded::<M>(c, "fmi2SetString", mask::SET_DISCRETE, None, body) };
         }
     }
-    set_values::<M, fmi2String>(
-        c,
-        "fmi2SetString",
-        mask::SET_DISCRETE,
-        Base::String,
-        vr,
-        nvr,
-        value,
-        |m, var, p| {
-            // SAFETY: checked non-NULL above; the master guarantees NUL termination.
-            let s = unsafe { CStr::from_ptr(p) }.to_string_lossy();
-            m.set_string(var, &s)
-        },
-    )
+    let set = |m: &mut M, var: Var, p: fmi2String| {
+        // SAFETY: checked non-NULL above; the master guarantees NUL termination.
+        let s = unsafe { CStr::from_ptr(p) }.to_string_lossy();
+        m.set_string(var, &s)
+    };
+    // SAFETY: the caller's FMI 2.0 contract (module `# Safety`) is passed on unchanged:
+    // `c` is NULL or an instance of `M`, `vr` and `value` NULL or valid for `nvr` elements.
+    unsafe {
+        set_values::<M, fmi2String>(
+            c,
+            "fmi2SetString",
+            mask::SET_DISCRETE,
+            Base::String,
+            vr,
+            nvr,
+            value,
+            set,
+        )
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -797,18 +894,26 @@ unsafe fn snapshot_ref<'a, M: Model>(
         return Err(ModelError::error("FMUstate is NULL"));
     }
     let p = s as *mut Snapshot<M>;
-    if !inst.states.contains(&(p as usize)) || (*p).tag != Tag::snapshot::<M>() {
+    // SAFETY: `||` reads the tag only of a pointer in the registry: a live `Snapshot<M>`
+    // this instance allocated (`store_snapshot`) and nobody freed.
+    if !inst.states.contains(&(p as usize)) || unsafe { (*p).tag } != Tag::snapshot::<M>() {
         return Err(ModelError::error(
             "FMUstate is not a state of this instance (or already freed)",
         ));
     }
-    Ok(&mut *p)
+    // SAFETY: a live state of this instance (checked above); the `'a` borrow ends within the
+    // FMI call that made it, during which the master makes no other call on the instance.
+    Ok(unsafe { &mut *p })
 }
 
 /// Frees a state taken out of the registry.
 unsafe fn drop_snapshot<M: Model>(p: *mut Snapshot<M>) {
-    Tag::clear(std::ptr::addr_of_mut!((*p).tag));
-    drop(Box::from_raw(p));
+    // SAFETY: by this function's contract `p` is a live state from `Box::into_raw` in
+    // `store_snapshot`, already taken out of the registry, so it is freed once.
+    unsafe {
+        Tag::clear(std::ptr::addr_of_mut!((*p).tag));
+        drop(Box::from_raw(p));
+    }
 }
 
 /// Stores `snap` in `*slot`: overwrites the state `*slot` points to, or allocates a new one
@@ -823,7 +928,8 @@ unsafe fn store_snapshot<M: Model>(
         inst.states.insert(p as usize);
         *slot = p as fmi2FMUstate;
     } else {
-        *snapshot_ref::<M>(inst, *slot)? = snap;
+        // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's registry of live states.
+        *unsafe { snapshot_ref::<M>(inst, *slot) }? = snap;
     }
     Ok(())
 }
@@ -834,25 +940,31 @@ pub unsafe fn get_fmu_state<M: Model>(
     c: fmi2Component,
     fmu_state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetFMUstate", mask::FMU_STATE, None, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, false)?;
-        let slot = out_ref(fmu_state, "FMUstate")?;
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let slot = unsafe { out_ref(fmu_state, "FMUstate") }?;
         let snap = Snapshot {
             tag: Tag::snapshot::<M>(),
             ls: inst.ls,
             fmu_type: inst.fmu_type(),
             model: inst.model.clone(),
         };
-        store_snapshot(inst, slot, snap)?;
+        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s registry check.
+        unsafe { store_snapshot(inst, slot, snap) }?;
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetFMUstate", mask::FMU_STATE, None, body) }
 }
 
 /// `fmi2SetFMUstate`.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, fmu_state: fmi2FMUstate) -> fmi2Status {
-    guarded::<M>(c, "fmi2SetFMUstate", mask::FMU_STATE, None, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, false)?;
-        let snap = snapshot_ref::<M>(inst, fmu_state)?;
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
         if snap.fmu_type != inst.fmu_type() {
             return Err(ModelError::error(
                 "FMUstate was taken from an instance of the other FMU type",
@@ -861,7 +973,10 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, fmu_state: fmi2FMUstate)
         inst.model = snap.model.clone();
         inst.ls = snap.ls;
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2SetFMUstate", mask::FMU_STATE, None, body) }
 }
 
 /// `fmi2FreeFMUstate`: frees `*FMUstate` and sets it to NULL (NULL is ignored).
@@ -869,16 +984,26 @@ pub unsafe fn free_fmu_state<M: Model>(
     c: fmi2Component,
     fmu_state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2FreeFMUstate", mask::FMU_STATE, None, |inst| {
-        if fmu_state.is_null() || (*fmu_state).is_null() {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: `||` reads `*fmu_state` only when `fmu_state` is non-NULL; the master passes
+        // a valid `fmi2FMUstate*` (FMI 2.0 fmi2FreeFMUstate).
+        if fmu_state.is_null() || unsafe { (*fmu_state).is_null() } {
             return Ok(Status::Ok);
         }
-        let p = snapshot_ref::<M>(inst, *fmu_state)? as *mut Snapshot<M>;
+        // SAFETY: `fmu_state` is non-NULL and valid (above); `snapshot_ref` dereferences
+        // `*fmu_state` only after finding it in this instance's registry of live states.
+        let p = unsafe { snapshot_ref::<M>(inst, *fmu_state) }? as *mut Snapshot<M>;
         inst.states.remove(&(p as usize));
-        drop_snapshot(p);
-        *fmu_state = std::ptr::null_mut();
+        // SAFETY: `p` is a live state of this instance (`snapshot_ref`), just removed from
+        // the registry, so it is freed once.
+        unsafe { drop_snapshot(p) };
+        // SAFETY: `fmu_state` is non-NULL and valid for writing (above).
+        unsafe { *fmu_state = std::ptr::null_mut() };
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2FreeFMUstate", mask::FMU_STATE, None, body) }
 }
 
 const SER_MAGIC: &[u8; 8] = b"AUVFMI2S";
@@ -998,19 +1123,18 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     fmu_state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2SerializedFMUstateSize",
-        mask::FMU_STATE,
-        None,
-        |inst| {
-            check_state_caps(inst, true)?;
-            let snap = snapshot_ref::<M>(inst, fmu_state)?;
-            let out = out_ref(size, "size")?;
-            *out = serialize_snapshot(inst.data.guid_hash, snap).len();
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_state_caps(inst, true)?;
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
+        // SAFETY: by the caller's FMI 2.0 contract `size` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let out = unsafe { out_ref(size, "size") }?;
+        *out = serialize_snapshot(inst.data.guid_hash, snap).len();
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, None, body) }
 }
 
 /// `fmi2SerializeFMUstate`: `size` must be at least `fmi2SerializedFMUstateSize`.
@@ -1020,9 +1144,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     serialized_state: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2SerializeFMUstate", mask::FMU_STATE, None, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, true)?;
-        let snap = snapshot_ref::<M>(inst, fmu_state)?;
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
         let bytes = serialize_snapshot(inst.data.guid_hash, snap);
         if size < bytes.len() {
             return Err(ModelError::error(format!(
@@ -1030,10 +1155,17 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                 bytes.len()
             )));
         }
-        let out = out_slice(serialized_state as *mut u8, bytes.len(), "serializedState")?;
+        // SAFETY: by the caller's FMI 2.0 contract `serialized_state` is NULL or valid for
+        // writing `size` bytes, and `size >= bytes.len()` was checked above; `out_slice`
+        // refuses NULL and misalignment.
+        let out =
+            unsafe { out_slice(serialized_state as *mut u8, bytes.len(), "serializedState") }?;
         out.copy_from_slice(&bytes);
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2SerializeFMUstate", mask::FMU_STATE, None, body) }
 }
 
 /// `fmi2DeSerializeFMUstate`: corrupt, truncated or foreign bytes are an fmi2Error and change
@@ -1044,23 +1176,24 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     fmu_state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2DeSerializeFMUstate",
-        mask::FMU_STATE,
-        None,
-        |inst| {
-            check_state_caps(inst, true)?;
-            let bytes = in_slice(serialized_state as *const u8, size, "serializedState")?;
-            let slot = out_ref(fmu_state, "FMUstate")?;
-            if !slot.is_null() {
-                snapshot_ref::<M>(inst, *slot)?;
-            }
-            let snap = deserialize_snapshot(inst, bytes)?;
-            store_snapshot(inst, slot, snap)?;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_state_caps(inst, true)?;
+        // SAFETY: by the caller's FMI 2.0 contract `serialized_state as *const u8` is NULL or valid for reading `size` elements; `in_slice` refuses NULL and misalignment before reading.
+        let bytes = unsafe { in_slice(serialized_state as *const u8, size, "serializedState") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let slot = unsafe { out_ref(fmu_state, "FMUstate") }?;
+        if !slot.is_null() {
+            // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's registry of live states.
+            unsafe { snapshot_ref::<M>(inst, *slot) }?;
+        }
+        let snap = deserialize_snapshot(inst, bytes)?;
+        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s registry check.
+        unsafe { store_snapshot(inst, slot, snap) }?;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, None, body) }
 }
 
 /// `fmi2GetDirectionalDerivative` (Real value references only; requires
@@ -1074,33 +1207,42 @@ pub unsafe fn get_directional_derivative<M: Model>(
     dv_known: *const fmi2Real,
     dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2GetDirectionalDerivative",
-        mask::DIRECTIONAL_DERIVATIVE,
-        None,
-        |inst| {
-            if !inst.data.table.capabilities.provides_directional_derivative {
-                return Err(ModelError::error(
-                    "not supported (providesDirectionalDerivative = false)",
-                ));
-            }
-            let u = in_slice(v_unknown_ref, n_unknown, "vUnknown_ref")?;
-            let k = in_slice(v_known_ref, n_known, "vKnown_ref")?;
-            let dk = in_slice(dv_known, n_known, "dvKnown")?;
-            let du = out_slice(dv_unknown, n_unknown, "dvUnknown")?;
-            let uv = u
-                .iter()
-                .map(|v| inst.data.lookup(Base::Real, *v))
-                .collect::<Result<Vec<_>, _>>()?;
-            let kv = k
-                .iter()
-                .map(|v| inst.data.lookup(Base::Real, *v))
-                .collect::<Result<Vec<_>, _>>()?;
-            inst.model.directional_derivative(&uv, &kv, dk, du)?;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        if !inst.data.table.capabilities.provides_directional_derivative {
+            return Err(ModelError::error(
+                "not supported (providesDirectionalDerivative = false)",
+            ));
+        }
+        // SAFETY: by the caller's FMI 2.0 contract `v_unknown_ref` is NULL or valid for reading `n_unknown` elements; `in_slice` refuses NULL and misalignment before reading.
+        let u = unsafe { in_slice(v_unknown_ref, n_unknown, "vUnknown_ref") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `v_known_ref` is NULL or valid for reading `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
+        let k = unsafe { in_slice(v_known_ref, n_known, "vKnown_ref") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `dv_known` is NULL or valid for reading `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
+        let dk = unsafe { in_slice(dv_known, n_known, "dvKnown") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `dv_unknown` is NULL or valid for writing `n_unknown` elements; `out_slice` refuses NULL and misalignment before writing.
+        let du = unsafe { out_slice(dv_unknown, n_unknown, "dvUnknown") }?;
+        let uv = u
+            .iter()
+            .map(|v| inst.data.lookup(Base::Real, *v))
+            .collect::<Result<Vec<_>, _>>()?;
+        let kv = k
+            .iter()
+            .map(|v| inst.data.lookup(Base::Real, *v))
+            .collect::<Result<Vec<_>, _>>()?;
+        inst.model.directional_derivative(&uv, &kv, dk, du)?;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2GetDirectionalDerivative",
+            mask::DIRECTIONAL_DERIVATIVE,
+            None,
+            body,
+        )
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1111,17 +1253,14 @@ const CS: Option<FmuType> = Some(FmuType::CoSimulation);
 
 /// `fmi2EnterEventMode`.
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2EnterEventMode",
-        mask::ENTER_EVENT_MODE,
-        ME,
-        |inst| {
-            let s = inst.model.enter_event_mode(&Logger::new(&inst.sink))?;
-            inst.ls.state = State::EventMode;
-            Ok(s)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        let s = inst.model.enter_event_mode(&Logger::new(&inst.sink))?;
+        inst.ls.state = State::EventMode;
+        Ok(s)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2EnterEventMode", mask::ENTER_EVENT_MODE, ME, body) }
 }
 
 /// `fmi2NewDiscreteStates`.
@@ -1129,42 +1268,53 @@ pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
     event_info: *mut fmi2EventInfo,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2NewDiscreteStates",
-        mask::NEW_DISCRETE_STATES,
-        ME,
-        |inst| {
-            let out = out_ref(event_info, "eventInfo")?;
-            let e = inst
-                .model
-                .update_discrete_states(&Logger::new(&inst.sink))?;
-            let b = |x: bool| if x { fmi2True } else { fmi2False };
-            *out = fmi2EventInfo {
-                newDiscreteStatesNeeded: b(e.new_discrete_states_needed),
-                terminateSimulation: b(e.terminate_simulation),
-                nominalsOfContinuousStatesChanged: b(e.nominals_of_continuous_states_changed),
-                valuesOfContinuousStatesChanged: b(e.values_of_continuous_states_changed),
-                nextEventTimeDefined: b(e.next_event_time.is_some()),
-                nextEventTime: e.next_event_time.unwrap_or(0.0),
-            };
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `event_info` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let out = unsafe { out_ref(event_info, "eventInfo") }?;
+        let e = inst
+            .model
+            .update_discrete_states(&Logger::new(&inst.sink))?;
+        let b = |x: bool| if x { fmi2True } else { fmi2False };
+        *out = fmi2EventInfo {
+            newDiscreteStatesNeeded: b(e.new_discrete_states_needed),
+            terminateSimulation: b(e.terminate_simulation),
+            nominalsOfContinuousStatesChanged: b(e.nominals_of_continuous_states_changed),
+            valuesOfContinuousStatesChanged: b(e.values_of_continuous_states_changed),
+            nextEventTimeDefined: b(e.next_event_time.is_some()),
+            nextEventTime: e.next_event_time.unwrap_or(0.0),
+        };
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2NewDiscreteStates",
+            mask::NEW_DISCRETE_STATES,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2EnterContinuousTimeMode`.
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2EnterContinuousTimeMode",
-        mask::ENTER_CONTINUOUS_TIME_MODE,
-        ME,
-        |inst| {
-            inst.ls.state = State::ContinuousTimeMode;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        inst.ls.state = State::ContinuousTimeMode;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2EnterContinuousTimeMode",
+            mask::ENTER_CONTINUOUS_TIME_MODE,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2CompletedIntegratorStep`.
@@ -1174,33 +1324,43 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut fmi2Boolean,
     terminate_simulation: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2CompletedIntegratorStep",
-        mask::COMPLETED_INTEGRATOR_STEP,
-        ME,
-        |inst| {
-            let ev = out_ref(enter_event_mode, "enterEventMode")?;
-            let term = out_ref(terminate_simulation, "terminateSimulation")?;
-            let (e, t) = inst
-                .model
-                .completed_integrator_step(&Logger::new(&inst.sink))?;
-            *ev = e as fmi2Boolean;
-            *term = t as fmi2Boolean;
-            inst.ls.last_successful_time = inst.ls.time;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `enter_event_mode` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let ev = unsafe { out_ref(enter_event_mode, "enterEventMode") }?;
+        // SAFETY: by the caller's FMI 2.0 contract `terminate_simulation` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let term = unsafe { out_ref(terminate_simulation, "terminateSimulation") }?;
+        let (e, t) = inst
+            .model
+            .completed_integrator_step(&Logger::new(&inst.sink))?;
+        *ev = fmi2Boolean::from(e);
+        *term = fmi2Boolean::from(t);
+        inst.ls.last_successful_time = inst.ls.time;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2CompletedIntegratorStep",
+            mask::COMPLETED_INTEGRATOR_STEP,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2SetTime`.
 pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    guarded::<M>(c, "fmi2SetTime", mask::SET_TIME, ME, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         check_finite(time, "time")?;
         inst.model.set_time(time);
         inst.ls.time = time;
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2SetTime", mask::SET_TIME, ME, body) }
 }
 
 fn check_n(n: usize, expected: usize, what: &str) -> Result<(), ModelError> {
@@ -1218,18 +1378,24 @@ pub unsafe fn set_continuous_states<M: Model>(
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2SetContinuousStates",
-        mask::SET_CONTINUOUS_STATES,
-        ME,
-        |inst| {
-            check_n(nx, inst.model.n_states(), "nx")?;
-            let x = in_slice(x, nx, "x")?;
-            inst.model.set_states(x)?;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_n(nx, inst.model.n_states(), "nx")?;
+        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for reading `nx` elements; `in_slice` refuses NULL and misalignment before reading.
+        let x = unsafe { in_slice(x, nx, "x") }?;
+        inst.model.set_states(x)?;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2SetContinuousStates",
+            mask::SET_CONTINUOUS_STATES,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2GetDerivatives`.
@@ -1238,9 +1404,10 @@ pub unsafe fn get_derivatives<M: Model>(
     derivatives: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetDerivatives", mask::GET_DERIVATIVES, ME, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(nx, inst.model.n_states(), "nx")?;
-        let dx = out_slice(derivatives, nx, "derivatives")?;
+        // SAFETY: by the caller's FMI 2.0 contract `derivatives` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        let dx = unsafe { out_slice(derivatives, nx, "derivatives") }?;
         inst.model.derivatives(dx)?;
         if let Some(i) = dx.iter().position(|d| !d.is_finite()) {
             return Err(ModelError::error(format!(
@@ -1249,7 +1416,10 @@ pub unsafe fn get_derivatives<M: Model>(
             )));
         }
         Ok(Status::Ok)
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetDerivatives", mask::GET_DERIVATIVES, ME, body) }
 }
 
 /// `fmi2GetEventIndicators`.
@@ -1258,18 +1428,24 @@ pub unsafe fn get_event_indicators<M: Model>(
     event_indicators: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2GetEventIndicators",
-        mask::GET_EVENT_INDICATORS,
-        ME,
-        |inst| {
-            check_n(ni, inst.model.n_event_indicators(), "ni")?;
-            let z = out_slice(event_indicators, ni, "eventIndicators")?;
-            inst.model.event_indicators(z)?;
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_n(ni, inst.model.n_event_indicators(), "ni")?;
+        // SAFETY: by the caller's FMI 2.0 contract `event_indicators` is NULL or valid for writing `ni` elements; `out_slice` refuses NULL and misalignment before writing.
+        let z = unsafe { out_slice(event_indicators, ni, "eventIndicators") }?;
+        inst.model.event_indicators(z)?;
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2GetEventIndicators",
+            mask::GET_EVENT_INDICATORS,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2GetContinuousStates`.
@@ -1278,18 +1454,24 @@ pub unsafe fn get_continuous_states<M: Model>(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2GetContinuousStates",
-        mask::GET_CONTINUOUS_STATES,
-        ME,
-        |inst| {
-            check_n(nx, inst.model.n_states(), "nx")?;
-            let x = out_slice(x, nx, "x")?;
-            inst.model.get_states(x);
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_n(nx, inst.model.n_states(), "nx")?;
+        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        let x = unsafe { out_slice(x, nx, "x") }?;
+        inst.model.get_states(x);
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2GetContinuousStates",
+            mask::GET_CONTINUOUS_STATES,
+            ME,
+            body,
+        )
+    }
 }
 
 /// `fmi2GetNominalsOfContinuousStates`.
@@ -1298,18 +1480,24 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     x_nominal: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2GetNominalsOfContinuousStates",
-        mask::GET_NOMINALS,
-        ME,
-        |inst| {
-            check_n(nx, inst.model.n_states(), "nx")?;
-            let x = out_slice(x_nominal, nx, "x_nominal")?;
-            inst.model.nominals(x);
-            Ok(Status::Ok)
-        },
-    )
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        check_n(nx, inst.model.n_states(), "nx")?;
+        // SAFETY: by the caller's FMI 2.0 contract `x_nominal` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        let x = unsafe { out_slice(x_nominal, nx, "x_nominal") }?;
+        inst.model.nominals(x);
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2GetNominalsOfContinuousStates",
+            mask::GET_NOMINALS,
+            ME,
+            body,
+        )
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1324,20 +1512,25 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2SetRealInputDerivatives",
-        mask::SET_REAL_INPUT_DERIVATIVES,
-        CS,
-        |_| {
-            if nvr == 0 {
-                return Ok(Status::Ok);
-            }
-            Err(ModelError::error(
-                "not supported (canInterpolateInputs = false)",
-            ))
-        },
-    )
+    let body = |_: &mut Instance<M>| -> ModelResult {
+        if nvr == 0 {
+            return Ok(Status::Ok);
+        }
+        Err(ModelError::error(
+            "not supported (canInterpolateInputs = false)",
+        ))
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2SetRealInputDerivatives",
+            mask::SET_REAL_INPUT_DERIVATIVES,
+            CS,
+            body,
+        )
+    }
 }
 
 /// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder = 0); `nvr = 0`
@@ -1349,20 +1542,25 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded::<M>(
-        c,
-        "fmi2GetRealOutputDerivatives",
-        mask::GET_REAL_OUTPUT_DERIVATIVES,
-        CS,
-        |_| {
-            if nvr == 0 {
-                return Ok(Status::Ok);
-            }
-            Err(ModelError::error(
-                "not supported (maxOutputDerivativeOrder = 0)",
-            ))
-        },
-    )
+    let body = |_: &mut Instance<M>| -> ModelResult {
+        if nvr == 0 {
+            return Ok(Status::Ok);
+        }
+        Err(ModelError::error(
+            "not supported (maxOutputDerivativeOrder = 0)",
+        ))
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe {
+        guarded::<M>(
+            c,
+            "fmi2GetRealOutputDerivatives",
+            mask::GET_REAL_OUTPUT_DERIVATIVES,
+            CS,
+            body,
+        )
+    }
 }
 
 /// Relative tolerance of the communication-point check.
@@ -1383,7 +1581,7 @@ pub unsafe fn do_step<M: Model>(
     communication_step_size: fmi2Real,
     _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2DoStep", mask::DO_STEP, CS, |inst| {
+    let body = |inst: &mut Instance<M>| -> ModelResult {
         let t = current_communication_point;
         let h = communication_step_size;
         check_finite(t, "currentCommunicationPoint")?;
@@ -1442,14 +1640,18 @@ pub unsafe fn do_step<M: Model>(
             }
             Err(e) => Err(e),
         }
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2DoStep", mask::DO_STEP, CS, body) }
 }
 
 /// `fmi2CancelStep`: steps are never asynchronous, so this is always an illegal call.
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    guarded::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, CS, |_| {
-        Ok(Status::Ok)
-    })
+    let body = |_: &mut Instance<M>| -> ModelResult { Ok(Status::Ok) };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, CS, body) }
 }
 
 fn kind_name(s: fmi2StatusKind) -> String {
@@ -1469,13 +1671,17 @@ pub unsafe fn get_status<M: Model>(
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetStatus", mask::GET_STATUS, CS, |_| {
-        out_ref(value, "value")?;
+    let body = |_: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not available (no asynchronous steps)",
             kind_name(s)
         )))
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetStatus", mask::GET_STATUS, CS, body) }
 }
 
 /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is supported.
@@ -1484,8 +1690,9 @@ pub unsafe fn get_real_status<M: Model>(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetRealStatus", mask::GET_STATUS, CS, |inst| {
-        let out = out_ref(value, "value")?;
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let out = unsafe { out_ref(value, "value") }?;
         if s == fmi2LastSuccessfulTime {
             *out = inst.ls.last_successful_time;
             Ok(Status::Ok)
@@ -1495,7 +1702,10 @@ pub unsafe fn get_real_status<M: Model>(
                 kind_name(s)
             )))
         }
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetRealStatus", mask::GET_STATUS, CS, body) }
 }
 
 /// `fmi2GetIntegerStatus`: no Integer status kinds exist.
@@ -1504,13 +1714,17 @@ pub unsafe fn get_integer_status<M: Model>(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetIntegerStatus", mask::GET_STATUS, CS, |_| {
-        out_ref(value, "value")?;
+    let body = |_: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not an Integer status",
             kind_name(s)
         )))
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetIntegerStatus", mask::GET_STATUS, CS, body) }
 }
 
 /// `fmi2GetBooleanStatus`: `fmi2Terminated` is supported (true after a failed step, i.e. in
@@ -1520,10 +1734,14 @@ pub unsafe fn get_boolean_status<M: Model>(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetBooleanStatus", mask::GET_STATUS, CS, |inst| {
-        let out = out_ref(value, "value")?;
+    let body = |inst: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        let out = unsafe { out_ref(value, "value") }?;
         if s == fmi2Terminated {
-            *out = matches!(inst.ls.state, State::StepFailed | State::Terminated) as fmi2Boolean;
+            *out = fmi2Boolean::from(matches!(
+                inst.ls.state,
+                State::StepFailed | State::Terminated
+            ));
             Ok(Status::Ok)
         } else {
             Err(ModelError::discard(format!(
@@ -1531,7 +1749,10 @@ pub unsafe fn get_boolean_status<M: Model>(
                 kind_name(s)
             )))
         }
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetBooleanStatus", mask::GET_STATUS, CS, body) }
 }
 
 /// `fmi2GetStringStatus`: `fmi2PendingStatus` would be the only one; never available.
@@ -1540,11 +1761,15 @@ pub unsafe fn get_string_status<M: Model>(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetStringStatus", mask::GET_STATUS, CS, |_| {
-        out_ref(value, "value")?;
+    let body = |_: &mut Instance<M>| -> ModelResult {
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not available (no asynchronous steps)",
             kind_name(s)
         )))
-    })
+    };
+    // SAFETY: `c` is NULL or an instance of `M` from `instantiate` by the master's contract
+    // (module `# Safety`); `guarded` checks NULL, tag and call sequence before `body` runs.
+    unsafe { guarded::<M>(c, "fmi2GetStringStatus", mask::GET_STATUS, CS, body) }
 }

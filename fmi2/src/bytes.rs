@@ -34,7 +34,7 @@ impl Writer {
         self
     }
     pub fn bool(&mut self, v: bool) -> &mut Self {
-        self.u8(v as u8)
+        self.u8(u8::from(v))
     }
     pub fn f64s(&mut self, v: &[f64]) -> &mut Self {
         for x in v {

@@ -45,7 +45,8 @@ impl Tag {
     /// # Safety
     /// `p` must point to a live tag.
     pub(crate) unsafe fn clear(p: *mut Tag) {
-        std::ptr::write_volatile(p, Tag { kind: 0, model: 0 });
+        // SAFETY: `p` points to a live, aligned tag by this function's contract.
+        unsafe { std::ptr::write_volatile(p, Tag { kind: 0, model: 0 }) };
     }
 }
 

@@ -245,7 +245,7 @@ impl TypeCache {
         }
         // SAFETY: a published pointer stays valid until `release`, whose contract excludes
         // any later use.
-        unsafe { &*p }.as_ref().map_err(|e| e.as_str())
+        unsafe { &*p }.as_ref().map_err(String::as_str)
     }
 
     /// Frees the data (a later `get` builds it again).
@@ -256,7 +256,9 @@ impl TypeCache {
     pub unsafe fn release(&self) {
         let p = self.0.swap(null_mut(), Ordering::AcqRel);
         if !p.is_null() {
-            drop(Box::from_raw(p));
+            // SAFETY: `p` came from `Box::into_raw` in `get` and was unpublished by the swap, so
+            // it is freed once; no reference from `get` is used again (this function's contract).
+            drop(unsafe { Box::from_raw(p) });
         }
     }
 }

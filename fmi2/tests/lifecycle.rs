@@ -3,6 +3,10 @@
 //! counted by a counting global allocator, so this file holds one test (no other test thread
 //! allocating at the same time).
 
+// A test master of the FMI layer: it calls the exported C functions with raw pointers, so it
+// needs unsafe code (denied in every other crate by the workspace lints).
+#![allow(unsafe_code)]
+
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -2,6 +2,10 @@
 //! `export_fmi2!`, so its symbols cannot clash with other test binaries): panics, the Error
 //! state, Discard, Integer/Boolean/String variables, unsupported capabilities.
 
+// A test master of the FMI layer: it calls the exported C functions with raw pointers, so it
+// needs unsafe code (denied in every other crate by the workspace lints).
+#![allow(unsafe_code)]
+
 mod common;
 
 use std::ptr::{null, null_mut};

@@ -1,6 +1,10 @@
 //! Drives the `#[no_mangle]` functions that `export_fmi2!` generated in the `trivial_fmu`
 //! crate, called directly as Rust functions, with a recording C logger.
 
+// A test master of the FMI layer: it calls the exported C functions with raw pointers, so it
+// needs unsafe code (denied in every other crate by the workspace lints).
+#![allow(unsafe_code)]
+
 mod common;
 
 use std::ptr::{null, null_mut};

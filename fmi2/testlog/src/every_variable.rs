@@ -205,46 +205,58 @@ pub fn check_every_variable<M: Model>(cache: &'static TypeCache) -> Result<usize
         };
         let h = table.default_experiment.step_size;
         let t0 = table.default_experiment.start_time;
-        // SAFETY (every call below): `c` is the live instance made above.
         d.set_starts();
+        // SAFETY: `c` is the live instance made above.
         let s = unsafe { api::setup_experiment::<M>(c, 0, 0.0, t0, 0, 0.0) };
         d.expect("fmi2SetupExperiment", s);
+        // SAFETY: `c` is the live instance made above.
         let s = unsafe { api::enter_initialization_mode::<M>(c) };
         d.expect("fmi2EnterInitializationMode", s);
         d.visit(State::InitializationMode);
+        // SAFETY: `c` is the live instance made above.
         let s = unsafe { api::exit_initialization_mode::<M>(c) };
         d.expect("fmi2ExitInitializationMode", s);
         if kind == fmi2CoSimulation {
+            // SAFETY: `c` is the live instance made above.
             let s = unsafe { api::do_step::<M>(c, t0, h, 1) };
             d.expect("fmi2DoStep", s);
             d.visit(State::StepComplete);
         } else {
             d.visit(State::EventMode);
             let mut info = fmi2EventInfo::default();
+            // SAFETY: `c` is the live instance made above; `info` is a local out-parameter.
             let s = unsafe { api::new_discrete_states::<M>(c, &mut info) };
             d.expect("fmi2NewDiscreteStates", s);
+            // SAFETY: `c` is the live instance made above.
             let s = unsafe { api::enter_continuous_time_mode::<M>(c) };
             d.expect("fmi2EnterContinuousTimeMode", s);
             // One continuous state per declared derivative.
             let n = table.derivatives.len();
             let mut x = vec![0.0; n];
+            // SAFETY: `c` is the live instance made above; `x` holds `n` elements.
             let s = unsafe { api::get_continuous_states::<M>(c, x.as_mut_ptr(), n) };
             d.expect("fmi2GetContinuousStates", s);
+            // SAFETY: `c` is the live instance made above.
             let s = unsafe { api::set_time::<M>(c, t0 + h) };
             d.expect("fmi2SetTime", s);
+            // SAFETY: `c` is the live instance made above; `x` holds `n` elements.
             let s = unsafe { api::set_continuous_states::<M>(c, x.as_ptr(), n) };
             d.expect("fmi2SetContinuousStates", s);
             d.visit(State::ContinuousTimeMode);
             let (mut enter, mut stop) = (0, 0);
+            // SAFETY: `c` is the live instance made above; both out-parameters are locals.
             let s = unsafe { api::completed_integrator_step::<M>(c, 1, &mut enter, &mut stop) };
             d.expect("fmi2CompletedIntegratorStep", s);
+            // SAFETY: `c` is the live instance made above.
             let s = unsafe { api::enter_event_mode::<M>(c) };
             d.expect("fmi2EnterEventMode", s);
             d.visit(State::EventMode);
         }
+        // SAFETY: `c` is the live instance made above.
         let s = unsafe { api::terminate::<M>(c) };
         d.expect("fmi2Terminate", s);
         d.visit(State::Terminated);
+        // SAFETY: `c` is the live instance made above, and is not used after this call.
         unsafe { api::free_instance::<M>(c) };
         let label = if kind == fmi2CoSimulation { "CS" } else { "ME" };
         problems.extend(d.problems.into_iter().map(|p| format!("{label}: {p}")));

@@ -53,7 +53,8 @@ unsafe fn lossy(p: *const c_char) -> String {
     if p.is_null() {
         "<NULL>".into()
     } else {
-        CStr::from_ptr(p).to_string_lossy().into_owned()
+        // SAFETY: non-NULL (checked above); the C logger passes NUL-terminated strings.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
     }
 }
 
@@ -64,12 +65,18 @@ unsafe extern "C" fn sink(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let records = &*(user as *const Mutex<Vec<Record>>);
-    let r = Record {
-        instance: lossy(instance),
-        status,
-        category: lossy(category),
-        message: lossy(message),
+    // SAFETY: `user` is the `records` box of the `Recorder` whose `Env` the C logger was given
+    // (`Recorder::new`), alive as long as instances use its callbacks.
+    let records = unsafe { &*(user as *const Mutex<Vec<Record>>) };
+    // SAFETY: the C logger passes its instance name, category and formatted message: each
+    // NULL or NUL-terminated, valid for this call.
+    let r = unsafe {
+        Record {
+            instance: lossy(instance),
+            status,
+            category: lossy(category),
+            message: lossy(message),
+        }
     };
     if let Ok(mut v) = records.lock() {
         v.push(r);
@@ -85,6 +92,7 @@ pub struct Recorder {
 
 // SAFETY: the raw pointer in `env` points into `records`, a Mutex.
 unsafe impl Send for Recorder {}
+// SAFETY: as for `Send`: all shared access goes through the Mutex.
 unsafe impl Sync for Recorder {}
 
 impl Default for Recorder {

@@ -21,14 +21,18 @@ static LIVE: AtomicIsize = AtomicIsize::new(0);
 
 struct Counting;
 
+// SAFETY: every allocation and deallocation goes to `System` unchanged; only a counter is
+// added.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         LIVE.fetch_add(layout.size() as isize, Ordering::SeqCst);
-        System.alloc(layout)
+        // SAFETY: the caller's `GlobalAlloc::alloc` contract, passed on unchanged.
+        unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         LIVE.fetch_sub(layout.size() as isize, Ordering::SeqCst);
-        System.dealloc(ptr, layout)
+        // SAFETY: `ptr` came from `alloc` above, i.e. from `System`, with this `layout`.
+        unsafe { System.dealloc(ptr, layout) };
     }
 }
 
@@ -39,6 +43,8 @@ fn instantiate(rec: &Recorder) -> fmi2Component {
     let cb = rec.callbacks();
     let name = cstr("lifecycle");
     let guid = cstr(&model_description::guid(model_table()));
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     let c = unsafe {
         fmi2Instantiate(
             name.as_ptr(),
@@ -54,10 +60,17 @@ fn instantiate(rec: &Recorder) -> fmi2Component {
     c
 }
 
+/// Sets up and initialises `c`.
+///
+/// # Safety
+/// `c` is a live instance from [`instantiate`].
 unsafe fn initialise(c: fmi2Component) {
-    assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-    assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    // SAFETY: `c` is a live instance (this function's contract).
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    }
 }
 
 fn fnv1a(data: &[u8]) -> u64 {
@@ -67,17 +80,25 @@ fn fnv1a(data: &[u8]) -> u64 {
 }
 
 /// The serialised state of `c` now.
+///
+/// # Safety
+/// `c` is a live instance from [`instantiate`].
 unsafe fn blob(c: fmi2Component) -> Vec<u8> {
     let mut s: fmi2FMUstate = null_mut();
-    assert_eq!(fmi2GetFMUstate(c, &mut s), fmi2OK);
+    // SAFETY: `c` is live (this function's contract); `s` is a local out-parameter.
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut s) }, fmi2OK);
     let mut size = 0;
-    assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), fmi2OK);
-    let mut buf = vec![0u8; size];
     assert_eq!(
-        fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut fmi2Byte, size),
+        // SAFETY: `s` is the state just taken from `c`; `size` is a local.
+        unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) },
         fmi2OK
     );
-    assert_eq!(fmi2FreeFMUstate(c, &mut s), fmi2OK);
+    let mut buf = vec![0u8; size];
+    // SAFETY: `buf` holds `size` bytes.
+    let status = unsafe { fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) };
+    assert_eq!(status, fmi2OK);
+    // SAFETY: `s` is a live state of `c`, freed once here.
+    assert_eq!(unsafe { fmi2FreeFMUstate(c, &mut s) }, fmi2OK);
     buf
 }
 
@@ -99,6 +120,8 @@ const LAST_SUCCESSFUL_TIME: usize = 38;
 #[test]
 fn states_freed_twice_unfreed_states_and_crafted_header_times() {
     let rec = Recorder::new();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         // 1. GetFMUstate(&s); p = s; FreeFMUstate(&s); FreeFMUstate(&p): the second free is
         //    refused (it aborted with a double free before the registry).

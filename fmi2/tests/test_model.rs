@@ -178,9 +178,9 @@ impl Model for Probe {
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
         fmi2::check_integer(var, value)?;
         if var.vr == 0 {
-            self.mode = value
+            self.mode = value;
         } else {
-            self.n = value
+            self.n = value;
         }
         Ok(())
     }
@@ -223,6 +223,8 @@ struct Inst {
 
 impl Drop for Inst {
     fn drop(&mut self) {
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { api::free_instance::<Probe>(self.c) };
     }
 }
@@ -231,6 +233,8 @@ fn instantiate(name: &str, rec: &Recorder) -> fmi2Component {
     let cb = rec.callbacks();
     let guid = cstr(&model_description::guid(table()));
     let name = cstr(name);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         api::instantiate::<Probe>(
             &CACHE,
@@ -249,6 +253,8 @@ fn ready() -> Inst {
     let rec = Box::new(Recorder::new());
     let c = instantiate("probe", &rec);
     assert!(!c.is_null(), "{:#?}", rec.take());
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(api::enter_initialization_mode::<Probe>(c), fmi2OK);
         assert_eq!(api::exit_initialization_mode::<Probe>(c), fmi2OK);
@@ -258,6 +264,8 @@ fn ready() -> Inst {
 
 fn set_mode(i: &Inst, mode: i32) {
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { api::set_integer::<Probe>(i.c, &0, 1, &mode) },
         fmi2OK
     );
@@ -267,6 +275,8 @@ fn set_mode(i: &Inst, mode: i32) {
 fn panic_in_do_step_is_fatal_and_terminal() {
     let i = ready();
     set_mode(&i, 1);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(api::do_step::<Probe>(i.c, 0.0, 0.1, 0), fmi2Fatal);
         expect_one(
@@ -295,6 +305,8 @@ fn panic_in_getter_and_in_new() {
     set_mode(&i, 1);
     let mut v = 0.0;
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { api::get_real::<Probe>(i.c, &0, 1, &mut v) },
         fmi2Fatal
     );
@@ -320,6 +332,8 @@ fn panic_in_getter_and_in_new() {
 fn corrupted_moves_to_error_and_reset_recovers() {
     let i = ready();
     set_mode(&i, 2);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(api::do_step::<Probe>(i.c, 0.0, 0.1, 0), fmi2Error);
         expect_one(&i.rec, fmi2Error, "fmi2DoStep: state is garbage now");
@@ -342,6 +356,8 @@ fn corrupted_moves_to_error_and_reset_recovers() {
 #[test]
 fn fatal_error_and_discard_and_warnings() {
     let i = ready();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         set_mode(&i, 4);
         assert_eq!(api::do_step::<Probe>(i.c, 0.0, 0.1, 0), fmi2Warning);
@@ -391,6 +407,8 @@ fn integer_boolean_string() {
     let rec = Box::new(Recorder::new());
     let c = instantiate("probe", &rec);
     let i = Inst { c, rec };
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         // Fixed parameters: settable before ExitInitializationMode only.
         assert_eq!(api::set_integer::<Probe>(i.c, &1, 1, &5), fmi2OK);
@@ -431,6 +449,8 @@ fn integer_boolean_string() {
 #[test]
 fn unsupported_capabilities_and_interfaces() {
     let i = ready();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         // ME is not in the table.
         let rec = Recorder::new();

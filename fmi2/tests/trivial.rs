@@ -19,6 +19,8 @@ struct Fmu {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2FreeInstance(self.c) };
     }
 }
@@ -38,6 +40,8 @@ fn instantiate_with(
     let name = cstr("inst");
     let guid = cstr(guid);
     let res = resource.map(cstr);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         fmi2Instantiate(
             name.as_ptr(),
@@ -46,7 +50,7 @@ fn instantiate_with(
             res.as_ref().map_or(null(), |r| r.as_ptr()),
             &cb,
             fmi2False,
-            logging_on as fmi2Boolean,
+            fmi2Boolean::from(logging_on),
         )
     }
 }
@@ -61,6 +65,8 @@ fn new(ty: fmi2Type) -> Fmu {
 /// A CS instance in StepComplete at t = 0.
 fn cs() -> Fmu {
     let f = new(fmi2CoSimulation);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(
             fmi2SetupExperiment(f.c, fmi2False, 0.0, 0.0, fmi2True, 10.0),
@@ -76,6 +82,8 @@ fn cs() -> Fmu {
 fn get(f: &Fmu, vr: u32) -> f64 {
     let mut v = f64::NAN;
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2GetReal(f.c, &vr, 1, &mut v) },
         fmi2OK,
         "{:#?}",
@@ -85,11 +93,15 @@ fn get(f: &Fmu, vr: u32) -> f64 {
 }
 
 fn set(f: &Fmu, vr: u32, v: f64) -> fmi2Status {
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe { fmi2SetReal(f.c, &vr, 1, &v) }
 }
 
 #[test]
 fn version_and_platform() {
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(
             std::ffi::CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(),
@@ -111,7 +123,9 @@ fn cs_matches_exact_solution() {
     let h = 0.01;
     for i in 0..100 {
         assert_eq!(
-            unsafe { fmi2DoStep(f.c, i as f64 * h, h, fmi2True) },
+            // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+            // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
+            unsafe { fmi2DoStep(f.c, f64::from(i) * h, h, fmi2True) },
             fmi2OK
         );
     }
@@ -120,10 +134,14 @@ fn cs_matches_exact_solution() {
     assert!((get(&f, VR_DER_X) - (1.0 - x)).abs() < 1e-15);
     let mut t = 0.0;
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) },
         fmi2OK
     );
     assert!((t - 1.0).abs() < 1e-12);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe { assert_eq!(fmi2Terminate(f.c), fmi2OK) };
     assert!(f.rec.take().is_empty());
 }
@@ -131,6 +149,8 @@ fn cs_matches_exact_solution() {
 #[test]
 fn illegal_call_sequence_is_logged_and_harmless() {
     let f = new(fmi2CoSimulation);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 0.1, fmi2True) }, fmi2Error);
     let r = expect_one(&f.rec, fmi2Error, "");
     assert_eq!(
@@ -138,12 +158,16 @@ fn illegal_call_sequence_is_logged_and_harmless() {
         "fmi2DoStep: illegal call sequence in state Instantiated"
     );
     assert_eq!(r.instance, "inst");
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, fmi2Error);
     assert_eq!(
         f.rec.take()[0].message,
         "fmi2ExitInitializationMode: illegal call sequence in state Instantiated"
     );
     // The instance still works.
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
         assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
@@ -155,6 +179,8 @@ fn illegal_call_sequence_is_logged_and_harmless() {
         f.rec.take()[0].message,
         "fmi2CancelStep: illegal call sequence in state StepComplete"
     );
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2Terminate(f.c), fmi2OK);
         assert_eq!(fmi2DoStep(f.c, 0.1, 0.1, fmi2True), fmi2Error);
@@ -171,6 +197,8 @@ fn unknown_vr_is_an_error_and_the_instance_stays_usable() {
     let vrs = [VR_U, 99];
     let mut v = [0.0; 2];
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 2, v.as_mut_ptr()) },
         fmi2Error
     );
@@ -178,6 +206,8 @@ fn unknown_vr_is_an_error_and_the_instance_stays_usable() {
     // A set with one bad vr changes nothing, not even the good one before it.
     let vals = [5.0, 6.0];
     assert_eq!(
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) },
         fmi2Error
     );
@@ -185,12 +215,18 @@ fn unknown_vr_is_an_error_and_the_instance_stays_usable() {
     assert_eq!(get(&f, VR_U), 0.0);
     // A Real vr is not an Integer/Boolean/String vr.
     let mut i = 0;
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2GetInteger(f.c, &VR_U, 1, &mut i) }, fmi2Error);
     expect_one(&f.rec, fmi2Error, "no Integer variable");
     let mut s: fmi2String = null();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2GetString(f.c, &VR_U, 1, &mut s) }, fmi2Error);
     expect_one(&f.rec, fmi2Error, "no String variable");
     assert_eq!(set(&f, VR_U, 2.0), fmi2OK);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 0.5, fmi2True) }, fmi2OK);
     assert!(get(&f, VR_Y) > 0.0);
 }
@@ -198,6 +234,8 @@ fn unknown_vr_is_an_error_and_the_instance_stays_usable() {
 #[test]
 fn null_arrays() {
     let f = cs();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2GetReal(f.c, null(), 0, null_mut()), fmi2OK);
         assert_eq!(fmi2SetReal(f.c, null(), 0, null()), fmi2OK);
@@ -211,6 +249,8 @@ fn null_arrays() {
     }
     assert!(f.rec.take().is_empty());
     let mut v = 0.0;
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2GetReal(f.c, null(), 1, &mut v), fmi2Error);
         expect_one(
@@ -262,6 +302,8 @@ fn instantiate_rejects_bad_arguments() {
     // Invalid fmuType.
     assert!(instantiate_with(7, &guid(), None, &rec, false).is_null());
     assert!(rec.take()[0].message.contains("invalid fmuType 7"));
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         let cb = rec.callbacks();
         let g = cstr(&guid());
@@ -322,6 +364,8 @@ fn any_resource_location_is_accepted() {
     ] {
         let c = instantiate_with(fmi2ModelExchange, &guid(), loc, &rec, true);
         assert!(!c.is_null(), "{loc:?}: {:#?}", rec.take());
+        // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+        // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
         unsafe { fmi2FreeInstance(c) };
     }
     assert!(rec.take().is_empty());
@@ -337,6 +381,8 @@ fn settability_follows_causality_and_state() {
     expect_one(&f.rec, fmi2Error, "fmi2SetReal: variable y (vr 2, causality output, variability continuous) cannot be set in state Instantiated");
     assert_eq!(set(&f, VR_DER_X, 1.0), fmi2Error);
     f.rec.take();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
         assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
@@ -357,12 +403,16 @@ fn settability_follows_causality_and_state() {
     expect_one(&f.rec, fmi2Error, "below its minimum 0");
     assert_eq!(get(&f, VR_U), 1.0);
     assert_eq!(get(&f, VR_K), 3.0);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 0.1, fmi2True) }, fmi2OK);
 }
 
 #[test]
 fn do_step_checks_time() {
     let f = cs();
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2DoStep(f.c, 0.5, 0.1, fmi2True), fmi2Error);
         expect_one(
@@ -414,6 +464,8 @@ fn do_step_checks_time() {
 fn fmu_state_get_set_and_serialize_round_trip() {
     let f = cs();
     assert_eq!(set(&f, VR_U, 1.0), fmi2OK);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(fmi2DoStep(f.c, 0.0, 0.5, fmi2True), fmi2OK);
         let x_half = get(&f, VR_X);
@@ -512,11 +564,17 @@ fn instances_are_independent_and_thread_safe() {
     let b = cs();
     assert_eq!(set(&a, VR_U, 1.0), fmi2OK);
     assert_eq!(set(&b, VR_U, -1.0), fmi2OK);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(a.c, 0.0, 1.0, fmi2True) }, fmi2OK);
     assert_eq!(get(&b, VR_X), 0.0);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(b.c, 0.0, 2.0, fmi2True) }, fmi2OK);
     assert!(get(&a, VR_X) > 0.0 && get(&b, VR_X) < 0.0);
     // An error in one does not affect the other.
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     assert_eq!(unsafe { fmi2DoStep(a.c, 5.0, 1.0, fmi2True) }, fmi2Error);
     assert!(b.rec.take().is_empty());
     assert_eq!(a.rec.take().len(), 1);
@@ -527,10 +585,12 @@ fn instances_are_independent_and_thread_safe() {
             .map(|i| {
                 s.spawn(move || {
                     let f = cs();
-                    assert_eq!(set(&f, VR_U, i as f64), fmi2OK);
+                    assert_eq!(set(&f, VR_U, f64::from(i)), fmi2OK);
                     for n in 0..1000 {
                         assert_eq!(
-                            unsafe { fmi2DoStep(f.c, n as f64 * 0.01, 0.01, fmi2True) },
+                            // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+                            // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
+                            unsafe { fmi2DoStep(f.c, f64::from(n) * 0.01, 0.01, fmi2True) },
                             fmi2OK
                         );
                     }
@@ -549,6 +609,8 @@ fn instances_are_independent_and_thread_safe() {
 #[test]
 fn model_exchange_sequence() {
     let f = new(fmi2ModelExchange);
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(
             fmi2SetupExperiment(f.c, fmi2True, 1e-6, 0.0, fmi2False, 0.0),
@@ -651,6 +713,8 @@ fn directional_derivative() {
     let known = [VR_U, VR_X];
     let dv = [1.0, 10.0];
     let mut out = [0.0; 2];
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         assert_eq!(
             fmi2GetDirectionalDerivative(
@@ -700,6 +764,8 @@ fn debug_logging_categories() {
         rec: Box::new(Recorder::new()),
     };
     // (the instance logs to `rec`, not f.rec)
+    // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
+    // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
     unsafe {
         // Unknown category: error, logged even with loggingOn = false.
         let cats = [cstr("logEvents"), cstr("noSuchCategory")];

@@ -49,6 +49,9 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance of
 /// this model type: only the 16-byte [`Tag`] at offset 0 is read to decide (a foreign or freed
 /// handle is refused without reading past it; best effort, since any pointer may be passed).
+///
+/// # Safety
+/// `c` is NULL or a pointer to at least 16 readable bytes (the master's contract).
 unsafe fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
     if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
         return None;
@@ -74,6 +77,10 @@ fn error_category(s: fmi2Status) -> LogCategory {
 /// Runs `body` on the instance behind `c` with every check of the layer: NULL component,
 /// call sequence (`allowed` mask), interface (`only`), panic catching, status conversion and
 /// logging, and the state change of `Corrupted`/`Fatal` errors.
+///
+/// # Safety
+/// `c` is NULL or an instance from [`instantiate`] for `M`, not yet freed, with no other call
+/// running on it (the module's contract).
 unsafe fn guarded<M: Model>(
     c: fmi2Component,
     func: &'static str,
@@ -165,6 +172,9 @@ fn check_len(n: usize, size: usize, what: &str) -> Result<(), ModelError> {
 }
 
 /// `p[0..n]`; NULL is fine when `n == 0`.
+///
+/// # Safety
+/// `p` is NULL or valid for reading `n` elements while the result lives.
 unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], ModelError> {
     if n == 0 {
         return Ok(&[]);
@@ -184,6 +194,9 @@ unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], 
 }
 
 /// `p[0..n]` for writing; NULL is fine when `n == 0`.
+///
+/// # Safety
+/// `p` is NULL or valid for writing `n` elements, unaliased, while the result lives.
 unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], ModelError> {
     if n == 0 {
         return Ok(&mut []);
@@ -203,6 +216,9 @@ unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
 }
 
 /// A single out-parameter.
+///
+/// # Safety
+/// `p` is NULL or points to a writable, unaliased `T` while the result lives.
 unsafe fn out_ref<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, ModelError> {
     if p.is_null() {
         return Err(ModelError::error(format!("argument {what} is NULL")));
@@ -215,6 +231,10 @@ unsafe fn out_ref<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, ModelError>
     Ok(unsafe { &mut *p })
 }
 
+/// `p` as an owned string, invalid UTF-8 replaced; `None` for NULL.
+///
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
 unsafe fn c_str_lossy(p: fmi2String) -> Option<String> {
     if p.is_null() {
         None
@@ -594,6 +614,10 @@ fn finite_output(var: Var, x: f64) -> Result<f64, ModelError> {
     }
 }
 
+/// Reads `nvr` values by value reference into `value`, each through `get`.
+///
+/// # Safety
+/// The module's contract for `c`, `vr` and `value` (each array valid for `nvr` elements).
 unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     func: &'static str,
@@ -622,6 +646,9 @@ unsafe fn get_values<M: Model, T>(
 /// Resolves and checks all value references first (so an unknown or non-settable one changes
 /// nothing), then sets them in order. A value the model rejects stops there: the earlier
 /// elements of the same call stay set.
+///
+/// # Safety
+/// The module's contract for `c`, `vr` and `value` (each array valid for `nvr` elements).
 #[allow(clippy::too_many_arguments)]
 unsafe fn set_values<M: Model, T: Copy>(
     c: fmi2Component,
@@ -886,6 +913,9 @@ fn check_state_caps<M: Model>(inst: &Instance<M>, serialize: bool) -> Result<(),
 /// The state behind `s` if it is one this instance allocated and nobody freed: decided by the
 /// instance's registry before the memory is touched, so a freed, foreign or made-up handle
 /// is refused without being read; the tag is checked as well.
+///
+/// # Safety
+/// The result must not outlive the FMI call nor alias another reference to the same state.
 unsafe fn snapshot_ref<'a, M: Model>(
     inst: &Instance<M>,
     s: fmi2FMUstate,
@@ -907,6 +937,9 @@ unsafe fn snapshot_ref<'a, M: Model>(
 }
 
 /// Frees a state taken out of the registry.
+///
+/// # Safety
+/// `p` is a live state of `M` from `store_snapshot`, already removed from the registry.
 unsafe fn drop_snapshot<M: Model>(p: *mut Snapshot<M>) {
     // SAFETY: by this function's contract `p` is a live state from `Box::into_raw` in
     // `store_snapshot`, already taken out of the registry, so it is freed once.
@@ -918,6 +951,9 @@ unsafe fn drop_snapshot<M: Model>(p: *mut Snapshot<M>) {
 
 /// Stores `snap` in `*slot`: overwrites the state `*slot` points to, or allocates a new one
 /// (registered with the instance).
+///
+/// # Safety
+/// As for [`snapshot_ref`]: `*slot` is NULL or checked against the registry before use.
 unsafe fn store_snapshot<M: Model>(
     inst: &mut Instance<M>,
     slot: &mut fmi2FMUstate,

@@ -49,6 +49,10 @@ extern "C" {
     );
 }
 
+/// `p` as an owned string, `<NULL>` for NULL.
+///
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
 unsafe fn lossy(p: *const c_char) -> String {
     if p.is_null() {
         "<NULL>".into()

@@ -274,7 +274,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi2String,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `categories` is NULL or valid for reading `n_categories` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `categories` is NULL or valid for reading
+        // `n_categories` elements; `in_slice` refuses NULL and misalignment before reading.
         let names = unsafe { in_slice(categories, n_categories, "categories") }?;
         let mut cats = Vec::with_capacity(names.len());
         let mut unknown = Vec::new();
@@ -387,7 +388,8 @@ pub unsafe fn instantiate<M: Model>(
             }
             other => return Err(format!("invalid fmuType {other}")),
         };
-        // SAFETY: by the caller's FMI 2.0 contract `fmu_resource_location` is NULL or a NUL-terminated string.
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_resource_location` is NULL or a
+        // NUL-terminated string.
         let resource_location = unsafe { c_str_lossy(fmu_resource_location) };
         let info = InstanceInfo {
             instance_name: name.clone(),
@@ -628,9 +630,11 @@ unsafe fn get_values<M: Model, T>(
     mut get: impl FnMut(&mut Instance<M>, Var) -> Result<T, ModelError>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr`
+        // elements; `in_slice` refuses NULL and misalignment before reading.
         let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr`
+        // elements; `out_slice` refuses NULL and misalignment before writing.
         let out = unsafe { out_slice(value, nvr, "value") }?;
         for (v, o) in vrs.iter().zip(out.iter_mut()) {
             let var = inst.data.lookup(base, *v)?;
@@ -661,9 +665,11 @@ unsafe fn set_values<M: Model, T: Copy>(
     mut set: impl FnMut(&mut M, Var, T) -> Result<(), ModelError>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr`
+        // elements; `in_slice` refuses NULL and misalignment before reading.
         let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr`
+        // elements; `in_slice` refuses NULL and misalignment before reading.
         let vals = unsafe { in_slice(value, nvr, "value") }?;
         let state = inst.ls.state;
         let mut vars = Vec::with_capacity(vrs.len());
@@ -764,9 +770,11 @@ pub unsafe fn get_string<M: Model>(
     value: *mut fmi2String,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `vr` is NULL or valid for reading `nvr`
+        // elements; `in_slice` refuses NULL and misalignment before reading.
         let vrs = unsafe { in_slice(vr, nvr, "vr") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for writing `nvr`
+        // elements; `out_slice` refuses NULL and misalignment before writing.
         let out = unsafe { out_slice(value, nvr, "value") }?;
         let mut strings = Vec::with_capacity(vrs.len());
         for v in vrs {
@@ -860,7 +868,8 @@ pub unsafe fn set_string<M: Model>(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr` elements; `in_slice` refuses NULL and misalignment before reading.
+    // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or valid for reading `nvr` elements;
+    // `in_slice` refuses NULL and misalignment before reading.
     if let Ok(vals) = unsafe { in_slice(value, nvr, "value") } {
         if let Some(i) = vals.iter().position(|p| p.is_null()) {
             let body = |_: &mut Instance<M>| -> ModelResult {
@@ -964,7 +973,8 @@ unsafe fn store_snapshot<M: Model>(
         inst.states.insert(p as usize);
         *slot = p as fmi2FMUstate;
     } else {
-        // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's registry of live states.
+        // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's
+        // registry of live states.
         *unsafe { snapshot_ref::<M>(inst, *slot) }? = snap;
     }
     Ok(())
@@ -978,7 +988,8 @@ pub unsafe fn get_fmu_state<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, false)?;
-        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable
+        // value; `out_ref` refuses NULL and misalignment.
         let slot = unsafe { out_ref(fmu_state, "FMUstate") }?;
         let snap = Snapshot {
             tag: Tag::snapshot::<M>(),
@@ -986,7 +997,8 @@ pub unsafe fn get_fmu_state<M: Model>(
             fmu_type: inst.fmu_type(),
             model: inst.model.clone(),
         };
-        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s registry check.
+        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s
+        // registry check.
         unsafe { store_snapshot(inst, slot, snap) }?;
         Ok(Status::Ok)
     };
@@ -999,7 +1011,8 @@ pub unsafe fn get_fmu_state<M: Model>(
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, fmu_state: fmi2FMUstate) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, false)?;
-        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's
+        // registry of live states.
         let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
         if snap.fmu_type != inst.fmu_type() {
             return Err(ModelError::error(
@@ -1161,9 +1174,11 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, true)?;
-        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's
+        // registry of live states.
         let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
-        // SAFETY: by the caller's FMI 2.0 contract `size` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `size` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         let out = unsafe { out_ref(size, "size") }?;
         *out = serialize_snapshot(inst.data.guid_hash, snap).len();
         Ok(Status::Ok)
@@ -1182,7 +1197,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, true)?;
-        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's registry of live states.
+        // SAFETY: `snapshot_ref` dereferences `fmu_state` only after finding it in this instance's
+        // registry of live states.
         let snap = unsafe { snapshot_ref::<M>(inst, fmu_state) }?;
         let bytes = serialize_snapshot(inst.data.guid_hash, snap);
         if size < bytes.len() {
@@ -1214,16 +1230,20 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_state_caps(inst, true)?;
-        // SAFETY: by the caller's FMI 2.0 contract `serialized_state as *const u8` is NULL or valid for reading `size` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `serialized_state as *const u8` is NULL or valid
+        // for reading `size` elements; `in_slice` refuses NULL and misalignment before reading.
         let bytes = unsafe { in_slice(serialized_state as *const u8, size, "serializedState") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `fmu_state` is NULL or points to a writable
+        // value; `out_ref` refuses NULL and misalignment.
         let slot = unsafe { out_ref(fmu_state, "FMUstate") }?;
         if !slot.is_null() {
-            // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's registry of live states.
+            // SAFETY: `snapshot_ref` dereferences `*slot` only after finding it in this instance's
+            // registry of live states.
             unsafe { snapshot_ref::<M>(inst, *slot) }?;
         }
         let snap = deserialize_snapshot(inst, bytes)?;
-        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s registry check.
+        // SAFETY: `store_snapshot` dereferences a non-NULL `*slot` only through `snapshot_ref`'s
+        // registry check.
         unsafe { store_snapshot(inst, slot, snap) }?;
         Ok(Status::Ok)
     };
@@ -1249,13 +1269,17 @@ pub unsafe fn get_directional_derivative<M: Model>(
                 "not supported (providesDirectionalDerivative = false)",
             ));
         }
-        // SAFETY: by the caller's FMI 2.0 contract `v_unknown_ref` is NULL or valid for reading `n_unknown` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `v_unknown_ref` is NULL or valid for reading
+        // `n_unknown` elements; `in_slice` refuses NULL and misalignment before reading.
         let u = unsafe { in_slice(v_unknown_ref, n_unknown, "vUnknown_ref") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `v_known_ref` is NULL or valid for reading `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `v_known_ref` is NULL or valid for reading
+        // `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
         let k = unsafe { in_slice(v_known_ref, n_known, "vKnown_ref") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `dv_known` is NULL or valid for reading `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `dv_known` is NULL or valid for reading
+        // `n_known` elements; `in_slice` refuses NULL and misalignment before reading.
         let dk = unsafe { in_slice(dv_known, n_known, "dvKnown") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `dv_unknown` is NULL or valid for writing `n_unknown` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `dv_unknown` is NULL or valid for writing
+        // `n_unknown` elements; `out_slice` refuses NULL and misalignment before writing.
         let du = unsafe { out_slice(dv_unknown, n_unknown, "dvUnknown") }?;
         let uv = u
             .iter()
@@ -1305,7 +1329,8 @@ pub unsafe fn new_discrete_states<M: Model>(
     event_info: *mut fmi2EventInfo,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `event_info` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `event_info` is NULL or points to a writable
+        // value; `out_ref` refuses NULL and misalignment.
         let out = unsafe { out_ref(event_info, "eventInfo") }?;
         let e = inst
             .model
@@ -1361,9 +1386,11 @@ pub unsafe fn completed_integrator_step<M: Model>(
     terminate_simulation: *mut fmi2Boolean,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `enter_event_mode` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `enter_event_mode` is NULL or points to a
+        // writable value; `out_ref` refuses NULL and misalignment.
         let ev = unsafe { out_ref(enter_event_mode, "enterEventMode") }?;
-        // SAFETY: by the caller's FMI 2.0 contract `terminate_simulation` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `terminate_simulation` is NULL or points to a
+        // writable value; `out_ref` refuses NULL and misalignment.
         let term = unsafe { out_ref(terminate_simulation, "terminateSimulation") }?;
         let (e, t) = inst
             .model
@@ -1416,7 +1443,8 @@ pub unsafe fn set_continuous_states<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(nx, inst.model.n_states(), "nx")?;
-        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for reading `nx` elements; `in_slice` refuses NULL and misalignment before reading.
+        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for reading `nx` elements;
+        // `in_slice` refuses NULL and misalignment before reading.
         let x = unsafe { in_slice(x, nx, "x") }?;
         inst.model.set_states(x)?;
         Ok(Status::Ok)
@@ -1442,7 +1470,8 @@ pub unsafe fn get_derivatives<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(nx, inst.model.n_states(), "nx")?;
-        // SAFETY: by the caller's FMI 2.0 contract `derivatives` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `derivatives` is NULL or valid for writing `nx`
+        // elements; `out_slice` refuses NULL and misalignment before writing.
         let dx = unsafe { out_slice(derivatives, nx, "derivatives") }?;
         inst.model.derivatives(dx)?;
         if let Some(i) = dx.iter().position(|d| !d.is_finite()) {
@@ -1466,7 +1495,8 @@ pub unsafe fn get_event_indicators<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(ni, inst.model.n_event_indicators(), "ni")?;
-        // SAFETY: by the caller's FMI 2.0 contract `event_indicators` is NULL or valid for writing `ni` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `event_indicators` is NULL or valid for writing
+        // `ni` elements; `out_slice` refuses NULL and misalignment before writing.
         let z = unsafe { out_slice(event_indicators, ni, "eventIndicators") }?;
         inst.model.event_indicators(z)?;
         Ok(Status::Ok)
@@ -1492,7 +1522,8 @@ pub unsafe fn get_continuous_states<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(nx, inst.model.n_states(), "nx")?;
-        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `x` is NULL or valid for writing `nx` elements;
+        // `out_slice` refuses NULL and misalignment before writing.
         let x = unsafe { out_slice(x, nx, "x") }?;
         inst.model.get_states(x);
         Ok(Status::Ok)
@@ -1518,7 +1549,8 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
         check_n(nx, inst.model.n_states(), "nx")?;
-        // SAFETY: by the caller's FMI 2.0 contract `x_nominal` is NULL or valid for writing `nx` elements; `out_slice` refuses NULL and misalignment before writing.
+        // SAFETY: by the caller's FMI 2.0 contract `x_nominal` is NULL or valid for writing `nx`
+        // elements; `out_slice` refuses NULL and misalignment before writing.
         let x = unsafe { out_slice(x_nominal, nx, "x_nominal") }?;
         inst.model.nominals(x);
         Ok(Status::Ok)
@@ -1708,7 +1740,8 @@ pub unsafe fn get_status<M: Model>(
     value: *mut fmi2Status,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not available (no asynchronous steps)",
@@ -1727,7 +1760,8 @@ pub unsafe fn get_real_status<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         let out = unsafe { out_ref(value, "value") }?;
         if s == fmi2LastSuccessfulTime {
             *out = inst.ls.last_successful_time;
@@ -1751,7 +1785,8 @@ pub unsafe fn get_integer_status<M: Model>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not an Integer status",
@@ -1771,7 +1806,8 @@ pub unsafe fn get_boolean_status<M: Model>(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         let out = unsafe { out_ref(value, "value") }?;
         if s == fmi2Terminated {
             *out = fmi2Boolean::from(matches!(
@@ -1798,7 +1834,8 @@ pub unsafe fn get_string_status<M: Model>(
     value: *mut fmi2String,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| -> ModelResult {
-        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value; `out_ref` refuses NULL and misalignment.
+        // SAFETY: by the caller's FMI 2.0 contract `value` is NULL or points to a writable value;
+        // `out_ref` refuses NULL and misalignment.
         unsafe { out_ref(value, "value") }?;
         Err(ModelError::discard(format!(
             "{} is not available (no asynchronous steps)",

@@ -124,7 +124,8 @@ fn cs_matches_exact_solution() {
     for i in 0..100 {
         assert_eq!(
             // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
-            // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
+            // pointers NULL or to locals that outlive the call (bad values are what the layer
+            // checks).
             unsafe { fmi2DoStep(f.c, f64::from(i) * h, h, fmi2True) },
             fmi2OK
         );
@@ -588,8 +589,10 @@ fn instances_are_independent_and_thread_safe() {
                     assert_eq!(set(&f, VR_U, f64::from(i)), fmi2OK);
                     for n in 0..1000 {
                         assert_eq!(
-                            // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`: instances made here,
-                            // pointers NULL or to locals that outlive the call (bad values are what the layer checks).
+                            // SAFETY: test master keeping the FMI 2.0 contract of `fmi2::api`:
+                            // instances made here,
+                            // pointers NULL or to locals that outlive the call (bad values are what
+                            // the layer checks).
                             unsafe { fmi2DoStep(f.c, f64::from(n) * 0.01, 0.01, fmi2True) },
                             fmi2OK
                         );

@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             cl.sim.time(), y.position[0], y.position[1], y.position[2], y.euler[0], y.euler[1],
             y.euler[2], y.nu_r[0], y.nu_r[2], y.nu_r[3], y.nu_r[4], y.nu_r[5], c.n_rpm,
             c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2, cl.guided.ap.theta_ref(), wet,
-            cl.guided.phase as u8, s.complete as u8
+            cl.guided.phase as u8, u8::from(s.complete)
         );
         if s.complete && after.is_none() {
             after = Some(cl.sim.time());

@@ -8,7 +8,7 @@ fn deterministic_current_follows_the_analytic_exponential() {
     let mut c = OceanCurrent::new(params.clone()).unwrap();
     for k in 1..=1000 {
         c.advance(0.01);
-        let t = k as f64 * 0.01;
+        let t = f64::from(k) * 0.01;
         let exact = 0.25 + (0.5 - 0.25) * (-t).exp();
         assert!(
             (c.speed() - exact).abs() <= 1e-12,
@@ -53,10 +53,10 @@ fn stochastic_current_has_the_stationary_mean_and_variance() {
             c.speed()
         })
         .collect();
-    let m = samples.iter().sum::<f64>() / n as f64;
-    let v = samples.iter().map(|s| (s - m).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let se_mean = (var / n as f64).sqrt();
-    let se_var = var * (2.0 / (n - 1) as f64).sqrt();
+    let m = samples.iter().sum::<f64>() / f64::from(n);
+    let v = samples.iter().map(|s| (s - m).powi(2)).sum::<f64>() / f64::from(n - 1);
+    let se_mean = (var / f64::from(n)).sqrt();
+    let se_var = var * (2.0 / f64::from(n - 1)).sqrt();
     assert!(
         (m - mean).abs() <= 3.0 * se_mean,
         "mean {m} vs {mean} (se {se_mean})"

@@ -46,10 +46,10 @@ fn segment(r: f64, d: f64) -> f64 {
 /// library's 56 stations).
 fn submerged(z: f64, theta: f64) -> (f64, f64) {
     let n = 40_000;
-    let h = myring::LENGTH / n as f64;
+    let h = myring::LENGTH / f64::from(n);
     let (mut v, mut mx) = (0.0, 0.0);
     for k in 0..n {
-        let s = (k as f64 + 0.5) * h;
+        let s = (f64::from(k) + 0.5) * h;
         let x = myring::CB_FROM_NOSE - s;
         // Depth of the section centre: z - x sin(theta); in-section gradient cos(theta).
         let d = (z - x * theta.sin()) / theta.cos();
@@ -147,8 +147,8 @@ fn released_at_the_surface_it_floats_at_the_archimedes_draft() {
         sim.advance(0.01).unwrap();
         let s = *sim.state();
         let (phi, th, _) = euler(&s);
-        z += s[2] / n as f64;
-        theta += th / n as f64;
+        z += s[2] / f64::from(n);
+        theta += th / f64::from(n);
         phi_max = phi_max.max(phi.abs());
         speed_max = speed_max.max(s.fixed_rows::<6>(7).norm());
     }
@@ -440,12 +440,12 @@ fn a_deep_start_is_the_old_surface_free_run_shifted_in_depth() {
 /// moment (2/3 h^3 about the centre, h the half chord at the cut).
 fn submerged_centroid(z: f64, theta: f64) -> (f64, f64, f64) {
     let n = 8_000;
-    let h = myring::LENGTH / n as f64;
+    let h = myring::LENGTH / f64::from(n);
     let full = submerged(1.0, 0.0);
     let x_full = full.1 / full.0;
     let (mut v, mut mx, mut mz) = (0.0, 0.0, 0.0);
     for k in 0..n {
-        let s = (k as f64 + 0.5) * h;
+        let s = (f64::from(k) + 0.5) * h;
         let x = myring::CB_FROM_NOSE - s;
         let r = myring::radius(s);
         let d = (z - x * theta.sin()) / theta.cos();

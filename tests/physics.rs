@@ -35,7 +35,7 @@ fn vehicle_at_rest_is_carried_along_by_the_current_by_the_quadratic_drag_law() {
     let mut sim = Simulator::new(plant, current, rk4(0.01), initial.to_state(), 0.0).unwrap();
     for second in 1..=2000 {
         sim.advance(1.0).unwrap();
-        let t = second as f64;
+        let t = f64::from(second);
         let ground = sim.outputs().velocity_ground[0];
         if second <= 100 {
             let u_r = u_r0 / (1.0 + k * u_r0.abs() * t);

@@ -150,8 +150,8 @@ fn fin_roll_damping_follows_strip_theory() {
     let n = 100_000;
     let sum: f64 = (0..n)
         .map(|k| {
-            let r = r0 + (k as f64 + 0.5) * b / n as f64;
-            -4.0 * (l / b) * r * r * (b / n as f64)
+            let r = r0 + (f64::from(k) + 0.5) * b / f64::from(n);
+            -4.0 * (l / b) * r * r * (b / f64::from(n))
         })
         .sum();
     assert!((fin_roll_damping(l, r0, b) - sum).abs() < 1e-9);

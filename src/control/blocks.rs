@@ -254,7 +254,7 @@ mod tests {
     #[test]
     fn wrap_is_in_range() {
         for k in -20..20 {
-            let a = k as f64 * 0.77;
+            let a = f64::from(k) * 0.77;
             let w = wrap_pi(a);
             assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI);
             assert!(
@@ -269,7 +269,7 @@ mod tests {
         let mut d = FilteredDerivative::new(0.05, false);
         let mut y = 0.0;
         for k in 0..200 {
-            y = d.step(0.3 * k as f64 * 0.01, 0.01);
+            y = d.step(0.3 * f64::from(k) * 0.01, 0.01);
         }
         assert!((y - 0.3).abs() < 1e-9, "{y}");
     }

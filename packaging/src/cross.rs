@@ -42,14 +42,17 @@ const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"
 /// keep default visibility whatever the compiler is told. zig's linker, used before, ignores
 /// that list.
 const LLD_PACKAGE: &str = "lld";
-/// The rustc flags of every crate of the darwin64 build, std's included: Rust-level symbols
-/// are compiled hidden, so the symbol table holds no more than the export list lets out.
-const DARWIN_RUSTFLAGS: &str = "-Zdefault-visibility=hidden";
-/// The link arguments of each darwin64 cdylib (after `cargo rustc --`, so they do not change
-/// the dependencies' fingerprints). `-dead_strip_dylibs`: the libc crate links libiconv on
-/// every Apple target; nothing calls it, so the linker drops it from the load commands: only
-/// libSystem stays.
-const DARWIN_LINK_ARGS: [&str; 2] = ["-Clinker-flavor=ld64.lld", "-Clink-arg=-dead_strip_dylibs"];
+/// The rustc flags of every crate of the darwin64 build, std's included. In RUSTFLAGS, not
+/// after `cargo rustc --`, because an FMU crate that another one links (AUVPlant inside
+/// AUVMission) is also linked as a cdylib when built as a dependency, and that link must not
+/// fall back to the default `cc`:
+/// - `-Zdefault-visibility=hidden`: Rust-level symbols are compiled hidden, so the symbol table
+///   holds no more than the export list lets out;
+/// - `-Clinker-flavor=ld64.lld` (with the linker set per target, [`darwin_linker_env`]);
+/// - `-dead_strip_dylibs`: the libc crate links libiconv on every Apple target; nothing calls
+///   it, so the linker drops it from the load commands: only libSystem stays.
+const DARWIN_RUSTFLAGS: &str =
+    "-Zdefault-visibility=hidden -Clinker-flavor=ld64.lld -Clink-arg=-dead_strip_dylibs";
 /// The libraries Rust's std and libc crate ask for on Apple targets; all are libSystem.
 const DARWIN_LIBS: [&str; 4] = ["System", "c", "m", "iconv"];
 /// The standard library crates built from source: std and the unwinding panic runtime, so
@@ -211,7 +214,7 @@ pub fn build_darwin64(
         .map_err(|e| format!("creating {}: {e}", universal.display()))?;
     println!(
         "darwin64 build: {CARGO} rustc --release {BUILD_STD} --target {{{}}} per FMU crate, \
-         RUSTFLAGS={DARWIN_RUSTFLAGS:?}, linker {} with {DARWIN_LINK_ARGS:?}, SDKROOT {}, then llvm-lipo",
+         RUSTFLAGS={DARWIN_RUSTFLAGS:?}, linker {}, SDKROOT {}, then llvm-lipo",
         DARWIN_TARGETS.join(","),
         ld64.display(),
         sdk.display()
@@ -229,6 +232,7 @@ pub fn build_darwin64(
                 // (the encoded form would take precedence over RUSTFLAGS)
                 .env_remove("CARGO_ENCODED_RUSTFLAGS")
                 .env("RUSTFLAGS", DARWIN_RUSTFLAGS)
+                .env(darwin_linker_env(triple), &ld64)
                 .args([
                     "rustc",
                     "--release",
@@ -242,8 +246,6 @@ pub fn build_darwin64(
                 ])
                 .arg(f.package)
                 .arg("--")
-                .arg(format!("-Clinker={}", ld64.display()))
-                .args(DARWIN_LINK_ARGS)
                 .args([
                     "-Clink-arg=-install_name".to_string(),
                     format!("-Clink-arg={}", darwin_install_name(identifier)),
@@ -264,6 +266,14 @@ pub fn build_darwin64(
         )?;
     }
     Ok(universal)
+}
+
+/// Cargo's variable for the linker of `triple` (`CARGO_TARGET_X86_64_APPLE_DARWIN_LINKER`).
+fn darwin_linker_env(triple: &str) -> String {
+    format!(
+        "CARGO_TARGET_{}_LINKER",
+        triple.to_uppercase().replace('-', "_")
+    )
 }
 
 /// A minimal macOS "SDK" for the linker, `target/cross/darwin-sdk/usr/lib/lib{System,c,m,iconv}.tbd`:

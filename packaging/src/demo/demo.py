@@ -65,21 +65,28 @@ def vehicle_plot(res, prefix, title, out, fin_prefix=None):
 
 def plant(path, md, out):
     e = experiment(md)
-    res = simulate_fmu(path, output=VEHICLE + ["speed"])
-    me = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", output=["z", "speed"])
+    # The default start: floating at rest at the surface (start_floating), inputs at their
+    # start values (propeller stopped, fins 0): it must stay afloat, never above the sea.
+    rest = simulate_fmu(path, output=["z", "theta", "immersed_fraction", "surfaced"])
+    # The 4 kn level-flight trim at depth (z0 set: start_floating gives way to the trim).
+    deep = {"z0": 30.0}
+    res = simulate_fmu(path, start_values=deep, output=VEHICLE + ["speed"])
+    me = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", start_values=deep,
+                      output=["z", "speed"])
     t, z, speed, theta = res["time"], res["z"], res["speed"], np.degrees(res["theta"])
     k = int(np.argmin(theta))
-    vehicle_plot(res, "", f"AUVPlant default experiment: {e.stopTime:g} s from the 4 kn trim, "
+    vehicle_plot(res, "", f"AUVPlant: {e.stopTime:g} s from the 4 kn trim at 30 m (z0 = 30), "
                  "inputs at their start values (propeller stopped, fins 0)", out)
     # The same start with the trim.* outputs fed to the inputs: level flight, until the
     # open-loop instability (model note 8) takes over.
-    trim = simulate_fmu(path, stop_time=0.0, output=["trim.n_prop", "trim.delta_s", "trim.delta_r"])
+    trim = simulate_fmu(path, stop_time=0.0, start_values=deep,
+                        output=["trim.n_prop", "trim.delta_s", "trim.delta_r"])
     n, ds, dr = (float(trim[c][0]) for c in ("trim.n_prop", "trim.delta_s", "trim.delta_r"))
     held = np.array([(0.0, n, ds, ds, dr, dr, 0, 0, 0), (60.0, n, ds, ds, dr, dr, 0, 0, 0)],
                     dtype=[(c, float) for c in ("time", "n_prop", "delta_s1", "delta_s2",
                                                 "delta_r1", "delta_r2", "current_north",
                                                 "current_east", "current_down")])
-    h = simulate_fmu(path, stop_time=60.0, input=held, output=["theta", "u_r"])
+    h = simulate_fmu(path, stop_time=60.0, start_values=deep, input=held, output=["theta", "u_r"])
     off = np.abs(h["theta"] - h["theta"][0]) > np.radians(1.0)
     departs = h["time"][np.argmax(off)] if off.any() else None
     held_text = (f"with the trim.* outputs fed to its inputs ({n:.0f} rpm, stern planes "
@@ -87,13 +94,17 @@ def plant(path, md, out):
                  "then departs too" if departs is not None else
                  "with the trim.* outputs fed to its inputs it holds level flight for 60 s")
     return (f"AUVPlant (default experiment, Co-Simulation, {e.stopTime:g} s, step {e.stepSize:g} s): "
-            f"released at the 4 kn level-flight trim with its inputs at their start values "
-            f"(propeller stopped, fins at 0), the uncontrolled vehicle departs: it pitches nose "
-            f"down to {theta[k]:.0f} deg at t = {t[k]:.1f} s, its speed through the water falls "
-            f"from {speed[0]:.2f} to {speed[-1]:.2f} m/s and it ends {z[-1]:.2f} m deep, "
-            f"{res['x'][-1]:.1f} m north. That is the open-loop instability of the model (model "
-            f"note 8): {held_text}. Model Exchange with CVode ends {abs(me['z'][-1] - z[-1]):.1e} m "
-            f"from the Co-Simulation depth. Connect AUVAutopilot for controlled runs.")
+            f"it starts floating at rest at the surface and, with its inputs at their start values "
+            f"(propeller stopped, fins at 0), stays afloat: centre of buoyancy between "
+            f"{rest['z'].min():.4f} and {rest['z'].max():.4f} m deep, pitch "
+            f"{np.degrees(rest['theta'][-1]):.2f} deg, {100 * rest['immersed_fraction'][-1]:.1f} % of "
+            f"the hull immersed. Started at the 4 kn level-flight trim at 30 m instead (z0 = 30) with "
+            f"the same inputs, the uncontrolled vehicle departs: it pitches to {theta[k]:.0f} deg at "
+            f"t = {t[k]:.1f} s, its speed through the water falls from {speed[0]:.2f} to "
+            f"{speed[-1]:.2f} m/s and it ends {z[-1]:.2f} m deep, {res['x'][-1]:.1f} m north. That is "
+            f"the open-loop instability of the model (model note 8): {held_text}. Model Exchange "
+            f"with CVode ends {abs(me['z'][-1] - z[-1]):.1e} m from the Co-Simulation depth. Connect "
+            f"AUVAutopilot for controlled runs.")
 
 
 def autopilot(path, md, out, ssp):

@@ -15,6 +15,11 @@
 /// the macro also declares the per-type [`TypeCache`](crate::TypeCache) (GUID, value-reference
 /// index) that `fmi2Instantiate` fills on first use.
 #[macro_export]
+///
+/// The C symbol names (`#[no_mangle]`) and the unload hooks are emitted only when the crate
+/// that invokes the macro has its feature `export` on; with it off (an FMU crate's feature
+/// `rust-api`) the same functions are plain Rust items, so one program can link several FMU
+/// crates and call each one's functions by path (the fuzz targets do) without clashing symbols.
 macro_rules! export_fmi2 {
     ($model:ty) => {
         #[doc(hidden)]
@@ -41,7 +46,10 @@ macro_rules! export_fmi2 {
 
             /// Runs when the library is unloaded (dlclose) or the process exits: frees what
             /// the first fmi2Instantiate of this load built (see `fmi2::api::unload`).
-            #[cfg(any(target_os = "linux", target_os = "android", target_os = "freebsd"))]
+            #[cfg(all(
+                feature = "export",
+                any(target_os = "linux", target_os = "android", target_os = "freebsd")
+            ))]
             #[used]
             #[unsafe(link_section = ".fini_array")]
             static __FMI2_UNLOAD: unsafe extern "C" fn() = {
@@ -57,7 +65,7 @@ macro_rules! export_fmi2 {
             /// image's `.CRT$XL*` array with DLL_PROCESS_DETACH = 0 at FreeLibrary and at
             /// process exit; Rust's std registers its own there too). No DllMain, so the DLL
             /// still exports only the fmi2 functions.
-            #[cfg(windows)]
+            #[cfg(all(feature = "export", windows))]
             #[used]
             #[unsafe(link_section = ".CRT$XLY")]
             static __FMI2_UNLOAD_WIN: unsafe extern "system" fn(
@@ -81,15 +89,15 @@ macro_rules! export_fmi2 {
             };
 
             // ---- common functions ----
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
                 api::get_types_platform()
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
                 api::get_version()
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetDebugLogging(
                 c: fmi2Component,
                 loggingOn: fmi2Boolean,
@@ -99,7 +107,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_debug_logging::<__M>(c, loggingOn, nCategories, categories) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2Instantiate(
                 instanceName: fmi2String,
                 fmuType: fmi2Type,
@@ -123,12 +131,12 @@ macro_rules! export_fmi2 {
                     )
                 }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::free_instance::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetupExperiment(
                 c: fmi2Component,
                 toleranceDefined: fmi2Boolean,
@@ -149,27 +157,27 @@ macro_rules! export_fmi2 {
                     )
                 }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::enter_initialization_mode::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::exit_initialization_mode::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::terminate::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::reset::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetReal(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -179,7 +187,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_real::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetInteger(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -189,7 +197,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_integer::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetBoolean(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -199,7 +207,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_boolean::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetString(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -209,7 +217,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_string::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetReal(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -219,7 +227,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_real::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetInteger(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -229,7 +237,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_integer::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetBoolean(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -239,7 +247,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_boolean::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetString(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -249,7 +257,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_string::<__M>(c, vr, nvr, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetFMUstate(
                 c: fmi2Component,
                 FMUstate: *mut fmi2FMUstate,
@@ -257,7 +265,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_fmu_state::<__M>(c, FMUstate) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: fmi2Component,
                 FMUstate: fmi2FMUstate,
@@ -265,7 +273,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_fmu_state::<__M>(c, FMUstate) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: fmi2Component,
                 FMUstate: *mut fmi2FMUstate,
@@ -273,7 +281,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::free_fmu_state::<__M>(c, FMUstate) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
                 c: fmi2Component,
                 FMUstate: fmi2FMUstate,
@@ -282,7 +290,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::serialized_fmu_state_size::<__M>(c, FMUstate, size) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 c: fmi2Component,
                 FMUstate: fmi2FMUstate,
@@ -292,7 +300,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::serialize_fmu_state::<__M>(c, FMUstate, serializedState, size) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 c: fmi2Component,
                 serializedState: *const fmi2Byte,
@@ -302,7 +310,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::deserialize_fmu_state::<__M>(c, serializedState, size, FMUstate) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
                 vUnknown_ref: *const fmi2ValueReference,
@@ -327,12 +335,12 @@ macro_rules! export_fmi2 {
             }
 
             // ---- Model Exchange ----
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::enter_event_mode::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: fmi2Component,
                 fmi2eventInfo: *mut fmi2EventInfo,
@@ -340,12 +348,12 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::new_discrete_states::<__M>(c, fmi2eventInfo) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::enter_continuous_time_mode::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: fmi2Component,
                 noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
@@ -362,12 +370,12 @@ macro_rules! export_fmi2 {
                     )
                 }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_time::<__M>(c, time) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
                 c: fmi2Component,
                 x: *const fmi2Real,
@@ -376,7 +384,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_continuous_states::<__M>(c, x, nx) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetDerivatives(
                 c: fmi2Component,
                 derivatives: *mut fmi2Real,
@@ -385,7 +393,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_derivatives::<__M>(c, derivatives, nx) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
                 c: fmi2Component,
                 eventIndicators: *mut fmi2Real,
@@ -394,7 +402,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_event_indicators::<__M>(c, eventIndicators, ni) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
                 c: fmi2Component,
                 x: *mut fmi2Real,
@@ -403,7 +411,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_continuous_states::<__M>(c, x, nx) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
                 c: fmi2Component,
                 x_nominal: *mut fmi2Real,
@@ -414,7 +422,7 @@ macro_rules! export_fmi2 {
             }
 
             // ---- Co-Simulation ----
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -425,7 +433,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::set_real_input_derivatives::<__M>(c, vr, nvr, order, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -436,7 +444,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_real_output_derivatives::<__M>(c, vr, nvr, order, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2DoStep(
                 c: fmi2Component,
                 currentCommunicationPoint: fmi2Real,
@@ -453,12 +461,12 @@ macro_rules! export_fmi2 {
                     )
                 }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::cancel_step::<__M>(c) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetStatus(
                 c: fmi2Component,
                 s: fmi2StatusKind,
@@ -467,7 +475,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_status::<__M>(c, s, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetRealStatus(
                 c: fmi2Component,
                 s: fmi2StatusKind,
@@ -476,7 +484,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_real_status::<__M>(c, s, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetIntegerStatus(
                 c: fmi2Component,
                 s: fmi2StatusKind,
@@ -485,7 +493,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_integer_status::<__M>(c, s, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
                 c: fmi2Component,
                 s: fmi2StatusKind,
@@ -494,7 +502,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: forwarded unchanged: the master's FMI 2.0 contract is `api`'s.
                 unsafe { api::get_boolean_status::<__M>(c, s, value) }
             }
-            #[no_mangle]
+            #[cfg_attr(feature = "export", no_mangle)]
             pub unsafe extern "C" fn fmi2GetStringStatus(
                 c: fmi2Component,
                 s: fmi2StatusKind,

@@ -429,7 +429,7 @@ impl MissionRun {
 
 // The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
 // that the packager and tests can link this crate as a plain rlib.
-#[cfg(feature = "export")]
+#[cfg(any(feature = "export", feature = "rust-api"))]
 fmi2::export_fmi2!(MissionModel);
 
 #[cfg(test)]

@@ -614,7 +614,7 @@ impl Model for PlantModel {
 
 // The C symbols only in the packaged library (`cargo xtask dist` turns the feature on), so
 // that other crates (AUVMission, the packager, tests) can link this one as a plain rlib.
-#[cfg(feature = "export")]
+#[cfg(any(feature = "export", feature = "rust-api"))]
 fmi2::export_fmi2!(PlantModel);
 
 #[cfg(test)]

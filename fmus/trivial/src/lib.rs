@@ -169,5 +169,5 @@ impl Model for TrivialModel {
 
 // The C symbols only in the packaged library and the FMI layer's tests (feature `export`), so
 // that the packager can link this crate as a plain rlib.
-#[cfg(feature = "export")]
+#[cfg(any(feature = "export", feature = "rust-api"))]
 fmi2::export_fmi2!(TrivialModel);

@@ -3,7 +3,7 @@
 - linux64 and win64 run the same sessions of the portable C master `platforms/fmi_master.c`
   (built with gcc, and with MinGW-w64 for Wine): Co-Simulation of every FMU, Model Exchange
   where offered, FMU state get/set and serialise/deserialise replays, part of the bad-input
-  list. The printed results must agree to 1e-12 (relative, floor 1e-12 absolute; 1e-11 for
+  list. The printed results must agree to 1e-12 (relative, floor 1e-12 absolute; 1e-9 for
   AUVPlant's default start at the surface, see SURFACE_REL_TOL): not bit for
   bit, because the two binaries call different math libraries (glibc's libm on Linux, the
   MinGW CRT and Rust's own on Windows), whose sin/cos/exp may differ in the last bit. Error
@@ -42,9 +42,10 @@ PLATFORM_FILES = {"linux64": "so", "win64": "dll", "darwin64": "dylib"}
 REL_TOL = 1e-12
 # AUVPlant's default start floats at the surface (issue 11): every step then evaluates the
 # hull's immersion per station (acos, sqrt of libm), and last-bit differences between glibc and
-# the MinGW CRT grow over the 100-step session to 1.3e-12 relative (measured: 1.2059627845819247
-# on linux64 vs 1.2059627845834477 on win64). Sessions away from the surface keep REL_TOL.
-SURFACE_REL_TOL = 1e-11
+# the MinGW CRT grow along the session (the float's slow oscillations amplify them): measured
+# 1.3e-12 relative after 1 s, 1.9e-11 after 2 s, 1.9e-10 worst over the whole session (16 500
+# numbers, 4 562 bit-identical). Sessions away from the surface keep REL_TOL.
+SURFACE_REL_TOL = 1e-9
 SURFACE_STARTS = {"AUVPlant"}
 # What a Rust cdylib for x86_64-pc-windows-gnu may import: Windows' own DLLs (the C runtime
 # msvcrt.dll ships with every Windows), no MinGW runtime (libgcc_s_seh, libwinpthread).

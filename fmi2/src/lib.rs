@@ -184,6 +184,7 @@
 
 pub mod api;
 pub mod bytes;
+mod declare;
 mod instance;
 mod logger;
 mod macros;
@@ -196,6 +197,7 @@ mod typedata;
 pub mod types;
 pub mod uri;
 
+pub use declare::{Access, Decl, Declared, Derived, Get, Set};
 pub use logger::{LogCategory, Logger};
 pub use model::{
     check_integer, check_real, EventUpdate, FmuType, InstanceInfo, Model, ModelError, ModelResult,

@@ -7,31 +7,50 @@
 //! 40 KiB per cycle for AUVPlant. A `TableCell` registers itself on first use, and
 //! [`release_tables`] (called by this layer's unload hook) frees every registered table. It
 //! lives here, not in the model-description crate, because it is the FFI lifetime of a shared
-//! library that needs it, and this crate holds all the unsafe code.
+//! library that needs it, and this crate holds all the unsafe code. A cell may hold more than
+//! the table (a [`Declared`](crate::Declared): the table with the variables' accessors), so
+//! it is generic, `ModelTable` by default.
 
 use std::ptr::null_mut;
 use std::sync::atomic::{AtomicPtr, Ordering};
 
 use model_description::ModelTable;
 
-/// A lazily built `&'static ModelTable` that [`release_tables`] can free.
-pub struct TableCell {
-    table: AtomicPtr<ModelTable>,
+/// A lazily built `&'static T` (a [`ModelTable`] unless said otherwise) that
+/// [`release_tables`] can free.
+// `repr(C)` with the releaser first: the registry keeps cells of every `T` as pointers to
+// their releaser, which is at the cell's own address.
+#[repr(C)]
+pub struct TableCell<T: 'static = ModelTable> {
+    release: Releaser,
+    table: AtomicPtr<T>,
 }
+
+/// Frees what the cell at this address holds (the cell's `T` is known to the function only).
+struct Releaser(unsafe fn(*const Releaser));
 
 /// More cells than tables exist; a cell that finds no free slot is simply never released.
 const SLOTS: usize = 16;
-static REGISTERED: [AtomicPtr<TableCell>; SLOTS] = [const { AtomicPtr::new(null_mut()) }; SLOTS];
+static REGISTERED: [AtomicPtr<Releaser>; SLOTS] = [const { AtomicPtr::new(null_mut()) }; SLOTS];
 
-impl TableCell {
-    pub const fn new() -> TableCell {
+/// # Safety
+/// `cell` points to a live `TableCell<T>` (the registry holds `static` cells only).
+unsafe fn release_cell<T: Send + Sync + 'static>(cell: *const Releaser) {
+    // SAFETY: the caller's promise; the releaser is the first field of a `repr(C)` cell, so
+    // the cell and its releaser share the address.
+    unsafe { (*cell.cast::<TableCell<T>>()).release() }
+}
+
+impl<T: Send + Sync + 'static> TableCell<T> {
+    pub const fn new() -> TableCell<T> {
         TableCell {
+            release: Releaser(release_cell::<T>),
             table: AtomicPtr::new(null_mut()),
         }
     }
 
     /// The table, built by `build` on first use (a racing second build is dropped).
-    pub fn get_or_init(&'static self, build: impl FnOnce() -> ModelTable) -> &'static ModelTable {
+    pub fn get_or_init(&'static self, build: impl FnOnce() -> T) -> &'static T {
         let p = self.table.load(Ordering::Acquire);
         if !p.is_null() {
             // SAFETY: a published pointer stays valid until release_tables, which runs only
@@ -44,7 +63,7 @@ impl TableCell {
             .compare_exchange(null_mut(), new, Ordering::AcqRel, Ordering::Acquire)
         {
             Ok(_) => {
-                let me = self as *const TableCell as *mut TableCell;
+                let me = (self as *const TableCell<T>).cast::<Releaser>().cast_mut();
                 let _ = REGISTERED.iter().any(|slot| {
                     slot.compare_exchange(null_mut(), me, Ordering::AcqRel, Ordering::Acquire)
                         .is_ok()
@@ -70,7 +89,7 @@ impl TableCell {
     }
 }
 
-impl Default for TableCell {
+impl<T: Send + Sync + 'static> Default for TableCell<T> {
     fn default() -> Self {
         TableCell::new()
     }
@@ -87,8 +106,9 @@ pub unsafe fn release_tables() {
         let cell = slot.swap(null_mut(), Ordering::AcqRel);
         if !cell.is_null() {
             // SAFETY: a registered cell is a `static TableCell` (get_or_init takes
-            // `&'static self`), so the pointer is valid for the program's life.
-            unsafe { (*cell).release() };
+            // `&'static self`), so the pointer is valid for the program's life, and its
+            // releaser is the one `new` gave it for its own `T`.
+            unsafe { ((*cell).0)(cell) };
         }
     }
 }

@@ -15,11 +15,12 @@ use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
 use auv_plant_fmu::error::AdapterError;
-use auv_plant_fmu::outputs::Reading;
-use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
+use auv_plant_fmu::outputs::ReadsPlant;
+use auv_plant_fmu::parameters::SetsPlant;
+use fmi2::{InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::ModelTable;
 use serde::{Deserialize, Serialize};
-use table::{mission_table, vr};
+use table::{mission_declared, mission_table, vr};
 
 pub mod table;
 
@@ -266,96 +267,53 @@ impl Model for MissionModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        let v = var.vr;
-        if let Some(x) = self.settings.controller.get_real(v) {
-            return Ok(x);
-        }
-        if let Some(x) = self.settings.plant.get_real(v) {
-            return Ok(x);
-        }
-        if v == vr::CONTROL_DT {
-            return Ok(self.settings.control_dt);
-        }
-        let r = self.run()?;
-        // The plant's outputs, read as AUVPlant reads them.
-        if let Some(reading) = Reading::of_output(v) {
-            return Ok(reading.read(&r.cl.sim));
-        }
-        let c = &r.commands;
-        Ok(match v {
-            vr::N_PROP => c.n_rpm,
-            vr::DELTA_S1 => c.delta_s1,
-            vr::DELTA_S2 => c.delta_s2,
-            vr::DELTA_R1 => c.delta_r1,
-            vr::DELTA_R2 => c.delta_r2,
-            vr::THETA_REF => r.theta_ref,
-            vr::PSI_CMD => r.psi_cmd,
-            vr::CROSS_TRACK_ERROR => r.cross_track,
-            vr::CROSS_TRACK_RMSE => r.cross_track_rmse(),
-            vr::CROSS_TRACK_MAX => r.cross_track_max,
-            vr::ENERGY => r.energy,
-            vr::MAX_DEPTH_ERROR => r.depth_error_max_after_60s,
-            _ => {
-                return Err(ModelError::error(format!(
-                    "{} (vr {v}) has no value",
-                    var.name()
-                )))
-            }
+        mission_declared().get_real(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} (vr {}) has no value",
+                var.name(),
+                var.vr
+            )))
         })
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        let v = var.vr;
-        if let Some(result) = self.settings.controller.set_real(var, value) {
-            result?;
-        } else if let Some(result) = self.settings.plant.set_real(var, value) {
-            result?;
-        } else if v == vr::CONTROL_DT {
-            check_real(var, value)?;
-            self.settings.control_dt = value;
-        } else {
-            return Err(ModelError::error(format!(
-                "{} (vr {v}) cannot be set",
-                var.name()
-            )));
-        }
-        self.run = None;
-        Ok(())
+        mission_declared()
+            .set_real(self, var, value)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} (vr {}) cannot be set",
+                    var.name(),
+                    var.vr
+                )))
+            })
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        let s = &self.settings;
-        s.plant
-            .get_integer(var.vr)
-            .or_else(|| s.controller.get_integer(var.vr))
-            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+        mission_declared()
+            .get_integer(self, var)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} has no Integer value",
+                    var.name()
+                )))
+            })
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        let s = &mut self.settings;
-        match s.plant.set_integer(var, value) {
-            Some(result) => result?,
-            None => s
-                .controller
-                .set_integer(var, value)
-                .ok_or_else(|| ModelError::error(format!("{} cannot be set", var.name())))??,
-        }
-        self.run = None;
-        Ok(())
+        mission_declared()
+            .set_integer(self, var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        match var.vr {
-            vr::MISSION_COMPLETE => Ok(self.run()?.is_complete()),
-            b if auv_plant_fmu::outputs::is_boolean(b) => {
-                let sim = &self.run()?.cl.sim;
-                Ok(auv_plant_fmu::outputs::boolean(sim, b).expect("a Boolean output"))
-            }
-            _ => Err(ModelError::error(format!(
-                "{} has no Boolean value",
-                var.name()
-            ))),
-        }
+        mission_declared()
+            .get_boolean(self, var)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} has no Boolean value",
+                    var.name()
+                )))
+            })
     }
 
     fn setup_experiment(
@@ -424,6 +382,22 @@ impl MissionRun {
             ));
         }
         s.controller.check_restored(&self.cl.guided)
+    }
+}
+
+impl ReadsPlant for MissionModel {
+    fn simulator(&mut self) -> Result<&Simulator, ModelError> {
+        Ok(&self.run()?.cl.sim)
+    }
+}
+
+impl SetsPlant for MissionModel {
+    fn plant_parameters(&mut self) -> &mut PlantParameters {
+        &mut self.settings.plant
+    }
+
+    fn parameters_changed(&mut self) {
+        self.run = None;
     }
 }
 

@@ -14,8 +14,14 @@ use auv_autopilot_fmu::table::{
     controller_enumerations, controller_outputs, controller_parameters, mission_complete,
     mission_profile, real, units_of, with_min,
 };
-use auv_plant_fmu::table::{plant_table, vr as plant_vr, INITIAL_PARAMS};
+use auv_plant_fmu::table::{
+    integrator_parameters, plant_table, vehicle_and_current_parameters, vr as plant_vr,
+    INITIAL_PARAMS,
+};
+use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError};
 use model_description::*;
+
+use crate::MissionModel;
 
 /// Value references of the mission's own variables (Real unless noted); plant parameters and
 /// outputs keep the plant's, controller variables the autopilot's ([`autopilot_vr`]).
@@ -40,7 +46,8 @@ pub fn is_mission_parameter(v: &Variable) -> bool {
     v.causality == Causality::Parameter && !real_start && !bool_start
 }
 
-/// The plant's parameters that the mission takes over, as the plant table declares them.
+/// The plant's parameters that the mission takes over, as the plant table declares them
+/// (what the mission's own declarations must reproduce).
 pub fn plant_parameters() -> impl Iterator<Item = &'static Variable> {
     plant_table()
         .variables
@@ -48,58 +55,143 @@ pub fn plant_parameters() -> impl Iterator<Item = &'static Variable> {
         .filter(|v| is_mission_parameter(v))
 }
 
-/// The plant's outputs that the mission reports (the trim outputs are left out: the mission
-/// has no trim_speed).
-pub fn plant_outputs() -> impl Iterator<Item = &'static Variable> {
-    plant_table()
-        .variables
-        .iter()
-        .filter(|v| v.causality == Causality::Output && !v.name.starts_with("trim."))
+/// A Real output of the mission, read from the mission in progress; like every output of
+/// this Co-Simulation FMU it depends on no input directly.
+fn output(variable: Variable, get: Get<MissionModel, f64>) -> Decl<MissionModel> {
+    Decl::unknown(variable, vec![], Access::real(get))
 }
 
-fn variables() -> Vec<Variable> {
+/// The reader of a controller output, chosen by its value reference once, when the table is
+/// built.
+fn controller_output(v: Variable) -> Decl<MissionModel> {
+    let get: Get<MissionModel, f64> = match v.vr {
+        vr::N_PROP => |m, _| Ok(m.run()?.commands.n_rpm),
+        vr::DELTA_S1 => |m, _| Ok(m.run()?.commands.delta_s1),
+        vr::DELTA_S2 => |m, _| Ok(m.run()?.commands.delta_s2),
+        vr::DELTA_R1 => |m, _| Ok(m.run()?.commands.delta_r1),
+        vr::DELTA_R2 => |m, _| Ok(m.run()?.commands.delta_r2),
+        vr::THETA_REF => |m, _| Ok(m.run()?.theta_ref),
+        vr::PSI_CMD => |m, _| Ok(m.run()?.psi_cmd),
+        vr::CROSS_TRACK_ERROR => |m, _| Ok(m.run()?.cross_track),
+        other => panic!(
+            "{} (vr {other}): a controller output AUVMission does not compute",
+            v.name
+        ),
+    };
+    output(v, get)
+}
+
+/// The controller's parameters (AUVAutopilot's variables), in the controller settings.
+fn controller_parameter(v: Variable) -> Decl<MissionModel> {
+    let access = match v.kind {
+        Kind::Real { .. } => Access::real_settable(
+            |m: &mut MissionModel, var| {
+                m.settings.controller.get_real(var.vr).ok_or_else(|| {
+                    ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr))
+                })
+            },
+            |m, var, x| {
+                let set = m.settings.controller.set_real(var, x);
+                set.unwrap_or_else(|| {
+                    Err(ModelError::error(format!(
+                        "{} (vr {}) cannot be set",
+                        var.name(),
+                        var.vr
+                    )))
+                })?;
+                m.run = None;
+                Ok(())
+            },
+        ),
+        _ => Access::integer_settable(
+            |m: &mut MissionModel, var| {
+                m.settings.controller.get_integer(var.vr).ok_or_else(|| {
+                    ModelError::error(format!("{} has no Integer value", var.name()))
+                })
+            },
+            |m, var, x| {
+                let set = m.settings.controller.set_integer(var, x);
+                set.unwrap_or_else(|| {
+                    Err(ModelError::error(format!("{} cannot be set", var.name())))
+                })?;
+                m.run = None;
+                Ok(())
+            },
+        ),
+    };
+    Decl::new(v, access)
+}
+
+/// Every variable of AUVMission, in the order of modelDescription.xml.
+fn declarations() -> Vec<Decl<MissionModel>> {
     use Causality::{Output, Parameter};
-    let mut v: Vec<Variable> = plant_outputs().cloned().collect();
-    v.extend(controller_outputs());
-    v.push(real(
-        "cross_track_rmse",
-        vr::CROSS_TRACK_RMSE,
-        Output,
-        "m",
-        Start::None,
-        "Running RMSE of the cross-track error over the control steps so far (turns included; frozen at completion, as run_mission's)",
+    // The plant's outputs without the trim (the mission has no trim_speed), read as AUVPlant
+    // reads them; here they depend on nothing a master sets directly.
+    let mut v: Vec<Decl<MissionModel>> = auv_plant_fmu::table::plant_outputs(vec![])
+        .into_iter()
+        .map(|d| d.depending_on(vec![]))
+        .collect();
+    v.extend(controller_outputs().into_iter().map(controller_output));
+    v.push(output(
+        real(
+            "cross_track_rmse",
+            vr::CROSS_TRACK_RMSE,
+            Output,
+            "m",
+            Start::None,
+            "Running RMSE of the cross-track error over the control steps so far (turns included; frozen at completion, as run_mission's)",
+        ),
+        |m, _| Ok(m.run()?.cross_track_rmse()),
     ));
-    v.push(real(
-        "cross_track_max",
-        vr::CROSS_TRACK_MAX,
-        Output,
-        "m",
-        Start::None,
-        "Largest |cross_track_error| so far (frozen at completion)",
+    v.push(output(
+        real(
+            "cross_track_max",
+            vr::CROSS_TRACK_MAX,
+            Output,
+            "m",
+            Start::None,
+            "Largest |cross_track_error| so far (frozen at completion)",
+        ),
+        |m, _| Ok(m.run()?.cross_track_max),
     ));
-    v.push(real(
-        "energy",
-        vr::ENERGY,
-        Output,
-        "kg.m^2/s^2",
-        Start::None,
-        "Propulsion energy so far, J: sum of |thrust * u_r| * control_dt (frozen at completion)",
+    v.push(output(
+        real(
+            "energy",
+            vr::ENERGY,
+            Output,
+            "kg.m^2/s^2",
+            Start::None,
+            "Propulsion energy so far, J: sum of |thrust * u_r| * control_dt (frozen at completion)",
+        ),
+        |m, _| Ok(m.run()?.energy),
     ));
-    v.push(real(
-        "max_depth_error",
-        vr::MAX_DEPTH_ERROR,
-        Output,
-        "m",
-        Start::None,
-        "Largest |z - lawnmower.depth| after the first 60 s of the mission (frozen at completion)",
+    v.push(output(
+        real(
+            "max_depth_error",
+            vr::MAX_DEPTH_ERROR,
+            Output,
+            "m",
+            Start::None,
+            "Largest |z - lawnmower.depth| after the first 60 s of the mission (frozen at completion)",
+        ),
+        |m, _| Ok(m.run()?.depth_error_max_after_60s),
     ));
-    v.push(mission_complete(
-        "True once the mission is complete: mission_profile 1, the end of the last leg passed (the vehicle keeps following the last leg); 2, back at the surface (the hull breaks it; propeller stopped). The metrics are frozen from then on",
+    v.push(Decl::unknown(
+        mission_complete(
+            "True once the mission is complete: mission_profile 1, the end of the last leg passed (the vehicle keeps following the last leg); 2, back at the surface (the hull breaks it; propeller stopped). The metrics are frozen from then on",
+        ),
+        vec![],
+        Access::boolean(|m, _| Ok(m.run()?.is_complete())),
     ));
-    v.extend(plant_parameters().cloned());
-    v.extend(controller_parameters());
+    v.extend(vehicle_and_current_parameters());
+    v.extend(integrator_parameters());
+    v.extend(
+        controller_parameters()
+            .into_iter()
+            .map(controller_parameter),
+    );
     // The paper's survey by default (the report and the campaigns keep their numbers).
-    v.push(mission_profile(1));
+    v.push(controller_parameter(mission_profile(1)));
     let mut dt = with_min(
         real(
             "control_dt",
@@ -115,63 +207,72 @@ fn variables() -> Vec<Variable> {
     if let Kind::Real { max, .. } = &mut dt.kind {
         *max = Some(auv_fmu::control::MAX_SAMPLE_TIME);
     }
-    v.push(dt);
+    v.push(Decl::new(
+        dt,
+        Access::real_settable(
+            |m, _| Ok(m.settings.control_dt),
+            |m, var, x| {
+                check_real(var, x)?;
+                m.settings.control_dt = x;
+                m.run = None;
+                Ok(())
+            },
+        ),
+    ));
     v
 }
 
-/// The table of `AUVMission` (built once).
-pub fn mission_table() -> &'static ModelTable {
-    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
-    TABLE.get_or_init(|| {
-        let variables = variables();
-        let mut outputs: Vec<Dependency> = variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| Dependency {
-                vr: v.vr,
-                depends_on: Some(vec![]),
-            })
-            .collect();
-        outputs.sort_by_key(|d| d.vr);
-        let mut enumerations = controller_enumerations();
-        enumerations.extend(
-            plant_table()
-                .enumerations
-                .iter()
-                .filter(|e| {
-                    variables.iter().any(|v| {
-                        matches!(v.kind, Kind::Enumeration { type_name } if type_name == e.name)
+/// The table of `AUVMission` and the dispatch of its variables (built once).
+pub fn mission_declared() -> &'static Declared<MissionModel> {
+    static DECLARED: fmi2::TableCell<Declared<MissionModel>> = fmi2::TableCell::new();
+    DECLARED.get_or_init(|| {
+        Declared::new(declarations(), |d: Derived| {
+            let variables = d.variables;
+            let mut enumerations = controller_enumerations();
+            enumerations.extend(
+                plant_table()
+                    .enumerations
+                    .iter()
+                    .filter(|e| {
+                        variables.iter().any(|v| {
+                            matches!(v.kind, Kind::Enumeration { type_name } if type_name == e.name)
+                        })
                     })
-                })
-                .cloned(),
-        );
-        ModelTable {
-            model_name: "AUVMission",
-            model_identifier: "AUVMission",
-            description: "Closed-loop lawnmower survey of the REMUS-class AUV: plant, autopilot and guidance in one FMU, stepped internally at the controller period",
-            version: env!("CARGO_PKG_VERSION"),
-            author: "auv-fmu",
-            copyright: "auv-fmu contributors",
-            license: "MIT OR Apache-2.0",
-            capabilities: Capabilities {
-                model_exchange: false,
-                provides_directional_derivative: false,
-                ..Capabilities::FULL
-            },
-            units: units_of(&variables),
-            enumerations,
-            default_experiment: DefaultExperiment {
-                start_time: 0.0,
-                stop_time: 800.0,
-                tolerance: 1e-6,
-                step_size: 0.1,
-            },
-            variables,
-            outputs,
-            derivatives: vec![],
-            initial_unknowns: vec![],
-        }
+                    .cloned(),
+            );
+            ModelTable {
+                model_name: "AUVMission",
+                model_identifier: "AUVMission",
+                description: "Closed-loop lawnmower survey of the REMUS-class AUV: plant, autopilot and guidance in one FMU, stepped internally at the controller period",
+                version: env!("CARGO_PKG_VERSION"),
+                author: "auv-fmu",
+                copyright: "auv-fmu contributors",
+                license: "MIT OR Apache-2.0",
+                capabilities: Capabilities {
+                    model_exchange: false,
+                    provides_directional_derivative: false,
+                    ..Capabilities::FULL
+                },
+                units: units_of(&variables),
+                enumerations,
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 800.0,
+                    tolerance: 1e-6,
+                    step_size: 0.1,
+                },
+                variables,
+                outputs: d.outputs,
+                derivatives: vec![],
+                initial_unknowns: vec![],
+            }
+        })
     })
+}
+
+/// The table of `AUVMission`.
+pub fn mission_table() -> &'static ModelTable {
+    &mission_declared().table
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! `AUVPlant`: the 6-DOF vehicle of the `auv_fmu` library as an FMI 2.0 FMU (Co-Simulation
 //! and Model Exchange in one binary).
 //!
-//! The variables and their value references are the table [`table`]; this crate maps them
-//! onto the library:
+//! The variables, their value references and their accessors are declared once, in
+//! [`table`]; the accessors map them onto the library:
 //! parameters into [`VehicleParams`](auv_fmu::VehicleParams), [`CurrentParams`](auv_fmu::current::CurrentParams) and the start settings, inputs into
 //! the held [`Controls`] and the external current, outputs out of [`Simulator::outputs`].
 //! Everything physical lives in the library, so the FMU and the library give the same numbers.
@@ -11,12 +11,11 @@ use auv_fmu::current::OceanCurrent;
 use auv_fmu::dynamics::ClampReport;
 use auv_fmu::{Controls, InitialCondition, Plant, Simulator, State, Trim};
 use error::AdapterError;
-use fmi2::{
-    check_real, FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var,
-};
+use fmi2::{FmuType, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::ModelTable;
-use outputs::Reading;
-use table::{derivative_index, plant_table, state_index, vr, INITIAL_PARAMS};
+use outputs::ReadsPlant;
+use parameters::SetsPlant;
+use table::{plant_declared, plant_table, state_index, vr};
 
 pub mod error;
 pub mod outputs;
@@ -157,13 +156,6 @@ impl PlantModel {
         Ok(())
     }
 
-    /// A state or output of the simulator at the present inputs ([`outputs`], shared with
-    /// AUVMission).
-    fn reading(&mut self, reading: Reading) -> Result<f64, ModelError> {
-        self.apply_inputs()?;
-        Ok(reading.read(&self.running()?.sim))
-    }
-
     /// Reports a clamped command once per kind; returns whether it warned now.
     fn report_clamps(&mut self, log: &Logger) -> bool {
         let (_, report): (Controls, ClampReport) =
@@ -296,118 +288,55 @@ impl Model for PlantModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        let s = &self.settings;
-        let v = var.vr;
-        let value = match v {
-            vr::N_PROP => self.controls.n_rpm,
-            vr::DELTA_S1 => self.controls.delta_s1,
-            vr::DELTA_S2 => self.controls.delta_s2,
-            vr::DELTA_R1 => self.controls.delta_r1,
-            vr::DELTA_R2 => self.controls.delta_r2,
-            vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
-                self.current_input[(v - vr::CURRENT_NORTH) as usize]
-            }
-            o if Reading::of(o).is_some() => self.reading(Reading::of(o).expect("matched"))?,
-            vr::TRIM_N_PROP => self.trim_output(|t| t.n_rpm)?,
-            vr::TRIM_DELTA_S => self.trim_output(|t| t.delta_s)?,
-            vr::TRIM_DELTA_R => self.trim_output(|t| t.delta_r)?,
-            d if derivative_index(d).is_some() => {
-                self.derivative_vector()?[derivative_index(d).expect("matched")]
-            }
-            i if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&i) => {
-                s.initial[(i - vr::INITIAL) as usize]
-            }
-            vr::TRIM_SPEED => s.trim_speed,
-            other => match s.plant.get_real(other) {
-                Some(x) => x,
-                None => {
-                    return Err(ModelError::error(format!(
-                        "{} (vr {v}) has no value",
-                        var.name()
-                    )))
-                }
-            },
-        };
-        Ok(value)
+        plant_declared().get_real(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} (vr {}) has no value",
+                var.name(),
+                var.vr
+            )))
+        })
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        check_real(var, value)?;
-        let v = var.vr;
-        match v {
-            vr::N_PROP => self.controls.n_rpm = value,
-            vr::DELTA_S1 => self.controls.delta_s1 = value,
-            vr::DELTA_S2 => self.controls.delta_s2 = value,
-            vr::DELTA_R1 => self.controls.delta_r1 = value,
-            vr::DELTA_R2 => self.controls.delta_r2 = value,
-            vr::CURRENT_NORTH..=vr::CURRENT_DOWN => {
-                self.current_input[(v - vr::CURRENT_NORTH) as usize] = value;
-            }
-            _ => {
-                let s = &mut self.settings;
-                if let Some(result) = s.plant.set_real(var, value) {
-                    result?;
-                } else if (vr::INITIAL..vr::INITIAL + INITIAL_PARAMS.len() as u32).contains(&v) {
-                    let i = (v - vr::INITIAL) as usize;
-                    s.initial[i] = value;
-                    s.start_at_depth_set |= !FLOATING_INITIALS.contains(&i);
-                } else if v == vr::TRIM_SPEED {
-                    s.trim_speed = value;
-                } else {
-                    return Err(ModelError::error(format!(
-                        "{} (vr {v}) cannot be set",
-                        var.name()
-                    )));
-                }
-                self.settings_changed();
-                return Ok(());
-            }
-        }
-        Ok(())
+        plant_declared()
+            .set_real(self, var, value)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} (vr {}) cannot be set",
+                    var.name(),
+                    var.vr
+                )))
+            })
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        self.settings
-            .plant
-            .get_integer(var.vr)
-            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+        plant_declared().get_integer(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} has no Integer value",
+                var.name()
+            )))
+        })
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        self.settings
-            .plant
-            .set_integer(var, value)
-            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))?;
-        self.settings_changed();
-        Ok(())
+        plant_declared()
+            .set_integer(self, var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        match var.vr {
-            vr::START_AT_TRIM => Ok(self.settings.start_at_trim),
-            vr::START_FLOATING => Ok(self.settings.floating()),
-            b if outputs::is_boolean(b) => {
-                let r = self.running()?;
-                Ok(outputs::boolean(&r.sim, b).expect("a Boolean output"))
-            }
-            _ => Err(ModelError::error(format!(
+        plant_declared().get_boolean(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
                 "{} has no Boolean value",
                 var.name()
-            ))),
-        }
+            )))
+        })
     }
 
     fn set_boolean(&mut self, var: Var, value: bool) -> Result<(), ModelError> {
-        match var.vr {
-            vr::START_AT_TRIM => {
-                self.settings.start_at_trim = value;
-                self.settings.start_at_depth_set = true;
-            }
-            vr::START_FLOATING => self.settings.start_floating = Some(value),
-            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
-        }
-        self.settings_changed();
-        Ok(())
+        plant_declared()
+            .set_boolean(self, var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
     }
 
     fn setup_experiment(
@@ -609,6 +538,23 @@ impl Model for PlantModel {
     fn check_restored(&mut self) -> Result<(), ModelError> {
         // Every number of the state, the cached trim and the integrator's fields included.
         fmi2::snapshot::check_finite(self).map_err(ModelError::error)
+    }
+}
+
+impl ReadsPlant for PlantModel {
+    fn simulator(&mut self) -> Result<&Simulator, ModelError> {
+        self.apply_inputs()?;
+        Ok(&self.running()?.sim)
+    }
+}
+
+impl SetsPlant for PlantModel {
+    fn plant_parameters(&mut self) -> &mut PlantParameters {
+        &mut self.settings.plant
+    }
+
+    fn parameters_changed(&mut self) {
+        self.settings_changed();
     }
 }
 

@@ -147,3 +147,48 @@ impl PlantParameters {
         Ok(())
     }
 }
+
+/// A model whose settings hold the plant's parameters (AUVPlant, AUVMission).
+pub trait SetsPlant {
+    fn plant_parameters(&mut self) -> &mut PlantParameters;
+    /// A parameter was set: what was built from the old settings is stale.
+    fn parameters_changed(&mut self);
+}
+
+/// The accessor of a Real plant parameter (a block entry of the table).
+pub fn get_real<M: SetsPlant>(m: &mut M, var: Var) -> Result<f64, ModelError> {
+    m.plant_parameters()
+        .get_real(var.vr)
+        .ok_or_else(|| ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr)))
+}
+
+/// The setter of a Real plant parameter.
+pub fn set_real<M: SetsPlant>(m: &mut M, var: Var, value: f64) -> Result<(), ModelError> {
+    m.plant_parameters()
+        .set_real(var, value)
+        .unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} (vr {}) cannot be set",
+                var.name(),
+                var.vr
+            )))
+        })?;
+    m.parameters_changed();
+    Ok(())
+}
+
+/// The accessor of an Integer plant parameter.
+pub fn get_integer<M: SetsPlant>(m: &mut M, var: Var) -> Result<i32, ModelError> {
+    m.plant_parameters()
+        .get_integer(var.vr)
+        .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+}
+
+/// The setter of an Integer plant parameter.
+pub fn set_integer<M: SetsPlant>(m: &mut M, var: Var, value: i32) -> Result<(), ModelError> {
+    m.plant_parameters()
+        .set_integer(var, value)
+        .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))?;
+    m.parameters_changed();
+    Ok(())
+}

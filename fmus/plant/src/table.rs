@@ -1,7 +1,9 @@
 //! The variable table of `AUVPlant`: the 6-DOF vehicle as an FMU.
 //!
-//! Value references are fixed here and nowhere else; the FMU crate dispatches on the
-//! constants of [`vr`] and on the parameter blocks below. Vehicle parameters come from
+//! Value references are fixed here and nowhere else. Each variable is declared once, in
+//! [`declarations`], with its attributes, its dependencies (outputs and derivatives) and its
+//! accessor; the table, its `ModelStructure` and the adapter's dispatch all follow from that
+//! list ([`plant_declared`]). Vehicle parameters come from
 //! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter
 //! added to the library appears in the FMU with the next build.
 
@@ -9,8 +11,13 @@ use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
+use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError, Set, Var};
 use model_description::units::{self, UnitSet};
 use model_description::*;
+
+use crate::outputs::{read_state, ReadsPlant};
+use crate::parameters::{self, SetsPlant};
+use crate::{PlantModel, FLOATING_INITIALS};
 
 /// Value references of the plant's variables (Real unless noted).
 pub mod vr {
@@ -127,6 +134,19 @@ pub const STATE_VRS: [u32; 13] = {
     out
 };
 
+/// The index in the state vector of the state with value reference `v`, at compile time;
+/// a value reference that is no state fails the build.
+pub const fn state_slot(v: u32) -> usize {
+    let mut i = 0;
+    while i < STATES.len() {
+        if STATES[i].vr == v {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("not a state's value reference")
+}
+
 /// The index in the state vector of the state with value reference `v`.
 pub fn state_index(v: u32) -> Option<usize> {
     STATE_VRS.iter().position(|&s| s == v)
@@ -241,348 +261,666 @@ fn vehicle_parameter(i: usize, info: &'static ParamInfo, defaults: &VehicleParam
     v
 }
 
-fn variables() -> Vec<Variable> {
-    use Causality::{Input, Local, Output, Parameter};
+/// The value references each unknown depends on, by group.
+const QUAT: [u32; 4] = [vr::QUAT, vr::QUAT + 1, vr::QUAT + 2, vr::QUAT + 3];
+const LIN: [u32; 3] = [vr::U_R, vr::V_R, vr::W_R];
+const RATES: [u32; 3] = [vr::P, vr::Q, vr::R];
+const CURRENT_IN: [u32; 3] = [vr::CURRENT_NORTH, vr::CURRENT_EAST, vr::CURRENT_DOWN];
+const COMMANDS: [u32; 5] = [
+    vr::N_PROP,
+    vr::DELTA_S1,
+    vr::DELTA_S2,
+    vr::DELTA_R1,
+    vr::DELTA_R2,
+];
+
+fn join(parts: &[&[u32]]) -> Vec<u32> {
+    parts.concat()
+}
+
+/// A Real output read by `get`, depending on `depends_on`.
+fn output<M>(variable: Variable, depends_on: Vec<u32>, get: Get<M, f64>) -> Decl<M> {
+    Decl::unknown(variable, depends_on, Access::real(get))
+}
+
+/// The plant's outputs, read from the simulator of any model that runs one (AUVPlant, and
+/// AUVMission which reports them under the same value references), with `trim` (AUVPlant's
+/// trim outputs, which need the trim) in their place among them.
+pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
+    use Causality::Output;
     let mut v = vec![
-        sourced(
+        output(
             real(
-                "n_prop",
-                vr::N_PROP,
-                Input,
-                "rpm",
-                Start::Real(0.0),
-                "Propeller speed command (clamped to rpm_limit)",
-            ),
-            "model note 6",
-        ),
-        sourced(
-            real(
-                "delta_s1",
-                vr::DELTA_S1,
-                Input,
-                "rad",
-                Start::Real(0.0),
-                "Port stern plane (clamped to fin_limit)",
-            ),
-            "model note 6",
-        ),
-        sourced(
-            real(
-                "delta_s2",
-                vr::DELTA_S2,
-                Input,
-                "rad",
-                Start::Real(0.0),
-                "Starboard stern plane (clamped to fin_limit)",
-            ),
-            "model note 6",
-        ),
-        sourced(
-            real(
-                "delta_r1",
-                vr::DELTA_R1,
-                Input,
-                "rad",
-                Start::Real(0.0),
-                "Upper rudder (clamped to fin_limit)",
-            ),
-            "model note 6",
-        ),
-        sourced(
-            real(
-                "delta_r2",
-                vr::DELTA_R2,
-                Input,
-                "rad",
-                Start::Real(0.0),
-                "Lower rudder (clamped to fin_limit)",
-            ),
-            "model note 6",
-        ),
-        sourced(
-            real(
-                "current_north",
-                vr::CURRENT_NORTH,
-                Input,
-                "m/s",
-                Start::Real(0.0),
-                "Current north, added to the internal current model",
-            ),
-            "model note 7",
-        ),
-        sourced(
-            real(
-                "current_east",
-                vr::CURRENT_EAST,
-                Input,
-                "m/s",
-                Start::Real(0.0),
-                "Current east, added to the internal current model",
-            ),
-            "model note 7",
-        ),
-        sourced(
-            real(
-                "current_down",
-                vr::CURRENT_DOWN,
-                Input,
-                "m/s",
-                Start::Real(0.0),
-                "Current down, added to the internal current model",
-            ),
-            "model note 7",
-        ),
-        real(
-            "x",
-            vr::X,
-            Output,
-            "m",
-            Start::None,
-            "North position (state)",
-        ),
-        real(
-            "y",
-            vr::Y,
-            Output,
-            "m",
-            Start::None,
-            "East position (state)",
-        ),
-        real(
-            "z",
-            vr::Z,
-            Output,
-            "m",
-            Start::None,
-            "Depth, positive down (state)",
-        ),
-        real(
-            "phi",
-            vr::PHI,
-            Output,
-            "rad",
-            Start::None,
-            "Roll angle (zyx Euler)",
-        ),
-        real(
-            "theta",
-            vr::THETA,
-            Output,
-            "rad",
-            Start::None,
-            "Pitch angle (zyx Euler)",
-        ),
-        real(
-            "psi",
-            vr::PSI,
-            Output,
-            "rad",
-            Start::None,
-            "Heading (zyx Euler), in (-pi, pi]",
-        ),
-        real(
-            "u",
-            vr::U,
-            Output,
-            "m/s",
-            Start::None,
-            "Surge velocity over ground, body axes",
-        ),
-        real(
-            "v",
-            vr::V,
-            Output,
-            "m/s",
-            Start::None,
-            "Sway velocity over ground, body axes",
-        ),
-        real(
-            "w",
-            vr::W,
-            Output,
-            "m/s",
-            Start::None,
-            "Heave velocity over ground, body axes",
-        ),
-        real(
-            "u_r",
-            vr::U_R,
-            Output,
-            "m/s",
-            Start::None,
-            "Surge velocity relative to the water (state)",
-        ),
-        real(
-            "v_r",
-            vr::V_R,
-            Output,
-            "m/s",
-            Start::None,
-            "Sway velocity relative to the water (state)",
-        ),
-        real(
-            "w_r",
-            vr::W_R,
-            Output,
-            "m/s",
-            Start::None,
-            "Heave velocity relative to the water (state)",
-        ),
-        real(
-            "p",
-            vr::P,
-            Output,
-            "rad/s",
-            Start::None,
-            "Roll rate (state)",
-        ),
-        real(
-            "q",
-            vr::Q,
-            Output,
-            "rad/s",
-            Start::None,
-            "Pitch rate (state)",
-        ),
-        real("r", vr::R, Output, "rad/s", Start::None, "Yaw rate (state)"),
-        real(
-            "speed",
-            vr::SPEED,
-            Output,
-            "m/s",
-            Start::None,
-            "Speed through water",
-        ),
-        real(
-            "alpha",
-            vr::ALPHA,
-            Output,
-            "rad",
-            Start::None,
-            "Angle of attack atan2(w_r, u_r)",
-        ),
-        real(
-            "beta",
-            vr::BETA,
-            Output,
-            "rad",
-            Start::None,
-            "Side-slip angle asin(v_r / speed)",
-        ),
-        real(
-            "current_speed",
-            vr::CURRENT_SPEED,
-            Output,
-            "m/s",
-            Start::None,
-            "Magnitude of the total current",
-        ),
-        sourced(
-            real(
-                "trim.n_prop",
-                vr::TRIM_N_PROP,
-                Output,
-                "rpm",
-                Start::None,
-                "Level-flight propeller speed at trim_speed",
-            ),
-            "model note 8",
-        ),
-        sourced(
-            real(
-                "trim.delta_s",
-                vr::TRIM_DELTA_S,
-                Output,
-                "rad",
-                Start::None,
-                "Level-flight stern angle (each plane) at trim_speed",
-            ),
-            "model note 8",
-        ),
-        sourced(
-            real(
-                "trim.delta_r",
-                vr::TRIM_DELTA_R,
-                Output,
-                "rad",
-                Start::None,
-                "Level-flight rudder angle (each rudder) at trim_speed",
-            ),
-            "model note 8",
-        ),
-        sourced(
-            real(
-                "immersed_fraction",
-                vr::IMMERSED_FRACTION,
-                Output,
-                "",
-                Start::None,
-                "Submerged fraction of the hull volume V_sub / V_hull (1 when submerged or with free_surface = 0)",
-            ),
-            "model note 12",
-        ),
-        sourced(
-            real(
-                "altitude",
-                vr::ALTITUDE,
+                "x",
+                vr::X,
                 Output,
                 "m",
                 Start::None,
-                "Height of the hull bottom above the seabed, water_depth - z - d/2; -1 without a seabed (water_depth = 0)",
+                "North position (state)",
             ),
-            "model note 12",
+            join(&[&[vr::X]]),
+            read_state::<M, { state_slot(vr::X) }>,
         ),
-        sourced(
+        output(
             real(
-                "shaft_power",
-                vr::SHAFT_POWER,
+                "y",
+                vr::Y,
                 Output,
-                "kg.m^2/s^3",
+                "m",
                 Start::None,
-                "Propeller shaft power, W: 2 pi n Q (Q the shaft torque of the propeller model, scaled by its immersion)",
+                "East position (state)",
             ),
-            "model note 12",
+            join(&[&[vr::Y]]),
+            read_state::<M, { state_slot(vr::Y) }>,
         ),
-        sourced(
+        output(
             real(
-                "shaft_energy",
-                vr::SHAFT_ENERGY,
+                "z",
+                vr::Z,
                 Output,
-                "kg.m^2/s^2",
+                "m",
                 Start::None,
-                "Shaft energy since the start, J: the integral of shaft_power (Co-Simulation; stays 0 in Model Exchange: integrate shaft_power in the master)",
+                "Depth, positive down (state)",
             ),
-            "model note 12",
+            join(&[&[vr::Z]]),
+            read_state::<M, { state_slot(vr::Z) }>,
+        ),
+        output(
+            real(
+                "phi",
+                vr::PHI,
+                Output,
+                "rad",
+                Start::None,
+                "Roll angle (zyx Euler)",
+            ),
+            join(&[&QUAT]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[0]),
+        ),
+        output(
+            real(
+                "theta",
+                vr::THETA,
+                Output,
+                "rad",
+                Start::None,
+                "Pitch angle (zyx Euler)",
+            ),
+            join(&[&QUAT]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[1]),
+        ),
+        output(
+            real(
+                "psi",
+                vr::PSI,
+                Output,
+                "rad",
+                Start::None,
+                "Heading (zyx Euler), in (-pi, pi]",
+            ),
+            join(&[&QUAT]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[2]),
+        ),
+        output(
+            real(
+                "u",
+                vr::U,
+                Output,
+                "m/s",
+                Start::None,
+                "Surge velocity over ground, body axes",
+            ),
+            join(&[&QUAT, &LIN, &CURRENT_IN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[0]),
+        ),
+        output(
+            real(
+                "v",
+                vr::V,
+                Output,
+                "m/s",
+                Start::None,
+                "Sway velocity over ground, body axes",
+            ),
+            join(&[&QUAT, &LIN, &CURRENT_IN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[1]),
+        ),
+        output(
+            real(
+                "w",
+                vr::W,
+                Output,
+                "m/s",
+                Start::None,
+                "Heave velocity over ground, body axes",
+            ),
+            join(&[&QUAT, &LIN, &CURRENT_IN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[2]),
+        ),
+        output(
+            real(
+                "u_r",
+                vr::U_R,
+                Output,
+                "m/s",
+                Start::None,
+                "Surge velocity relative to the water (state)",
+            ),
+            join(&[&[vr::U_R]]),
+            read_state::<M, { state_slot(vr::U_R) }>,
+        ),
+        output(
+            real(
+                "v_r",
+                vr::V_R,
+                Output,
+                "m/s",
+                Start::None,
+                "Sway velocity relative to the water (state)",
+            ),
+            join(&[&[vr::V_R]]),
+            read_state::<M, { state_slot(vr::V_R) }>,
+        ),
+        output(
+            real(
+                "w_r",
+                vr::W_R,
+                Output,
+                "m/s",
+                Start::None,
+                "Heave velocity relative to the water (state)",
+            ),
+            join(&[&[vr::W_R]]),
+            read_state::<M, { state_slot(vr::W_R) }>,
+        ),
+        output(
+            real(
+                "p",
+                vr::P,
+                Output,
+                "rad/s",
+                Start::None,
+                "Roll rate (state)",
+            ),
+            join(&[&[vr::P]]),
+            read_state::<M, { state_slot(vr::P) }>,
+        ),
+        output(
+            real(
+                "q",
+                vr::Q,
+                Output,
+                "rad/s",
+                Start::None,
+                "Pitch rate (state)",
+            ),
+            join(&[&[vr::Q]]),
+            read_state::<M, { state_slot(vr::Q) }>,
+        ),
+        output(
+            real("r", vr::R, Output, "rad/s", Start::None, "Yaw rate (state)"),
+            join(&[&[vr::R]]),
+            read_state::<M, { state_slot(vr::R) }>,
+        ),
+        output(
+            real(
+                "speed",
+                vr::SPEED,
+                Output,
+                "m/s",
+                Start::None,
+                "Speed through water",
+            ),
+            join(&[&LIN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().speed),
+        ),
+        output(
+            real(
+                "alpha",
+                vr::ALPHA,
+                Output,
+                "rad",
+                Start::None,
+                "Angle of attack atan2(w_r, u_r)",
+            ),
+            join(&[&LIN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().alpha),
+        ),
+        output(
+            real(
+                "beta",
+                vr::BETA,
+                Output,
+                "rad",
+                Start::None,
+                "Side-slip angle asin(v_r / speed)",
+            ),
+            join(&[&LIN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().beta),
+        ),
+        output(
+            real(
+                "current_speed",
+                vr::CURRENT_SPEED,
+                Output,
+                "m/s",
+                Start::None,
+                "Magnitude of the total current",
+            ),
+            join(&[&CURRENT_IN]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs().current_speed),
         ),
     ];
-    v.push(Variable {
-        name: "surfaced",
-        vr: vr::SURFACED,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        initial: Some(Initial::Calculated),
-        kind: Kind::Boolean,
-        start: Start::None,
-        // Boolean, so discrete in FMI 2: in Model Exchange it is read at the points the master
-        // asks (no event indicator locates its switching).
-        description: "True while part of the hull is out of the water (immersed_fraction < 1; always false with free_surface = 0)"
-            .into(),
-        source: "model note 12",
-    });
-    for (i, name) in ["quat.w", "quat.x", "quat.y", "quat.z"]
+    v.extend(trim);
+    v.extend([
+        output(
+            sourced(
+                real(
+                    "immersed_fraction",
+                    vr::IMMERSED_FRACTION,
+                    Output,
+                    "",
+                    Start::None,
+                    "Submerged fraction of the hull volume V_sub / V_hull (1 when submerged or with free_surface = 0)",
+                ),
+                "model note 12",
+            ),
+            join(&[&[vr::Z], &QUAT]),
+            |m: &mut M, _| Ok(m.simulator()?.immersion().volume_fraction),
+        ),
+        output(
+            sourced(
+                real(
+                    "altitude",
+                    vr::ALTITUDE,
+                    Output,
+                    "m",
+                    Start::None,
+                    "Height of the hull bottom above the seabed, water_depth - z - d/2; -1 without a seabed (water_depth = 0)",
+                ),
+                "model note 12",
+            ),
+            join(&[&[vr::Z]]),
+            |m: &mut M, _| Ok(m.simulator()?.altitude()),
+        ),
+        output(
+            sourced(
+                real(
+                    "shaft_power",
+                    vr::SHAFT_POWER,
+                    Output,
+                    "kg.m^2/s^3",
+                    Start::None,
+                    "Propeller shaft power, W: 2 pi n Q (Q the shaft torque of the propeller model, scaled by its immersion)",
+                ),
+                "model note 12",
+            ),
+            join(&[&[vr::Z], &QUAT, &[vr::U_R, vr::N_PROP]]),
+            |m: &mut M, _| Ok(m.simulator()?.shaft_power()),
+        ),
+        output(
+            sourced(
+                real(
+                    "shaft_energy",
+                    vr::SHAFT_ENERGY,
+                    Output,
+                    "kg.m^2/s^2",
+                    Start::None,
+                    "Shaft energy since the start, J: the integral of shaft_power (Co-Simulation; stays 0 in Model Exchange: integrate shaft_power in the master)",
+                ),
+                "model note 12",
+            ),
+            // Accumulated over the steps: no direct dependence on the present states or inputs.
+            vec![],
+            |m: &mut M, _| Ok(m.simulator()?.shaft_energy()),
+        ),
+        Decl::unknown(
+            Variable {
+                name: "surfaced",
+                vr: vr::SURFACED,
+                causality: Causality::Output,
+                variability: Variability::Discrete,
+                initial: Some(Initial::Calculated),
+                kind: Kind::Boolean,
+                start: Start::None,
+                // Boolean, so discrete in FMI 2: in Model Exchange it is read at the points the
+                // master asks (no event indicator locates its switching).
+                description: "True while part of the hull is out of the water (immersed_fraction < 1; always false with free_surface = 0)"
+                    .into(),
+                source: "model note 12",
+            },
+            join(&[&[vr::Z], &QUAT]),
+            Access::boolean(|m: &mut M, _| Ok(m.simulator()?.immersion().volume_fraction < 1.0)),
+        ),
+    ]);
+    v
+}
+
+/// The vehicle and current-model parameters (blocks from [`vr::VEHICLE`] and
+/// [`vr::CURRENT`]), as AUVPlant declares them and AUVMission takes them over.
+pub fn vehicle_and_current_parameters<M: SetsPlant>() -> Vec<Decl<M>> {
+    let access = || Access::real_settable(parameters::get_real::<M>, parameters::set_real::<M>);
+    let mut v = vec![];
+    let defaults = VehicleParams::default();
+    for (i, info) in FIELDS.iter().enumerate() {
+        v.push(Decl::new(vehicle_parameter(i, info, &defaults), access()));
+    }
+    let still = CurrentParams::default();
+    for (i, info) in CURRENT_FIELDS.iter().enumerate() {
+        let start = still.get(info.name).expect("FIELDS names are fields");
+        // FMI 2.0's base units have integer exponents: a unit such as m/s^(3/2) is stated in
+        // the description instead of declared.
+        let (unit, desc) = match units::unit_of(info.unit) {
+            Some(_) => (info.unit, info.doc.to_string()),
+            None => ("", format!("{}, in {}", info.doc, info.unit)),
+        };
+        let mut p = sourced(
+            real(
+                info.name,
+                vr::CURRENT + i as u32,
+                Causality::Parameter,
+                unit,
+                Start::Real(start),
+                desc,
+            ),
+            info.source,
+        );
+        if let Kind::Real { min, max, .. } = &mut p.kind {
+            (*min, *max) = (info.range.min, info.range.max);
+        }
+        v.push(Decl::new(p, access()));
+    }
+    v
+}
+
+/// The integrator's parameters (h, rtol, integrator) and the current's seed, as AUVPlant
+/// declares them and AUVMission takes them over.
+pub fn integrator_parameters<M: SetsPlant>() -> Vec<Decl<M>> {
+    let real_access =
+        || Access::real_settable(parameters::get_real::<M>, parameters::set_real::<M>);
+    let integer_access =
+        || Access::integer_settable(parameters::get_integer::<M>, parameters::set_integer::<M>);
+    vec![
+        Decl::new(
+            with_min(
+                sourced_step(real("h", vr::H, Causality::Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid")),
+                // Below a microsecond a step is round-off, and a doStep would need absurd step
+                // counts.
+                1e-6,
+            ),
+            real_access(),
+        ),
+        Decl::new(
+            with_range(
+                sourced_step(real(
+                    "rtol",
+                    vr::RTOL,
+                    Causality::Parameter,
+                    "",
+                    Start::Real(1e-6),
+                    "Relative tolerance of dopri5 (absolute tolerance rtol * 1e-3)",
+                )),
+                f64::MIN_POSITIVE,
+                0.5,
+            ),
+            real_access(),
+        ),
+        Decl::new(
+            Variable {
+                name: "current.seed",
+                vr: vr::CURRENT_SEED,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                kind: Kind::Integer {
+                    min: Some(0),
+                    max: None,
+                },
+                start: Start::Integer(0),
+                description:
+                    "Seed of the current's noise stream (same seed, same run, on every machine)"
+                        .into(),
+                source: "model note 7",
+            },
+            integer_access(),
+        ),
+        Decl::new(
+            Variable {
+                name: "integrator",
+                vr: vr::INTEGRATOR,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                // An Integer with its codes in the description, not an FMI Enumeration: DNV's
+                // libcosim does not expose Enumeration variables (the autopilot's choices are
+                // Integers for the same reason, auv_autopilot_fmu::table).
+                kind: Kind::Integer {
+                    min: Some(1),
+                    max: Some(2),
+                },
+                start: Start::Integer(1),
+                description: "Co-Simulation integrator: 1 rk4 (classical Runge-Kutta, fixed step h), 2 dopri5 (Dormand-Prince 5(4), adaptive with rtol, steps <= h)".into(),
+                source: "see Interfaces and step sizes",
+            },
+            integer_access(),
+        ),
+    ]
+}
+
+/// An input of AUVPlant, held by the adapter until the next evaluation or step.
+fn input(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    desc: &'static str,
+    source: &'static str,
+    (get, set): (Get<PlantModel, f64>, Set<PlantModel, f64>),
+) -> Decl<PlantModel> {
+    let v = real(name, vr, Causality::Input, unit, Start::Real(0.0), desc);
+    Decl::new(sourced(v, source), Access::real_settable(get, set))
+}
+
+/// The value if the master may give it (finite, within the variable's bounds).
+fn checked(var: Var, value: f64) -> Result<f64, ModelError> {
+    check_real(var, value).map(|()| value)
+}
+
+/// A component of the external current input (north, east, down from `CURRENT_NORTH`).
+fn current_input(var: Var) -> usize {
+    (var.vr - vr::CURRENT_NORTH) as usize
+}
+
+type RealAccess = (Get<PlantModel, f64>, Set<PlantModel, f64>);
+
+const CURRENT_ACCESS: RealAccess = (
+    |m, var| Ok(m.current_input[current_input(var)]),
+    |m, var, x| {
+        m.current_input[current_input(var)] = checked(var, x)?;
+        Ok(())
+    },
+);
+
+/// A setting of AUVPlant (read from, and written to, the settings; a set drops a stale build).
+fn setting(variable: Variable, (get, set): RealAccess) -> Decl<PlantModel> {
+    Decl::new(variable, Access::real_settable(get, set))
+}
+
+/// The initial value `var` of [`INITIAL_PARAMS`].
+fn initial_index(var: Var) -> usize {
+    (var.vr - vr::INITIAL) as usize
+}
+
+/// Every variable of AUVPlant, in the order of modelDescription.xml.
+fn declarations() -> Vec<Decl<PlantModel>> {
+    use Causality::{Local, Parameter};
+    let mut v = vec![
+        input(
+            "n_prop",
+            vr::N_PROP,
+            "rpm",
+            "Propeller speed command (clamped to rpm_limit)",
+            "model note 6",
+            (
+                |m, _| Ok(m.controls.n_rpm),
+                |m, var, x| {
+                    m.controls.n_rpm = checked(var, x)?;
+                    Ok(())
+                },
+            ),
+        ),
+        input(
+            "delta_s1",
+            vr::DELTA_S1,
+            "rad",
+            "Port stern plane (clamped to fin_limit)",
+            "model note 6",
+            (
+                |m, _| Ok(m.controls.delta_s1),
+                |m, var, x| {
+                    m.controls.delta_s1 = checked(var, x)?;
+                    Ok(())
+                },
+            ),
+        ),
+        input(
+            "delta_s2",
+            vr::DELTA_S2,
+            "rad",
+            "Starboard stern plane (clamped to fin_limit)",
+            "model note 6",
+            (
+                |m, _| Ok(m.controls.delta_s2),
+                |m, var, x| {
+                    m.controls.delta_s2 = checked(var, x)?;
+                    Ok(())
+                },
+            ),
+        ),
+        input(
+            "delta_r1",
+            vr::DELTA_R1,
+            "rad",
+            "Upper rudder (clamped to fin_limit)",
+            "model note 6",
+            (
+                |m, _| Ok(m.controls.delta_r1),
+                |m, var, x| {
+                    m.controls.delta_r1 = checked(var, x)?;
+                    Ok(())
+                },
+            ),
+        ),
+        input(
+            "delta_r2",
+            vr::DELTA_R2,
+            "rad",
+            "Lower rudder (clamped to fin_limit)",
+            "model note 6",
+            (
+                |m, _| Ok(m.controls.delta_r2),
+                |m, var, x| {
+                    m.controls.delta_r2 = checked(var, x)?;
+                    Ok(())
+                },
+            ),
+        ),
+        input(
+            "current_north",
+            vr::CURRENT_NORTH,
+            "m/s",
+            "Current north, added to the internal current model",
+            "model note 7",
+            CURRENT_ACCESS,
+        ),
+        input(
+            "current_east",
+            vr::CURRENT_EAST,
+            "m/s",
+            "Current east, added to the internal current model",
+            "model note 7",
+            CURRENT_ACCESS,
+        ),
+        input(
+            "current_down",
+            vr::CURRENT_DOWN,
+            "m/s",
+            "Current down, added to the internal current model",
+            "model note 7",
+            CURRENT_ACCESS,
+        ),
+    ];
+    let trim = vec![
+        output(
+            sourced(
+                real(
+                    "trim.n_prop",
+                    vr::TRIM_N_PROP,
+                    Causality::Output,
+                    "rpm",
+                    Start::None,
+                    "Level-flight propeller speed at trim_speed",
+                ),
+                "model note 8",
+            ),
+            vec![],
+            |m: &mut PlantModel, _| m.trim_output(|t| t.n_rpm),
+        ),
+        output(
+            sourced(
+                real(
+                    "trim.delta_s",
+                    vr::TRIM_DELTA_S,
+                    Causality::Output,
+                    "rad",
+                    Start::None,
+                    "Level-flight stern angle (each plane) at trim_speed",
+                ),
+                "model note 8",
+            ),
+            vec![],
+            |m: &mut PlantModel, _| m.trim_output(|t| t.delta_s),
+        ),
+        output(
+            sourced(
+                real(
+                    "trim.delta_r",
+                    vr::TRIM_DELTA_R,
+                    Causality::Output,
+                    "rad",
+                    Start::None,
+                    "Level-flight rudder angle (each rudder) at trim_speed",
+                ),
+                "model note 8",
+            ),
+            vec![],
+            |m: &mut PlantModel, _| m.trim_output(|t| t.delta_r),
+        ),
+    ];
+    v.extend(plant_outputs(trim));
+    let quaternion: [Get<PlantModel, f64>; 4] = [
+        read_state::<PlantModel, { state_slot(vr::QUAT) }>,
+        read_state::<PlantModel, { state_slot(vr::QUAT + 1) }>,
+        read_state::<PlantModel, { state_slot(vr::QUAT + 2) }>,
+        read_state::<PlantModel, { state_slot(vr::QUAT + 3) }>,
+    ];
+    for (i, (name, get)) in ["quat.w", "quat.x", "quat.y", "quat.z"]
         .into_iter()
+        .zip(quaternion)
         .enumerate()
     {
-        v.push(real(
-            name,
-            vr::QUAT + i as u32,
-            Local,
-            "",
-            Start::None,
-            "Attitude quaternion component (state)",
+        v.push(Decl::new(
+            real(
+                name,
+                vr::QUAT + i as u32,
+                Local,
+                "",
+                Start::None,
+                "Attitude quaternion component (state)",
+            ),
+            Access::real(get),
         ));
     }
-    for s in STATES {
+    for (i, s) in STATES.iter().enumerate() {
         let mut d = real(
             s.der_name,
             s.der_vr,
@@ -600,132 +938,109 @@ fn variables() -> Vec<Variable> {
             *derivative_of = Some(s.vr);
             *display_unit = None;
         }
-        v.push(d);
-    }
-    let defaults = VehicleParams::default();
-    for (i, info) in FIELDS.iter().enumerate() {
-        v.push(vehicle_parameter(i, info, &defaults));
-    }
-    let still = CurrentParams::default();
-    for (i, info) in CURRENT_FIELDS.iter().enumerate() {
-        let start = still.get(info.name).expect("FIELDS names are fields");
-        // FMI 2.0's base units have integer exponents: a unit such as m/s^(3/2) is stated in
-        // the description instead of declared.
-        let (unit, desc) = match units::unit_of(info.unit) {
-            Some(_) => (info.unit, info.doc.to_string()),
-            None => ("", format!("{}, in {}", info.doc, info.unit)),
+        let depends_on = match i {
+            0..3 => join(&[&QUAT, &LIN, &CURRENT_IN]),
+            3..7 => join(&[&QUAT, &RATES]),
+            // z: buoyancy, fin and propeller immersion near the surface, seabed contact
+            // (MODEL.md 12).
+            _ => join(&[&[vr::Z], &QUAT, &LIN, &RATES, &COMMANDS]),
         };
-        let mut p = sourced(
+        // der_vr is DER + the state's index (`state`).
+        let get: Get<PlantModel, f64> =
+            |m, var| Ok(m.derivative_vector()?[(var.vr - vr::DER) as usize]);
+        v.push(Decl::unknown(d, depends_on, Access::real(get)));
+    }
+    v.extend(vehicle_and_current_parameters());
+    for (i, (name, unit, desc)) in INITIAL_PARAMS.into_iter().enumerate() {
+        v.push(setting(
             real(
-                info.name,
-                vr::CURRENT + i as u32,
+                name,
+                vr::INITIAL + i as u32,
                 Parameter,
                 unit,
-                Start::Real(start),
+                Start::Real(0.0),
                 desc,
             ),
-            info.source,
-        );
-        if let Kind::Real { min, max, .. } = &mut p.kind {
-            (*min, *max) = (info.range.min, info.range.max);
-        }
-        v.push(p);
-    }
-    for (i, (name, unit, desc)) in INITIAL_PARAMS.into_iter().enumerate() {
-        v.push(real(
-            name,
-            vr::INITIAL + i as u32,
-            Parameter,
-            unit,
-            Start::Real(0.0),
-            desc,
+            (
+                |m, var| Ok(m.settings.initial[initial_index(var)]),
+                |m, var, x| {
+                    let i = initial_index(var);
+                    m.settings.initial[i] = checked(var, x)?;
+                    m.settings.start_at_depth_set |= !FLOATING_INITIALS.contains(&i);
+                    m.settings_changed();
+                    Ok(())
+                },
+            ),
         ));
     }
-    v.push(sourced(
-        with_min(
-            real(
-                "trim_speed",
-                vr::TRIM_SPEED,
-                Parameter,
-                "m/s",
-                Start::Real(4.0 * KNOT_MPS),
-                "Speed through water of the trim (4 kn); used for trim.* and by start_at_trim",
+    v.push(setting(
+        sourced(
+            with_min(
+                real(
+                    "trim_speed",
+                    vr::TRIM_SPEED,
+                    Parameter,
+                    "m/s",
+                    Start::Real(4.0 * KNOT_MPS),
+                    "Speed through water of the trim (4 kn); used for trim.* and by start_at_trim",
+                ),
+                f64::MIN_POSITIVE,
             ),
-            f64::MIN_POSITIVE,
+            "model note 8",
         ),
-        "model note 8",
+        (
+            |m, _| Ok(m.settings.trim_speed),
+            |m, var, x| {
+                m.settings.trim_speed = checked(var, x)?;
+                m.settings_changed();
+                Ok(())
+            },
+        ),
     ));
-    v.push(with_min(
-        sourced_step(real("h", vr::H, Parameter, "s", Start::Real(0.01), "Internal step: RK4 step, or longest Dormand-Prince step; the current updates on this grid")),
-        // Below a microsecond a step is round-off, and a doStep would need absurd step counts.
-        1e-6,
-    ));
-    v.push(with_range(
-        sourced_step(real(
-            "rtol",
-            vr::RTOL,
-            Parameter,
-            "",
-            Start::Real(1e-6),
-            "Relative tolerance of dopri5 (absolute tolerance rtol * 1e-3)",
-        )),
-        f64::MIN_POSITIVE,
-        0.5,
-    ));
-    v.push(Variable {
-        name: "current.seed",
-        vr: vr::CURRENT_SEED,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Integer {
-            min: Some(0),
-            max: None,
+    v.extend(integrator_parameters());
+    v.push(Decl::new(
+        Variable {
+            name: "start_at_trim",
+            vr: vr::START_AT_TRIM,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            kind: Kind::Boolean,
+            start: Start::Boolean(true),
+            description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0); used when start_floating is false".into(),
+            source: "model note 8",
         },
-        start: Start::Integer(0),
-        description: "Seed of the current's noise stream (same seed, same run, on every machine)"
-            .into(),
-        source: "model note 7",
-    });
-    v.push(Variable {
-        name: "integrator",
-        vr: vr::INTEGRATOR,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        // An Integer with its codes in the description, not an FMI Enumeration: DNV's libcosim
-        // does not expose Enumeration variables (the autopilot's choices are Integers for the
-        // same reason, auv_autopilot_fmu::table).
-        kind: Kind::Integer {
-            min: Some(1),
-            max: Some(2),
+        Access::boolean_settable(
+            |m, _| Ok(m.settings.start_at_trim),
+            |m, _, b| {
+                m.settings.start_at_trim = b;
+                m.settings.start_at_depth_set = true;
+                m.settings_changed();
+                Ok(())
+            },
+        ),
+    ));
+    v.push(Decl::new(
+        Variable {
+            name: "start_floating",
+            vr: vr::START_FLOATING,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            kind: Kind::Boolean,
+            start: Start::Boolean(true),
+            description: START_FLOATING_DOC.into(),
+            source: "model note 12",
         },
-        start: Start::Integer(1),
-        description: "Co-Simulation integrator: 1 rk4 (classical Runge-Kutta, fixed step h), 2 dopri5 (Dormand-Prince 5(4), adaptive with rtol, steps <= h)".into(),
-        source: "see Interfaces and step sizes",
-    });
-    v.push(Variable {
-        name: "start_at_trim",
-        vr: vr::START_AT_TRIM,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Boolean,
-        start: Start::Boolean(true),
-        description: "Start at the level-flight trim of trim_speed (attitude and velocities; position and psi from x0, y0, z0, psi0); used when start_floating is false".into(),
-        source: "model note 8",
-    });
-    v.push(Variable {
-        name: "start_floating",
-        vr: vr::START_FLOATING,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Boolean,
-        start: Start::Boolean(true),
-        description: START_FLOATING_DOC.into(),
-        source: "model note 12",
-    });
+        Access::boolean_settable(
+            |m, _| Ok(m.settings.floating()),
+            |m, _, b| {
+                m.settings.start_floating = Some(b);
+                m.settings_changed();
+                Ok(())
+            },
+        ),
+    ));
     v
 }
 
@@ -735,109 +1050,49 @@ pub const START_FLOATING_DOC: &str = "Start at rest floating at the free surface
     the CG) at x0, y0, psi0. Unless set itself, it is switched off by setting start_at_trim or \
     any of z0, phi0, theta0, u0, v0, w0, p0, q0, r0 (a start at depth, as before)";
 
-fn dependencies() -> (Vec<Dependency>, Vec<Dependency>) {
-    let quat: Vec<u32> = (0..4).map(|i| vr::QUAT + i).collect();
-    let lin = [vr::U_R, vr::V_R, vr::W_R];
-    let rates = [vr::P, vr::Q, vr::R];
-    let current_in = [vr::CURRENT_NORTH, vr::CURRENT_EAST, vr::CURRENT_DOWN];
-    let commands = [
-        vr::N_PROP,
-        vr::DELTA_S1,
-        vr::DELTA_S2,
-        vr::DELTA_R1,
-        vr::DELTA_R2,
-    ];
-    let join = |parts: &[&[u32]]| Some(parts.concat());
-    let dep = |vr: u32, depends_on: Option<Vec<u32>>| Dependency { vr, depends_on };
-    let outputs = vec![
-        dep(vr::X, join(&[&[vr::X]])),
-        dep(vr::Y, join(&[&[vr::Y]])),
-        dep(vr::Z, join(&[&[vr::Z]])),
-        dep(vr::PHI, join(&[&quat])),
-        dep(vr::THETA, join(&[&quat])),
-        dep(vr::PSI, join(&[&quat])),
-        dep(vr::U, join(&[&quat, &lin, &current_in])),
-        dep(vr::V, join(&[&quat, &lin, &current_in])),
-        dep(vr::W, join(&[&quat, &lin, &current_in])),
-        dep(vr::U_R, join(&[&[vr::U_R]])),
-        dep(vr::V_R, join(&[&[vr::V_R]])),
-        dep(vr::W_R, join(&[&[vr::W_R]])),
-        dep(vr::P, join(&[&[vr::P]])),
-        dep(vr::Q, join(&[&[vr::Q]])),
-        dep(vr::R, join(&[&[vr::R]])),
-        dep(vr::SPEED, join(&[&lin])),
-        dep(vr::ALPHA, join(&[&lin])),
-        dep(vr::BETA, join(&[&lin])),
-        dep(vr::CURRENT_SPEED, join(&[&current_in])),
-        dep(vr::TRIM_N_PROP, Some(vec![])),
-        dep(vr::TRIM_DELTA_S, Some(vec![])),
-        dep(vr::TRIM_DELTA_R, Some(vec![])),
-        dep(vr::IMMERSED_FRACTION, join(&[&[vr::Z], &quat])),
-        dep(vr::ALTITUDE, join(&[&[vr::Z]])),
-        dep(vr::SURFACED, join(&[&[vr::Z], &quat])),
-        dep(
-            vr::SHAFT_POWER,
-            join(&[&[vr::Z], &quat, &[vr::U_R, vr::N_PROP]]),
-        ),
-        // Accumulated over the steps: no direct dependence on the present states or inputs.
-        dep(vr::SHAFT_ENERGY, Some(vec![])),
-    ];
-    let mut derivatives = vec![];
-    for s in &STATES[0..3] {
-        derivatives.push(dep(s.der_vr, join(&[&quat, &lin, &current_in])));
-    }
-    for s in &STATES[3..7] {
-        derivatives.push(dep(s.der_vr, join(&[&quat, &rates])));
-    }
-    for s in &STATES[7..13] {
-        // z: buoyancy, fin and propeller immersion near the surface, seabed contact
-        // (MODEL.md 12).
-        derivatives.push(dep(
-            s.der_vr,
-            join(&[&[vr::Z], &quat, &lin, &rates, &commands]),
-        ));
-    }
-    (outputs, derivatives)
+/// The table of `AUVPlant` and the dispatch of its variables (built once).
+pub fn plant_declared() -> &'static Declared<PlantModel> {
+    static DECLARED: fmi2::TableCell<Declared<PlantModel>> = fmi2::TableCell::new();
+    DECLARED.get_or_init(|| {
+        Declared::new(declarations(), |d: Derived| {
+            let mut units = UnitSet::default();
+            for v in &d.variables {
+                if let Kind::Real { unit: Some(u), .. } = &v.kind {
+                    units.add(u);
+                }
+            }
+            ModelTable {
+                model_name: "AUVPlant",
+                model_identifier: "AUVPlant",
+                description: "6-DOF REMUS-class AUV (Makam et al. after Prestero 2001) with ocean current; velocities relative to water, quaternion attitude",
+                version: env!("CARGO_PKG_VERSION"),
+                author: "auv-fmu",
+                copyright: "auv-fmu contributors",
+                license: "MIT OR Apache-2.0",
+                capabilities: Capabilities::FULL,
+                units: units.into_units(),
+                enumerations: vec![],
+                // 10 s: long enough to show what the uncontrolled vehicle does from the trim
+                // with its inputs at their start values (it departs: model note 8; the page
+                // says so), short enough to stay meaningful open loop.
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 10.0,
+                    tolerance: 1e-6,
+                    step_size: 0.01,
+                },
+                variables: d.variables,
+                outputs: d.outputs,
+                derivatives: d.derivatives,
+                initial_unknowns: vec![],
+            }
+        })
+    })
 }
 
-/// The table of `AUVPlant` (built once).
+/// The table of `AUVPlant`.
 pub fn plant_table() -> &'static ModelTable {
-    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
-    TABLE.get_or_init(|| {
-        let variables = variables();
-        let mut units = UnitSet::default();
-        for v in &variables {
-            if let Kind::Real { unit: Some(u), .. } = &v.kind {
-                units.add(u);
-            }
-        }
-        let (outputs, derivatives) = dependencies();
-        ModelTable {
-            model_name: "AUVPlant",
-            model_identifier: "AUVPlant",
-            description: "6-DOF REMUS-class AUV (Makam et al. after Prestero 2001) with ocean current; velocities relative to water, quaternion attitude",
-            version: env!("CARGO_PKG_VERSION"),
-            author: "auv-fmu",
-            copyright: "auv-fmu contributors",
-            license: "MIT OR Apache-2.0",
-            capabilities: Capabilities::FULL,
-            units: units.into_units(),
-            enumerations: vec![],
-            // 10 s: long enough to show what the uncontrolled vehicle does from the trim with
-            // its inputs at their start values (it departs: model note 8; the page says so),
-            // short enough to stay meaningful open loop.
-            default_experiment: DefaultExperiment {
-                start_time: 0.0,
-                stop_time: 10.0,
-                tolerance: 1e-6,
-                step_size: 0.01,
-            },
-            variables,
-            outputs,
-            derivatives,
-            initial_unknowns: vec![],
-        }
-    })
+    &plant_declared().table
 }
 
 #[cfg(test)]

@@ -1,0 +1,239 @@
+//! One declaration per variable: its table entry, its place in `ModelStructure` and how the
+//! model reads and writes it. A model builds its [`ModelTable`] and its value-reference
+//! dispatch from the same list ([`Declared::new`]), so a variable cannot be declared without
+//! an accessor of its kind, nor an output or a derivative without its dependencies.
+//!
+//! The dispatch is a lookup by [`Var::index`] (the position the layer resolved) and one call
+//! through a function pointer: no search and no allocation per call.
+
+use model_description::{Causality, Dependency, Kind, ModelTable, Variable};
+
+use crate::model::{ModelError, Var};
+
+/// Reads a variable of model `M` (the `Var` says which one, for accessors shared by a block
+/// of variables).
+pub type Get<M, T> = fn(&mut M, Var) -> Result<T, ModelError>;
+/// Writes a variable of model `M`; it checks the value itself.
+pub type Set<M, T> = fn(&mut M, Var, T) -> Result<(), ModelError>;
+
+/// How a variable is read and, if the model lets it be set, written.
+pub enum Access<M> {
+    Real {
+        get: Get<M, f64>,
+        set: Option<Set<M, f64>>,
+    },
+    /// Integer and Enumeration variables.
+    Integer {
+        get: Get<M, i32>,
+        set: Option<Set<M, i32>>,
+    },
+    Boolean {
+        get: Get<M, bool>,
+        set: Option<Set<M, bool>>,
+    },
+}
+
+// Function pointers: copyable whatever `M` is (a derive would ask `M: Clone`).
+impl<M> Clone for Access<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M> Copy for Access<M> {}
+
+impl<M> Access<M> {
+    /// Read only (an output, a local, a calculated value).
+    pub fn real(get: Get<M, f64>) -> Self {
+        Access::Real { get, set: None }
+    }
+    pub fn real_settable(get: Get<M, f64>, set: Set<M, f64>) -> Self {
+        Access::Real {
+            get,
+            set: Some(set),
+        }
+    }
+    pub fn integer_settable(get: Get<M, i32>, set: Set<M, i32>) -> Self {
+        Access::Integer {
+            get,
+            set: Some(set),
+        }
+    }
+    pub fn boolean(get: Get<M, bool>) -> Self {
+        Access::Boolean { get, set: None }
+    }
+    pub fn boolean_settable(get: Get<M, bool>, set: Set<M, bool>) -> Self {
+        Access::Boolean {
+            get,
+            set: Some(set),
+        }
+    }
+
+    /// Whether the accessor serves the variable's base type.
+    fn serves(&self, kind: &Kind) -> bool {
+        matches!(
+            (self, kind),
+            (Access::Real { .. }, Kind::Real { .. })
+                | (
+                    Access::Integer { .. },
+                    Kind::Integer { .. } | Kind::Enumeration { .. }
+                )
+                | (Access::Boolean { .. }, Kind::Boolean)
+        )
+    }
+}
+
+/// One variable: what the model description says of it, what it depends on (outputs and
+/// derivatives: the value references of the Real inputs and states, `None` for "everything";
+/// ignored for other variables) and its accessor.
+pub struct Decl<M> {
+    pub variable: Variable,
+    pub depends_on: Option<Vec<u32>>,
+    pub access: Access<M>,
+}
+
+impl<M> Decl<M> {
+    /// A variable that is no unknown of `ModelStructure` (an input, a parameter, a local).
+    pub fn new(variable: Variable, access: Access<M>) -> Self {
+        Decl {
+            variable,
+            depends_on: None,
+            access,
+        }
+    }
+
+    /// An output or a derivative and the value references it depends on.
+    pub fn unknown(variable: Variable, depends_on: Vec<u32>, access: Access<M>) -> Self {
+        Decl {
+            variable,
+            depends_on: Some(depends_on),
+            access,
+        }
+    }
+
+    /// The same variable with its dependencies replaced (a model that re-exports another's
+    /// output and computes it differently).
+    pub fn depending_on(mut self, depends_on: Vec<u32>) -> Self {
+        self.depends_on = Some(depends_on);
+        self
+    }
+
+    /// The same variable read and written by `access` (a model that re-exports another's).
+    pub fn with_access<N>(self, access: Access<N>) -> Decl<N> {
+        Decl {
+            variable: self.variable,
+            depends_on: self.depends_on,
+            access,
+        }
+    }
+}
+
+/// The parts of a table the declarations give: the variables in declaration order, the
+/// outputs with their dependencies in value-reference order, the derivatives in declaration
+/// order.
+pub struct Derived {
+    pub variables: Vec<Variable>,
+    pub outputs: Vec<Dependency>,
+    pub derivatives: Vec<Dependency>,
+}
+
+/// A model's table and the accessors of its variables, position by position.
+pub struct Declared<M> {
+    pub table: ModelTable,
+    access: Vec<Access<M>>,
+}
+
+impl<M> Declared<M> {
+    /// The table that `header` builds around the parts the declarations give, and the
+    /// dispatch.
+    ///
+    /// # Panics
+    /// If an accessor does not serve its variable's kind: a declaration error, found at the
+    /// first build of the table (in every test of the model).
+    pub fn new(decls: Vec<Decl<M>>, header: impl FnOnce(Derived) -> ModelTable) -> Self {
+        let mut parts = Derived {
+            variables: Vec::with_capacity(decls.len()),
+            outputs: vec![],
+            derivatives: vec![],
+        };
+        let mut access = Vec::with_capacity(decls.len());
+        for d in decls {
+            let v = &d.variable;
+            assert!(
+                d.access.serves(&v.kind),
+                "{}: its accessor is of another kind",
+                v.name
+            );
+            let unknown = || Dependency {
+                vr: v.vr,
+                depends_on: d.depends_on.clone(),
+            };
+            if v.causality == Causality::Output {
+                parts.outputs.push(unknown());
+            } else if matches!(
+                v.kind,
+                Kind::Real {
+                    derivative_of: Some(_),
+                    ..
+                }
+            ) {
+                parts.derivatives.push(unknown());
+            }
+            access.push(d.access);
+            parts.variables.push(d.variable);
+        }
+        // Stable: a Boolean output sharing a Real output's vr keeps its declared place.
+        parts.outputs.sort_by_key(|d| d.vr);
+        Declared {
+            table: header(parts),
+            access,
+        }
+    }
+
+    /// The value of a Real variable; `None` if `var` has no Real accessor.
+    pub fn get_real(&self, m: &mut M, var: Var) -> Option<Result<f64, ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Real { get, .. } => Some(get(m, var)),
+            _ => None,
+        }
+    }
+
+    /// Sets a Real variable; `None` if `var` has no Real setter.
+    pub fn set_real(&self, m: &mut M, var: Var, value: f64) -> Option<Result<(), ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Real { set: Some(set), .. } => Some(set(m, var, value)),
+            _ => None,
+        }
+    }
+
+    /// The value of an Integer or Enumeration variable; `None` if `var` has no such accessor.
+    pub fn get_integer(&self, m: &mut M, var: Var) -> Option<Result<i32, ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Integer { get, .. } => Some(get(m, var)),
+            _ => None,
+        }
+    }
+
+    /// Sets an Integer or Enumeration variable; `None` if `var` has no such setter.
+    pub fn set_integer(&self, m: &mut M, var: Var, value: i32) -> Option<Result<(), ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Integer { set: Some(set), .. } => Some(set(m, var, value)),
+            _ => None,
+        }
+    }
+
+    /// The value of a Boolean variable; `None` if `var` has no Boolean accessor.
+    pub fn get_boolean(&self, m: &mut M, var: Var) -> Option<Result<bool, ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Boolean { get, .. } => Some(get(m, var)),
+            _ => None,
+        }
+    }
+
+    /// Sets a Boolean variable; `None` if `var` has no Boolean setter.
+    pub fn set_boolean(&self, m: &mut M, var: Var, value: bool) -> Option<Result<(), ModelError>> {
+        match self.access.get(var.index)? {
+            Access::Boolean { set: Some(set), .. } => Some(set(m, var, value)),
+            _ => None,
+        }
+    }
+}

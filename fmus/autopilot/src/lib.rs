@@ -14,11 +14,14 @@ use auv_fmu::kinematics::rotation_zyx;
 use auv_fmu::mission::{GuidedAutopilot, Profile};
 use auv_fmu::{Controls, Outputs, Plant, VehicleParams};
 use auv_plant_fmu::error::AdapterError;
-use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
-use model_description::{Causality, ModelTable};
+use fmi2::{InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
+use model_description::ModelTable;
 use nalgebra::{Vector2, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
-use table::{autopilot_table, vr, MEASUREMENTS};
+use table::{
+    autopilot_declared, autopilot_table, vr, ControlReadout, RunsController, SetsController,
+    MEASUREMENTS,
+};
 
 pub mod settings;
 pub mod table;
@@ -80,13 +83,6 @@ const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF]
 
 fn start_of(v: u32) -> f64 {
     autopilot_table().real_start(v)
-}
-
-fn measurement_index(var: Var) -> Option<usize> {
-    if var.def.causality != Causality::Input {
-        return None;
-    }
-    MEASUREMENTS.iter().position(|n| *n == var.name())
 }
 
 /// The plant outputs the autopilot reads, as the library's record of them. Fields the
@@ -250,108 +246,53 @@ impl Model for AutopilotModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        if let Some(i) = measurement_index(var) {
-            return Ok(self.measurements[i]);
-        }
-        if let Some(i) = REFERENCE_VRS.iter().position(|&r| r == var.vr) {
-            return Ok(self.references[i]);
-        }
-        if let Some(x) = self.settings.controller.get_real(var.vr) {
-            return Ok(x);
-        }
-        let v = var.vr;
-        if v == vr::DESIGN_SPEED {
-            return Ok(self.settings.design_speed);
-        }
-        let r = self.running()?;
-        let c = &r.commands;
-        Ok(match v {
-            vr::N_PROP => c.n_rpm,
-            vr::DELTA_S1 => c.delta_s1,
-            vr::DELTA_S2 => c.delta_s2,
-            vr::DELTA_R1 => c.delta_r1,
-            vr::DELTA_R2 => c.delta_r2,
-            vr::THETA_REF => r.theta_ref,
-            vr::PSI_CMD => r.psi_cmd,
-            vr::CROSS_TRACK_ERROR => r.cross_track,
-            _ => {
-                return Err(ModelError::error(format!(
-                    "{} (vr {v}) has no value",
-                    var.name()
-                )))
-            }
+        autopilot_declared().get_real(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} (vr {}) has no value",
+                var.name(),
+                var.vr
+            )))
         })
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        if let Some(i) = measurement_index(var) {
-            check_real(var, value)?;
-            self.measurements[i] = value;
-            return Ok(());
-        }
-        if let Some(i) = REFERENCE_VRS.iter().position(|&r| r == var.vr) {
-            check_real(var, value)?;
-            self.references[i] = value;
-            return Ok(());
-        }
-        if let Some(result) = self.settings.controller.set_real(var, value) {
-            result?;
-        } else if var.vr == vr::DESIGN_SPEED {
-            check_real(var, value)?;
-            self.settings.design_speed = value;
-        } else {
-            return Err(ModelError::error(format!(
-                "{} (vr {}) cannot be set",
-                var.name(),
-                var.vr
-            )));
-        }
-        self.running = None;
-        Ok(())
+        autopilot_declared()
+            .set_real(self, var, value)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} (vr {}) cannot be set",
+                    var.name(),
+                    var.vr
+                )))
+            })
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        if var.vr == vr::GUIDANCE {
-            return Ok(match self.settings.guidance {
-                Guidance::References => 1,
-                Guidance::Lawnmower => 2,
-            });
-        }
-        self.settings
-            .controller
-            .get_integer(var.vr)
-            .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+        autopilot_declared()
+            .get_integer(self, var)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} has no Integer value",
+                    var.name()
+                )))
+            })
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        if var.vr == vr::GUIDANCE {
-            self.settings.guidance = match value {
-                1 => Guidance::References,
-                2 => Guidance::Lawnmower,
-                other => {
-                    return Err(ModelError::error(format!(
-                        "guidance = {other}: not an item of Guidance (1 references, 2 lawnmower)"
-                    )))
-                }
-            };
-        } else {
-            self.settings
-                .controller
-                .set_integer(var, value)
-                .ok_or_else(|| ModelError::error(format!("{} cannot be set", var.name())))??;
-        }
-        self.running = None;
-        Ok(())
+        autopilot_declared()
+            .set_integer(self, var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        match var.vr {
-            vr::MISSION_COMPLETE => Ok(self.running()?.complete),
-            _ => Err(ModelError::error(format!(
-                "{} has no Boolean value",
-                var.name()
-            ))),
-        }
+        autopilot_declared()
+            .get_boolean(self, var)
+            .unwrap_or_else(|| {
+                Err(ModelError::error(format!(
+                    "{} has no Boolean value",
+                    var.name()
+                )))
+            })
     }
 
     fn exit_initialization_mode(&mut self, _log: &Logger) -> ModelResult {
@@ -401,6 +342,28 @@ impl Model for AutopilotModel {
                 .map_err(ModelError::error)?;
         }
         Ok(())
+    }
+}
+
+impl RunsController for AutopilotModel {
+    fn control_readout(&mut self) -> Result<ControlReadout, ModelError> {
+        let r = self.running()?;
+        Ok(ControlReadout {
+            commands: r.commands,
+            theta_ref: r.theta_ref,
+            psi_cmd: r.psi_cmd,
+            cross_track: r.cross_track,
+        })
+    }
+}
+
+impl SetsController for AutopilotModel {
+    fn controller_settings(&mut self) -> &mut ControllerSettings {
+        &mut self.settings.controller
+    }
+
+    fn controller_changed(&mut self) {
+        self.running = None;
     }
 }
 

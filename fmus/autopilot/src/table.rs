@@ -27,9 +27,13 @@ pub use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::guidance::Lawnmower;
 use auv_fmu::KNOT_MPS;
 
+use auv_fmu::Controls;
 use auv_plant_fmu::table::{plant_table, vr as plant_vr};
+use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError, Set};
 use model_description::units::UnitSet;
 use model_description::*;
+
+use crate::{AutopilotModel, ControllerSettings, Guidance};
 
 /// Value references of the autopilot's variables (Real unless noted). Measurements and
 /// commands reuse the plant's value references ([`plant_vr`]).
@@ -477,40 +481,131 @@ pub fn command(name: &str) -> Variable {
     }
 }
 
+/// What a model running the controller reports after its last control step (AUVAutopilot,
+/// AUVMission).
+#[derive(Debug, Clone, Copy)]
+pub struct ControlReadout {
+    pub commands: Controls,
+    pub theta_ref: f64,
+    pub psi_cmd: f64,
+    pub cross_track: f64,
+}
+
+/// A model that runs the controller and can report its outputs.
+pub trait RunsController {
+    /// The outputs of the last control step (the controller built first if need be).
+    fn control_readout(&mut self) -> Result<ControlReadout, ModelError>;
+}
+
+/// A model whose settings hold the controller's parameters (AUVAutopilot, AUVMission).
+pub trait SetsController {
+    fn controller_settings(&mut self) -> &mut ControllerSettings;
+    /// A controller parameter was set: what was built from the old settings is stale.
+    fn controller_changed(&mut self);
+}
+
+/// A controller output: computed in doStep from the inputs before the step, so no direct
+/// feedthrough (no dependencies).
+fn controller_output<M>(variable: Variable, get: Get<M, f64>) -> Decl<M> {
+    Decl::unknown(variable, vec![], Access::real(get))
+}
+
 /// Commands, theta_ref, psi_cmd and cross_track_error (shared with AUVMission).
-pub fn controller_outputs() -> Vec<Variable> {
+pub fn controller_outputs<M: RunsController>() -> Vec<Decl<M>> {
     use Causality::Output;
-    let mut v: Vec<Variable> = COMMANDS.iter().map(|n| command(n)).collect();
-    v.push(real(
-        "theta_ref",
-        vr::THETA_REF,
-        Output,
-        "rad",
-        Start::None,
-        "Pitch reference of the depth loop (last control step)",
+    // In COMMANDS order (`Controls` order).
+    let commands: [Get<M, f64>; 5] = [
+        |m, _| Ok(m.control_readout()?.commands.n_rpm),
+        |m, _| Ok(m.control_readout()?.commands.delta_s1),
+        |m, _| Ok(m.control_readout()?.commands.delta_s2),
+        |m, _| Ok(m.control_readout()?.commands.delta_r1),
+        |m, _| Ok(m.control_readout()?.commands.delta_r2),
+    ];
+    let mut v: Vec<Decl<M>> = COMMANDS
+        .iter()
+        .zip(commands)
+        .map(|(n, get)| controller_output(command(n), get))
+        .collect();
+    v.push(controller_output(
+        real(
+            "theta_ref",
+            vr::THETA_REF,
+            Output,
+            "rad",
+            Start::None,
+            "Pitch reference of the depth loop (last control step)",
+        ),
+        |m: &mut M, _| Ok(m.control_readout()?.theta_ref),
     ));
-    v.push(real(
-        "psi_cmd",
-        vr::PSI_CMD,
-        Output,
-        "rad",
-        Start::None,
-        "Heading the autopilot steers to: path course plus cross-track correction (lawnmower), or the psi_ref input (references)",
+    v.push(controller_output(
+        real(
+            "psi_cmd",
+            vr::PSI_CMD,
+            Output,
+            "rad",
+            Start::None,
+            "Heading the autopilot steers to: path course plus cross-track correction (lawnmower), or the psi_ref input (references)",
+        ),
+        |m: &mut M, _| Ok(m.control_readout()?.psi_cmd),
     ));
-    v.push(real(
-        "cross_track_error",
-        vr::CROSS_TRACK_ERROR,
-        Output,
-        "m",
-        Start::None,
-        "Signed cross-track error to the active path segment, positive to starboard (0 in references guidance)",
+    v.push(controller_output(
+        real(
+            "cross_track_error",
+            vr::CROSS_TRACK_ERROR,
+            Output,
+            "m",
+            Start::None,
+            "Signed cross-track error to the active path segment, positive to starboard (0 in references guidance)",
+        ),
+        |m: &mut M, _| Ok(m.control_readout()?.cross_track),
     ));
     v
 }
 
+/// A controller parameter (Real or Integer), read from and written to the controller settings.
+fn controller_parameter<M: SetsController>(v: Variable) -> Decl<M> {
+    let access = match v.kind {
+        Kind::Real { .. } => Access::real_settable(
+            |m: &mut M, var| {
+                m.controller_settings().get_real(var.vr).ok_or_else(|| {
+                    ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr))
+                })
+            },
+            |m, var, x| {
+                let set = m.controller_settings().set_real(var, x);
+                set.unwrap_or_else(|| {
+                    Err(ModelError::error(format!(
+                        "{} (vr {}) cannot be set",
+                        var.name(),
+                        var.vr
+                    )))
+                })?;
+                m.controller_changed();
+                Ok(())
+            },
+        ),
+        _ => Access::integer_settable(
+            |m: &mut M, var| {
+                m.controller_settings().get_integer(var.vr).ok_or_else(|| {
+                    ModelError::error(format!("{} has no Integer value", var.name()))
+                })
+            },
+            |m, var, x| {
+                let set = m.controller_settings().set_integer(var, x);
+                set.unwrap_or_else(|| {
+                    Err(ModelError::error(format!("{} cannot be set", var.name())))
+                })?;
+                m.controller_changed();
+                Ok(())
+            },
+        ),
+    };
+    Decl::new(v, access)
+}
+
 /// The controller choice, lawnmower geometry, heading law and every gain (shared with
 /// AUVMission).
-pub fn controller_parameters() -> Vec<Variable> {
+pub fn controller_parameters<M: SetsController>() -> Vec<Decl<M>> {
     use Causality::Parameter;
     let survey = Lawnmower::default();
     let gains = Gains::default();
@@ -581,7 +676,7 @@ pub fn controller_parameters() -> Vec<Variable> {
             g.min,
         ));
     }
-    v
+    v.into_iter().map(controller_parameter).collect()
 }
 
 /// The choices (controller, heading law, guidance) are Integer parameters with their codes in
@@ -610,14 +705,14 @@ pub fn units_of(variables: &[Variable]) -> Vec<Unit> {
 }
 
 /// The `mission_profile` parameter with its default `start` (1 or 2).
-pub fn mission_profile(start: i32) -> Variable {
-    discrete(
+pub fn mission_profile<M: SetsController>(start: i32) -> Decl<M> {
+    controller_parameter(discrete(
         "mission_profile",
         vr::MISSION_PROFILE,
         CHOICE,
         Start::Integer(start),
         "What the lawnmower mission flies: 1 survey (the paper's: starts trimmed at lawnmower.depth, complete at the end of the last leg), 2 launch_to_recovery (starts floating at rest at the surface, soft-starts the propeller, dives to lawnmower.depth, flies the survey, climbs to the surface; mission_complete when the hull breaks the surface, then propeller stopped)",
-    )
+    ))
 }
 
 /// The mission-complete flag.
@@ -635,127 +730,216 @@ pub fn mission_complete(description: &'static str) -> Variable {
     }
 }
 
-fn variables() -> Vec<Variable> {
+/// An input of the autopilot, read and written in the model's input arrays (no rebuild).
+fn input(
+    variable: Variable,
+    (get, set): (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>),
+) -> Decl<AutopilotModel> {
+    Decl::new(variable, Access::real_settable(get, set))
+}
+
+/// A measurement: the measurements are declared first, so a measurement's position in the
+/// table is its index in `AutopilotModel::measurements` (MEASUREMENTS order).
+const MEASUREMENT_ACCESS: (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>) = (
+    |m, var| Ok(m.measurements[var.index]),
+    |m, var, x| {
+        check_real(var, x)?;
+        m.measurements[var.index] = x;
+        Ok(())
+    },
+);
+
+/// A reference input: u_ref, z_ref, psi_ref, phi_ref from `vr::U_REF` on.
+const REFERENCE_ACCESS: (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>) = (
+    |m, var| Ok(m.references[(var.vr - vr::U_REF) as usize]),
+    |m, var, x| {
+        check_real(var, x)?;
+        m.references[(var.vr - vr::U_REF) as usize] = x;
+        Ok(())
+    },
+);
+
+/// Every variable of AUVAutopilot, in the order of modelDescription.xml.
+fn declarations() -> Vec<Decl<AutopilotModel>> {
     use Causality::{Input, Parameter};
     let survey = Lawnmower::default();
-    let mut v: Vec<Variable> = MEASUREMENTS.iter().map(|n| measurement(n)).collect();
-    v.push(with_min(
-        real(
-            "u_ref",
-            vr::U_REF,
-            Input,
-            "m/s",
-            Start::Real(survey.speed),
-            "Speed reference through water (references guidance); needs a level trim of the design model",
+    let mut v: Vec<Decl<AutopilotModel>> = MEASUREMENTS
+        .iter()
+        .map(|n| input(measurement(n), MEASUREMENT_ACCESS))
+        .collect();
+    v.push(input(
+        with_min(
+            real(
+                "u_ref",
+                vr::U_REF,
+                Input,
+                "m/s",
+                Start::Real(survey.speed),
+                "Speed reference through water (references guidance); needs a level trim of the design model",
+            ),
+            Some(0.1),
         ),
-        Some(0.1),
+        REFERENCE_ACCESS,
     ));
-    v.push(real(
-        "z_ref",
-        vr::Z_REF,
-        Input,
-        "m",
-        Start::Real(survey.depth),
-        "Depth reference, positive down (references guidance)",
+    v.push(input(
+        real(
+            "z_ref",
+            vr::Z_REF,
+            Input,
+            "m",
+            Start::Real(survey.depth),
+            "Depth reference, positive down (references guidance)",
+        ),
+        REFERENCE_ACCESS,
     ));
-    v.push(real(
-        "psi_ref",
-        vr::PSI_REF,
-        Input,
-        "rad",
-        Start::Real(0.0),
-        "Heading reference (references guidance)",
+    v.push(input(
+        real(
+            "psi_ref",
+            vr::PSI_REF,
+            Input,
+            "rad",
+            Start::Real(0.0),
+            "Heading reference (references guidance)",
+        ),
+        REFERENCE_ACCESS,
     ));
-    v.push(real(
-        "phi_ref",
-        vr::PHI_REF,
-        Input,
-        "rad",
-        Start::Real(0.0),
-        "Roll reference (both guidance modes)",
+    v.push(input(
+        real(
+            "phi_ref",
+            vr::PHI_REF,
+            Input,
+            "rad",
+            Start::Real(0.0),
+            "Roll reference (both guidance modes)",
+        ),
+        REFERENCE_ACCESS,
     ));
     v.extend(controller_outputs());
-    v.push(mission_complete(
-        "True once the mission is complete (lawnmower guidance): mission_profile 1, the end of the last leg passed (control goes on along the last leg); 2, back at the surface (the hull breaks it; propeller stopped from then on)",
+    v.push(Decl::unknown(
+        mission_complete(
+            "True once the mission is complete (lawnmower guidance): mission_profile 1, the end of the last leg passed (control goes on along the last leg); 2, back at the surface (the hull breaks it; propeller stopped from then on)",
+        ),
+        vec![],
+        Access::boolean(|m, _| Ok(m.running()?.complete)),
     ));
     v.extend(controller_parameters());
     // The SSP system (this autopilot and AUVPlant, which starts floating) flies the whole
     // mission by default.
     v.push(mission_profile(2));
-    v.push(discrete(
-        "guidance",
-        vr::GUIDANCE,
-        CHOICE,
-        Start::Integer(2),
-        "Where the references come from: 1 references (the u_ref, z_ref, psi_ref inputs), 2 lawnmower (the built-in survey from the origin heading north, lawnmower.*)",
-    ));
-    v.push(with_min(
-        real(
-            "design_speed",
-            vr::DESIGN_SPEED,
-            Parameter,
-            "m/s",
-            Start::Real(4.0 * KNOT_MPS),
-            "Speed of the design trim (pitch, stern and rudder feed-forwards) in references guidance; lawnmower guidance uses lawnmower.speed",
+    v.push(Decl::new(
+        discrete(
+            "guidance",
+            vr::GUIDANCE,
+            CHOICE,
+            Start::Integer(2),
+            "Where the references come from: 1 references (the u_ref, z_ref, psi_ref inputs), 2 lawnmower (the built-in survey from the origin heading north, lawnmower.*)",
         ),
-        Some(f64::MIN_POSITIVE),
+        Access::integer_settable(
+            |m, _| {
+                Ok(match m.settings.guidance {
+                    Guidance::References => 1,
+                    Guidance::Lawnmower => 2,
+                })
+            },
+            |m, _, value| {
+                m.settings.guidance = match value {
+                    1 => Guidance::References,
+                    2 => Guidance::Lawnmower,
+                    other => {
+                        return Err(ModelError::error(format!(
+                            "guidance = {other}: not an item of Guidance (1 references, 2 lawnmower)"
+                        )))
+                    }
+                };
+                m.running = None;
+                Ok(())
+            },
+        ),
+    ));
+    v.push(Decl::new(
+        with_min(
+            real(
+                "design_speed",
+                vr::DESIGN_SPEED,
+                Parameter,
+                "m/s",
+                Start::Real(4.0 * KNOT_MPS),
+                "Speed of the design trim (pitch, stern and rudder feed-forwards) in references guidance; lawnmower guidance uses lawnmower.speed",
+            ),
+            Some(f64::MIN_POSITIVE),
+        ),
+        Access::real_settable(
+            |m, _| Ok(m.settings.design_speed),
+            |m, var, x| {
+                check_real(var, x)?;
+                m.settings.design_speed = x;
+                m.running = None;
+                Ok(())
+            },
+        ),
     ));
     v
 }
 
-/// The table of `AUVAutopilot` (built once).
-pub fn autopilot_table() -> &'static ModelTable {
-    static TABLE: fmi2::TableCell = fmi2::TableCell::new();
-    TABLE.get_or_init(|| {
-        let variables = variables();
-        let mut outputs: Vec<Dependency> = variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| Dependency {
-                vr: v.vr,
-                // Computed in doStep from the inputs before the step: no direct feedthrough.
-                depends_on: Some(vec![]),
-            })
-            .collect();
-        outputs.sort_by_key(|d| d.vr);
-        let enumerations = controller_enumerations();
-        ModelTable {
-            model_name: "AUVAutopilot",
-            model_identifier: "AUVAutopilot",
-            description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading loops with integral action, speed, roll; linear or sliding-mode inner loops, designed in discrete time for the communication step with a Jacobi master's one-step delay) with optional lawnmower guidance; one control step per communication step, steps up to 0.1 s",
-            version: env!("CARGO_PKG_VERSION"),
-            author: "auv-fmu",
-            copyright: "auv-fmu contributors",
-            license: "MIT OR Apache-2.0",
-            capabilities: Capabilities {
-                model_exchange: false,
-                // A sampled controller: no Jacobian to offer.
-                provides_directional_derivative: false,
-                ..Capabilities::FULL
-            },
-            units: units_of(&variables),
-            enumerations,
-            // The whole default mission from launch to recovery (complete at ~1044 s) at the
-            // step the defaults are designed for; the same as AUVSystem.ssp's default
-            // experiment.
-            default_experiment: DefaultExperiment {
-                start_time: 0.0,
-                stop_time: 1200.0,
-                tolerance: 1e-6,
-                step_size: 0.05,
-            },
-            variables,
-            outputs,
-            derivatives: vec![],
-            initial_unknowns: vec![],
-        }
+/// The table of `AUVAutopilot` and the dispatch of its variables (built once).
+pub fn autopilot_declared() -> &'static Declared<AutopilotModel> {
+    static DECLARED: fmi2::TableCell<Declared<AutopilotModel>> = fmi2::TableCell::new();
+    DECLARED.get_or_init(|| {
+        Declared::new(declarations(), |d: Derived| {
+            let variables = d.variables;
+            ModelTable {
+                model_name: "AUVAutopilot",
+                model_identifier: "AUVAutopilot",
+                description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading loops with integral action, speed, roll; linear or sliding-mode inner loops, designed in discrete time for the communication step with a Jacobi master's one-step delay) with optional lawnmower guidance; one control step per communication step, steps up to 0.1 s",
+                version: env!("CARGO_PKG_VERSION"),
+                author: "auv-fmu",
+                copyright: "auv-fmu contributors",
+                license: "MIT OR Apache-2.0",
+                capabilities: Capabilities {
+                    model_exchange: false,
+                    // A sampled controller: no Jacobian to offer.
+                    provides_directional_derivative: false,
+                    ..Capabilities::FULL
+                },
+                units: units_of(&variables),
+                enumerations: controller_enumerations(),
+                // The whole default mission from launch to recovery (complete at ~1044 s) at
+                // the step the defaults are designed for; the same as AUVSystem.ssp's default
+                // experiment.
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 1200.0,
+                    tolerance: 1e-6,
+                    step_size: 0.05,
+                },
+                variables,
+                outputs: d.outputs,
+                derivatives: vec![],
+                initial_unknowns: vec![],
+            }
+        })
     })
+}
+
+/// The table of `AUVAutopilot`.
+pub fn autopilot_table() -> &'static ModelTable {
+    &autopilot_declared().table
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use model_description::check_table;
+
+    /// The measurement accessors rely on it (`MEASUREMENT_ACCESS`).
+    #[test]
+    fn a_measurement_is_at_its_index_in_the_table() {
+        let t = autopilot_table();
+        for (i, name) in MEASUREMENTS.iter().enumerate() {
+            assert_eq!(t.variables[i].name, *name);
+            assert_eq!(t.variables[i].causality, Causality::Input, "{name}");
+        }
+    }
 
     #[test]
     fn table_is_valid_and_matches_the_plant() {

@@ -11,6 +11,7 @@
 //! After the end of the last leg the metrics are frozen and the vehicle keeps following the
 //! last leg.
 
+use auv_autopilot_fmu::table::{ControlReadout, RunsController, SetsController};
 use auv_fmu::control::MAX_SAMPLE_TIME;
 use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
@@ -388,6 +389,28 @@ impl MissionRun {
 impl ReadsPlant for MissionModel {
     fn simulator(&mut self) -> Result<&Simulator, ModelError> {
         Ok(&self.run()?.cl.sim)
+    }
+}
+
+impl RunsController for MissionModel {
+    fn control_readout(&mut self) -> Result<ControlReadout, ModelError> {
+        let r = self.run()?;
+        Ok(ControlReadout {
+            commands: r.commands,
+            theta_ref: r.theta_ref,
+            psi_cmd: r.psi_cmd,
+            cross_track: r.cross_track,
+        })
+    }
+}
+
+impl SetsController for MissionModel {
+    fn controller_settings(&mut self) -> &mut ControllerSettings {
+        &mut self.settings.controller
+    }
+
+    fn controller_changed(&mut self) {
+        self.run = None;
     }
 }
 

@@ -18,7 +18,7 @@ use auv_plant_fmu::table::{
     integrator_parameters, plant_table, vehicle_and_current_parameters, vr as plant_vr,
     INITIAL_PARAMS,
 };
-use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError};
+use fmi2::{check_real, Access, Decl, Declared, Derived, Get};
 use model_description::*;
 
 use crate::MissionModel;
@@ -61,67 +61,6 @@ fn output(variable: Variable, get: Get<MissionModel, f64>) -> Decl<MissionModel>
     Decl::unknown(variable, vec![], Access::real(get))
 }
 
-/// The reader of a controller output, chosen by its value reference once, when the table is
-/// built.
-fn controller_output(v: Variable) -> Decl<MissionModel> {
-    let get: Get<MissionModel, f64> = match v.vr {
-        vr::N_PROP => |m, _| Ok(m.run()?.commands.n_rpm),
-        vr::DELTA_S1 => |m, _| Ok(m.run()?.commands.delta_s1),
-        vr::DELTA_S2 => |m, _| Ok(m.run()?.commands.delta_s2),
-        vr::DELTA_R1 => |m, _| Ok(m.run()?.commands.delta_r1),
-        vr::DELTA_R2 => |m, _| Ok(m.run()?.commands.delta_r2),
-        vr::THETA_REF => |m, _| Ok(m.run()?.theta_ref),
-        vr::PSI_CMD => |m, _| Ok(m.run()?.psi_cmd),
-        vr::CROSS_TRACK_ERROR => |m, _| Ok(m.run()?.cross_track),
-        other => panic!(
-            "{} (vr {other}): a controller output AUVMission does not compute",
-            v.name
-        ),
-    };
-    output(v, get)
-}
-
-/// The controller's parameters (AUVAutopilot's variables), in the controller settings.
-fn controller_parameter(v: Variable) -> Decl<MissionModel> {
-    let access = match v.kind {
-        Kind::Real { .. } => Access::real_settable(
-            |m: &mut MissionModel, var| {
-                m.settings.controller.get_real(var.vr).ok_or_else(|| {
-                    ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr))
-                })
-            },
-            |m, var, x| {
-                let set = m.settings.controller.set_real(var, x);
-                set.unwrap_or_else(|| {
-                    Err(ModelError::error(format!(
-                        "{} (vr {}) cannot be set",
-                        var.name(),
-                        var.vr
-                    )))
-                })?;
-                m.run = None;
-                Ok(())
-            },
-        ),
-        _ => Access::integer_settable(
-            |m: &mut MissionModel, var| {
-                m.settings.controller.get_integer(var.vr).ok_or_else(|| {
-                    ModelError::error(format!("{} has no Integer value", var.name()))
-                })
-            },
-            |m, var, x| {
-                let set = m.settings.controller.set_integer(var, x);
-                set.unwrap_or_else(|| {
-                    Err(ModelError::error(format!("{} cannot be set", var.name())))
-                })?;
-                m.run = None;
-                Ok(())
-            },
-        ),
-    };
-    Decl::new(v, access)
-}
-
 /// Every variable of AUVMission, in the order of modelDescription.xml.
 fn declarations() -> Vec<Decl<MissionModel>> {
     use Causality::{Output, Parameter};
@@ -131,7 +70,7 @@ fn declarations() -> Vec<Decl<MissionModel>> {
         .into_iter()
         .map(|d| d.depending_on(vec![]))
         .collect();
-    v.extend(controller_outputs().into_iter().map(controller_output));
+    v.extend(controller_outputs());
     v.push(output(
         real(
             "cross_track_rmse",
@@ -185,13 +124,9 @@ fn declarations() -> Vec<Decl<MissionModel>> {
     ));
     v.extend(vehicle_and_current_parameters());
     v.extend(integrator_parameters());
-    v.extend(
-        controller_parameters()
-            .into_iter()
-            .map(controller_parameter),
-    );
+    v.extend(controller_parameters());
     // The paper's survey by default (the report and the campaigns keep their numbers).
-    v.push(controller_parameter(mission_profile(1)));
+    v.push(mission_profile(1));
     let mut dt = with_min(
         real(
             "control_dt",

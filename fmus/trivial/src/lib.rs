@@ -15,9 +15,9 @@
 //! | `k` | 4 | parameter | tunable | 1 (min 0) |
 
 use fmi2::bytes::{Reader, Writer};
-use fmi2::{check_real, InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
+use fmi2::{InstanceInfo, Logger, Model, ModelError, ModelResult, Status, Var};
 use model_description::ModelTable;
-use table::trivial_table;
+use table::{trivial_declared, trivial_table};
 pub use table::{VR_DER_X, VR_K, VR_U, VR_X, VR_Y};
 
 pub mod table;
@@ -61,24 +61,20 @@ impl Model for TrivialModel {
 
     #[inline]
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        Ok(match var.vr {
-            VR_U => self.u,
-            VR_X | VR_Y => self.x,
-            VR_DER_X => self.der(),
-            _ => self.k,
+        trivial_declared().get_real(self, var).unwrap_or_else(|| {
+            Err(ModelError::error(format!(
+                "{} (vr {}) has no value",
+                var.name(),
+                var.vr
+            )))
         })
     }
 
     #[inline]
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        check_real(var, value)?;
-        match var.vr {
-            VR_U => self.u = value,
-            VR_X => self.x = value,
-            VR_K => self.k = value,
-            _ => return Err(ModelError::error(format!("{} cannot be set", var.name()))),
-        }
-        Ok(())
+        trivial_declared()
+            .set_real(self, var, value)
+            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
     }
 
     #[inline]

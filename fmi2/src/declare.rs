@@ -237,3 +237,128 @@ impl<M> Declared<M> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::{real_variable, Initial, Start, Variability};
+
+    /// A model of two numbers: an input `u` and a flag.
+    struct Two {
+        u: f64,
+        flag: bool,
+    }
+
+    fn boolean(name: &'static str, vr: u32, causality: Causality) -> Variable {
+        Variable {
+            name,
+            vr,
+            causality,
+            variability: Variability::Discrete,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Boolean,
+            start: Start::None,
+            description: "".into(),
+            source: "",
+        }
+    }
+
+    fn real(name: &'static str, vr: u32, causality: Causality) -> Variable {
+        let start = match causality {
+            Causality::Input => Start::Real(0.0),
+            _ => Start::None,
+        };
+        real_variable(name, vr, causality, Variability::Continuous, "", start, "")
+    }
+
+    fn declared() -> Declared<Two> {
+        let decls = vec![
+            Decl::new(
+                real("u", 0, Causality::Input),
+                Access::real_settable(
+                    |m: &mut Two, _| Ok(m.u),
+                    |m, _, x| {
+                        m.u = x;
+                        Ok(())
+                    },
+                ),
+            ),
+            // Declared before `y` but with the larger vr: ModelStructure lists it after.
+            Decl::unknown(
+                boolean("positive", 7, Causality::Output),
+                vec![0],
+                Access::boolean(|m, _| Ok(m.u > 0.0 || m.flag)),
+            ),
+            Decl::unknown(
+                real("y", 3, Causality::Output),
+                vec![0],
+                Access::real(|m, _| Ok(2.0 * m.u)),
+            ),
+        ];
+        Declared::new(decls, |d| ModelTable {
+            variables: d.variables,
+            outputs: d.outputs,
+            derivatives: d.derivatives,
+            ..model_description::sample_table()
+        })
+    }
+
+    fn var(d: &'static Declared<Two>, name: &str) -> Var {
+        let (index, def) = d
+            .table
+            .variables
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.name == name)
+            .unwrap();
+        Var {
+            index,
+            vr: def.vr,
+            def,
+        }
+    }
+
+    #[test]
+    fn the_table_keeps_the_declaration_order_and_lists_outputs_by_vr() {
+        let d = declared();
+        let names: Vec<_> = d.table.variables.iter().map(|v| v.name).collect();
+        assert_eq!(names, ["u", "positive", "y"]);
+        let outputs: Vec<_> = d.table.outputs.iter().map(|o| o.vr).collect();
+        assert_eq!(outputs, [3, 7]);
+        assert_eq!(d.table.outputs[0].depends_on, Some(vec![0]));
+        assert!(d.table.derivatives.is_empty());
+    }
+
+    #[test]
+    fn the_dispatch_goes_to_the_accessor_of_the_variable_and_kind() {
+        let d: &'static Declared<Two> = Box::leak(Box::new(declared()));
+        let mut m = Two {
+            u: 0.0,
+            flag: false,
+        };
+        let (u, y, positive) = (var(d, "u"), var(d, "y"), var(d, "positive"));
+        d.set_real(&mut m, u, 1.5).unwrap().unwrap();
+        assert_eq!(m.u, 1.5);
+        assert_eq!(d.get_real(&mut m, y).unwrap().unwrap(), 3.0);
+        assert!(d.get_boolean(&mut m, positive).unwrap().unwrap());
+        // Read only, or another kind: no accessor (the adapter words the error).
+        assert!(d.set_real(&mut m, y, 1.0).is_none());
+        assert!(d.get_integer(&mut m, u).is_none());
+        assert!(d.get_real(&mut m, positive).is_none());
+        assert!(d.set_boolean(&mut m, positive, true).is_none());
+        assert_eq!(m.u, 1.5);
+    }
+
+    #[test]
+    #[should_panic(expected = "u: its accessor is of another kind")]
+    fn an_accessor_of_another_kind_is_refused_at_the_build() {
+        let decls = vec![Decl::new(
+            real("u", 0, Causality::Input),
+            Access::boolean(|m: &mut Two, _| Ok(m.flag)),
+        )];
+        let _ = Declared::new(decls, |d| ModelTable {
+            variables: d.variables,
+            ..model_description::sample_table()
+        });
+    }
+}

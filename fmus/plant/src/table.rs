@@ -1,7 +1,7 @@
 //! The variable table of `AUVPlant`: the 6-DOF vehicle as an FMU.
 //!
 //! Value references are fixed here and nowhere else. Each variable is declared once, in
-//! [`declarations`], with its attributes, its dependencies (outputs and derivatives) and its
+//! `declarations`, with its attributes, its dependencies (outputs and derivatives) and its
 //! accessor; the table, its `ModelStructure` and the adapter's dispatch all follow from that
 //! list ([`plant_declared`]). Vehicle parameters come from
 //! `auv_fmu::params::FIELDS` (names, units and documentation of MODEL.md 2-6), so a parameter

@@ -6,7 +6,7 @@
 //! The dispatch is a lookup by [`Var::index`] (the position the layer resolved) and one call
 //! through a function pointer: no search and no allocation per call.
 
-use model_description::{Causality, Dependency, Kind, ModelTable, Variable};
+use model_description::{Causality, Dependency, Header, Kind, ModelTable, Variable};
 
 use crate::model::{ModelError, Var};
 
@@ -127,15 +127,6 @@ impl<M> Decl<M> {
     }
 }
 
-/// The parts of a table the declarations give: the variables in declaration order, the
-/// outputs with their dependencies in value-reference order, the derivatives in declaration
-/// order.
-pub struct Derived {
-    pub variables: Vec<Variable>,
-    pub outputs: Vec<Dependency>,
-    pub derivatives: Vec<Dependency>,
-}
-
 /// A model's table and the accessors of its variables, position by position.
 pub struct Declared<M> {
     pub table: ModelTable,
@@ -143,18 +134,16 @@ pub struct Declared<M> {
 }
 
 impl<M> Declared<M> {
-    /// The table that `header` builds around the parts the declarations give, and the
-    /// dispatch.
+    /// The table of `header` and the declared variables (in declaration order; the outputs
+    /// with their dependencies in value-reference order, the derivatives in declaration
+    /// order), and the dispatch.
     ///
     /// # Panics
     /// If an accessor does not serve its variable's kind: a declaration error, found at the
     /// first build of the table (in every test of the model).
-    pub fn new(decls: Vec<Decl<M>>, header: impl FnOnce(Derived) -> ModelTable) -> Self {
-        let mut parts = Derived {
-            variables: Vec::with_capacity(decls.len()),
-            outputs: vec![],
-            derivatives: vec![],
-        };
+    pub fn new(decls: Vec<Decl<M>>, header: Header) -> Self {
+        let mut variables = Vec::with_capacity(decls.len());
+        let (mut outputs, mut derivatives) = (vec![], vec![]);
         let mut access = Vec::with_capacity(decls.len());
         for d in decls {
             let v = &d.variable;
@@ -168,7 +157,7 @@ impl<M> Declared<M> {
                 depends_on: d.depends_on.clone(),
             };
             if v.causality == Causality::Output {
-                parts.outputs.push(unknown());
+                outputs.push(unknown());
             } else if matches!(
                 v.kind,
                 Kind::Real {
@@ -176,15 +165,15 @@ impl<M> Declared<M> {
                     ..
                 }
             ) {
-                parts.derivatives.push(unknown());
+                derivatives.push(unknown());
             }
             access.push(d.access);
-            parts.variables.push(d.variable);
+            variables.push(d.variable);
         }
         // Stable: a Boolean output sharing a Real output's vr keeps its declared place.
-        parts.outputs.sort_by_key(|d| d.vr);
+        outputs.sort_by_key(|d| d.vr);
         Declared {
-            table: header(parts),
+            table: ModelTable::new(header, variables, outputs, derivatives),
             access,
         }
     }
@@ -271,6 +260,18 @@ mod tests {
         real_variable(name, vr, causality, Variability::Continuous, "", start, "")
     }
 
+    fn header() -> Header {
+        let t = model_description::sample_table();
+        Header {
+            name: "Two",
+            description: "",
+            provenance: model_description::provenance!(),
+            capabilities: t.capabilities,
+            default_experiment: t.default_experiment,
+            enumerations: vec![],
+        }
+    }
+
     fn declared() -> Declared<Two> {
         let decls = vec![
             Decl::new(
@@ -295,12 +296,7 @@ mod tests {
                 Access::real(|m, _| Ok(2.0 * m.u)),
             ),
         ];
-        Declared::new(decls, |d| ModelTable {
-            variables: d.variables,
-            outputs: d.outputs,
-            derivatives: d.derivatives,
-            ..model_description::sample_table()
-        })
+        Declared::new(decls, header())
     }
 
     fn var(d: &'static Declared<Two>, name: &str) -> Var {
@@ -356,9 +352,6 @@ mod tests {
             real("u", 0, Causality::Input),
             Access::boolean(|m: &mut Two, _| Ok(m.flag)),
         )];
-        let _ = Declared::new(decls, |d| ModelTable {
-            variables: d.variables,
-            ..model_description::sample_table()
-        });
+        let _ = Declared::new(decls, header());
     }
 }

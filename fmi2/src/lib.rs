@@ -197,7 +197,7 @@ mod typedata;
 pub mod types;
 pub mod uri;
 
-pub use declare::{Access, Decl, Declared, Derived, Get, Set};
+pub use declare::{Access, Decl, Declared, Get, Set};
 pub use logger::{LogCategory, Logger};
 pub use model::{
     check_integer, check_real, EventUpdate, FmuType, InstanceInfo, Model, ModelError, ModelResult,

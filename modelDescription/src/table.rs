@@ -194,3 +194,75 @@ pub struct ModelTable {
     /// Initial unknowns; empty means "generated from outputs, derivatives and calculated parameters".
     pub initial_unknowns: Vec<Dependency>,
 }
+
+/// Who makes the FMU, at which version and under which terms: the same for every FMU of a
+/// project, so written once, in its Cargo manifest ([`provenance!`](crate::provenance)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Provenance {
+    pub version: &'static str,
+    pub author: &'static str,
+    pub copyright: &'static str,
+    pub license: &'static str,
+}
+
+/// The provenance of the FMU crate that expands it, from its Cargo manifest: `version`,
+/// `authors` (the author; the copyright holders are its contributors) and `license`.
+#[macro_export]
+macro_rules! provenance {
+    () => {
+        $crate::Provenance {
+            version: env!("CARGO_PKG_VERSION"),
+            author: env!("CARGO_PKG_AUTHORS"),
+            copyright: concat!(env!("CARGO_PKG_AUTHORS"), " contributors"),
+            license: env!("CARGO_PKG_LICENSE"),
+        }
+    };
+}
+
+/// What a table says of the FMU as a whole, besides its variables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Header {
+    /// The model name, also its model identifier (the FMU's file and library name).
+    pub name: &'static str,
+    pub description: &'static str,
+    pub provenance: Provenance,
+    pub capabilities: Capabilities,
+    pub default_experiment: DefaultExperiment,
+    pub enumerations: Vec<Enumeration>,
+}
+
+impl ModelTable {
+    /// The table of `header` and these variables, with the units the variables name and the
+    /// initial unknowns generated.
+    pub fn new(
+        header: Header,
+        variables: Vec<Variable>,
+        outputs: Vec<Dependency>,
+        derivatives: Vec<Dependency>,
+    ) -> ModelTable {
+        let mut units = crate::units::UnitSet::default();
+        for v in &variables {
+            if let Kind::Real { unit: Some(u), .. } = &v.kind {
+                units.add(u);
+            }
+        }
+        let p = header.provenance;
+        ModelTable {
+            model_name: header.name,
+            model_identifier: header.name,
+            description: header.description,
+            version: p.version,
+            author: p.author,
+            copyright: p.copyright,
+            license: p.license,
+            capabilities: header.capabilities,
+            units: units.into_units(),
+            enumerations: header.enumerations,
+            default_experiment: header.default_experiment,
+            variables,
+            outputs,
+            derivatives,
+            initial_unknowns: vec![],
+        }
+    }
+}

@@ -29,8 +29,7 @@ use auv_fmu::KNOT_MPS;
 
 use auv_fmu::Controls;
 use auv_plant_fmu::table::{plant_table, vr as plant_vr};
-use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError, Set};
-use model_description::units::UnitSet;
+use fmi2::{check_real, Access, Decl, Declared, Get, ModelError, Set};
 use model_description::*;
 
 use crate::{AutopilotModel, ControllerSettings, Guidance};
@@ -693,17 +692,6 @@ pub fn controller_enumerations() -> Vec<Enumeration> {
     vec![]
 }
 
-/// Collects the units of `variables`.
-pub fn units_of(variables: &[Variable]) -> Vec<Unit> {
-    let mut units = UnitSet::default();
-    for v in variables {
-        if let Kind::Real { unit: Some(u), .. } = &v.kind {
-            units.add(u);
-        }
-    }
-    units.into_units()
-}
-
 /// The `mission_profile` parameter with its default `start` (1 or 2).
 pub fn mission_profile<M: SetsController>(start: i32) -> Decl<M> {
     controller_parameter(discrete(
@@ -885,24 +873,18 @@ fn declarations() -> Vec<Decl<AutopilotModel>> {
 pub fn autopilot_declared() -> &'static Declared<AutopilotModel> {
     static DECLARED: fmi2::TableCell<Declared<AutopilotModel>> = fmi2::TableCell::new();
     DECLARED.get_or_init(|| {
-        Declared::new(declarations(), |d: Derived| {
-            let variables = d.variables;
-            ModelTable {
-                model_name: "AUVAutopilot",
-                model_identifier: "AUVAutopilot",
+        Declared::new(
+            declarations(),
+            Header {
+                name: "AUVAutopilot",
                 description: "Autopilot of the REMUS-class AUV (depth-pitch and track-heading loops with integral action, speed, roll; linear or sliding-mode inner loops, designed in discrete time for the communication step with a Jacobi master's one-step delay) with optional lawnmower guidance; one control step per communication step, steps up to 0.1 s",
-                version: env!("CARGO_PKG_VERSION"),
-                author: "auv-fmu",
-                copyright: "auv-fmu contributors",
-                license: "MIT OR Apache-2.0",
+                provenance: model_description::provenance!(),
                 capabilities: Capabilities {
                     model_exchange: false,
                     // A sampled controller: no Jacobian to offer.
                     provides_directional_derivative: false,
                     ..Capabilities::FULL
                 },
-                units: units_of(&variables),
-                enumerations: controller_enumerations(),
                 // The whole default mission from launch to recovery (complete at ~1044 s) at
                 // the step the defaults are designed for; the same as AUVSystem.ssp's default
                 // experiment.
@@ -912,12 +894,9 @@ pub fn autopilot_declared() -> &'static Declared<AutopilotModel> {
                     tolerance: 1e-6,
                     step_size: 0.05,
                 },
-                variables,
-                outputs: d.outputs,
-                derivatives: vec![],
-                initial_unknowns: vec![],
-            }
-        })
+                enumerations: controller_enumerations(),
+            },
+        )
     })
 }
 

@@ -12,13 +12,13 @@
 
 use auv_autopilot_fmu::table::{
     controller_enumerations, controller_outputs, controller_parameters, mission_complete,
-    mission_profile, real, units_of, with_min,
+    mission_profile, real, with_min,
 };
 use auv_plant_fmu::table::{
     integrator_parameters, plant_table, vehicle_and_current_parameters, vr as plant_vr,
     INITIAL_PARAMS,
 };
-use fmi2::{check_real, Access, Decl, Declared, Derived, Get};
+use fmi2::{check_real, Access, Decl, Declared, Get};
 use model_description::*;
 
 use crate::MissionModel;
@@ -161,47 +161,40 @@ fn declarations() -> Vec<Decl<MissionModel>> {
 pub fn mission_declared() -> &'static Declared<MissionModel> {
     static DECLARED: fmi2::TableCell<Declared<MissionModel>> = fmi2::TableCell::new();
     DECLARED.get_or_init(|| {
-        Declared::new(declarations(), |d: Derived| {
-            let variables = d.variables;
-            let mut enumerations = controller_enumerations();
-            enumerations.extend(
-                plant_table()
-                    .enumerations
-                    .iter()
-                    .filter(|e| {
-                        variables.iter().any(|v| {
-                            matches!(v.kind, Kind::Enumeration { type_name } if type_name == e.name)
-                        })
+        let decls = declarations();
+        // The plant's enumerations that the mission's variables use.
+        let mut enumerations = controller_enumerations();
+        enumerations.extend(
+            plant_table()
+                .enumerations
+                .iter()
+                .filter(|e| {
+                    decls.iter().any(|d| {
+                        matches!(d.variable.kind, Kind::Enumeration { type_name } if type_name == e.name)
                     })
-                    .cloned(),
-            );
-            ModelTable {
-                model_name: "AUVMission",
-                model_identifier: "AUVMission",
+                })
+                .cloned(),
+        );
+        Declared::new(
+            decls,
+            Header {
+                name: "AUVMission",
                 description: "Closed-loop lawnmower survey of the REMUS-class AUV: plant, autopilot and guidance in one FMU, stepped internally at the controller period",
-                version: env!("CARGO_PKG_VERSION"),
-                author: "auv-fmu",
-                copyright: "auv-fmu contributors",
-                license: "MIT OR Apache-2.0",
+                provenance: model_description::provenance!(),
                 capabilities: Capabilities {
                     model_exchange: false,
                     provides_directional_derivative: false,
                     ..Capabilities::FULL
                 },
-                units: units_of(&variables),
-                enumerations,
                 default_experiment: DefaultExperiment {
                     start_time: 0.0,
                     stop_time: 800.0,
                     tolerance: 1e-6,
                     step_size: 0.1,
                 },
-                variables,
-                outputs: d.outputs,
-                derivatives: vec![],
-                initial_unknowns: vec![],
-            }
-        })
+                enumerations,
+            },
+        )
     })
 }
 

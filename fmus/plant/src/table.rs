@@ -11,8 +11,8 @@ use auv_fmu::current::{CurrentParams, FIELDS as CURRENT_FIELDS};
 use auv_fmu::params::{ParamInfo, FIELDS};
 use auv_fmu::{VehicleParams, KNOT_MPS};
 
-use fmi2::{check_real, Access, Decl, Declared, Derived, Get, ModelError, Set, Var};
-use model_description::units::{self, UnitSet};
+use fmi2::{check_real, Access, Decl, Declared, Get, ModelError, Set, Var};
+use model_description::units;
 use model_description::*;
 
 use crate::outputs::{read_state, ReadsPlant};
@@ -1054,24 +1054,13 @@ pub const START_FLOATING_DOC: &str = "Start at rest floating at the free surface
 pub fn plant_declared() -> &'static Declared<PlantModel> {
     static DECLARED: fmi2::TableCell<Declared<PlantModel>> = fmi2::TableCell::new();
     DECLARED.get_or_init(|| {
-        Declared::new(declarations(), |d: Derived| {
-            let mut units = UnitSet::default();
-            for v in &d.variables {
-                if let Kind::Real { unit: Some(u), .. } = &v.kind {
-                    units.add(u);
-                }
-            }
-            ModelTable {
-                model_name: "AUVPlant",
-                model_identifier: "AUVPlant",
+        Declared::new(
+            declarations(),
+            Header {
+                name: "AUVPlant",
                 description: "6-DOF REMUS-class AUV (Makam et al. after Prestero 2001) with ocean current; velocities relative to water, quaternion attitude",
-                version: env!("CARGO_PKG_VERSION"),
-                author: "auv-fmu",
-                copyright: "auv-fmu contributors",
-                license: "MIT OR Apache-2.0",
+                provenance: model_description::provenance!(),
                 capabilities: Capabilities::FULL,
-                units: units.into_units(),
-                enumerations: vec![],
                 // 10 s: long enough to show what the uncontrolled vehicle does from the trim
                 // with its inputs at their start values (it departs: model note 8; the page
                 // says so), short enough to stay meaningful open loop.
@@ -1081,12 +1070,9 @@ pub fn plant_declared() -> &'static Declared<PlantModel> {
                     tolerance: 1e-6,
                     step_size: 0.01,
                 },
-                variables: d.variables,
-                outputs: d.outputs,
-                derivatives: d.derivatives,
-                initial_unknowns: vec![],
-            }
-        })
+                enumerations: vec![],
+            },
+        )
     })
 }
 

@@ -2,10 +2,10 @@
 //! variable is declared once, with its dependencies and its accessor; the table and the
 //! adapter's dispatch follow from the list.
 
-use fmi2::{check_real, Access, Decl, Declared, Derived};
+use fmi2::{check_real, Access, Decl, Declared};
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, Initial, Kind, ModelTable, Start, Variability,
-    Variable,
+    Capabilities, Causality, DefaultExperiment, Header, Initial, Kind, ModelTable, Start,
+    Variability, Variable,
 };
 
 use crate::TrivialModel;
@@ -156,32 +156,22 @@ fn declarations() -> Vec<Decl<TrivialModel>> {
 pub fn trivial_declared() -> &'static Declared<TrivialModel> {
     static DECLARED: fmi2::TableCell<Declared<TrivialModel>> = fmi2::TableCell::new();
     DECLARED.get_or_init(|| {
-        Declared::new(declarations(), |d: Derived| ModelTable {
-            model_name: "Trivial",
-            model_identifier: "Trivial",
-            description: "Benchmark floor: one first-order state, x' = k (u - x), y = x",
-            version: env!("CARGO_PKG_VERSION"),
-            author: "auv-fmu",
-            copyright: "auv-fmu contributors",
-            license: "MIT OR Apache-2.0",
-            capabilities: Capabilities::FULL,
-            units: {
-                let mut units = model_description::units::UnitSet::default();
-                units.add("1/s");
-                units.into_units()
+        Declared::new(
+            declarations(),
+            Header {
+                name: "Trivial",
+                description: "Benchmark floor: one first-order state, x' = k (u - x), y = x",
+                provenance: model_description::provenance!(),
+                capabilities: Capabilities::FULL,
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 10.0,
+                    tolerance: 1e-6,
+                    step_size: 0.01,
+                },
+                enumerations: vec![],
             },
-            enumerations: vec![],
-            default_experiment: DefaultExperiment {
-                start_time: 0.0,
-                stop_time: 10.0,
-                tolerance: 1e-6,
-                step_size: 0.01,
-            },
-            variables: d.variables,
-            outputs: d.outputs,
-            derivatives: d.derivatives,
-            initial_unknowns: vec![],
-        })
+        )
     })
 }
 

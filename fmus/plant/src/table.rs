@@ -56,7 +56,6 @@ pub mod vr {
     /// Free surface and seabed (MODEL.md 12).
     pub const IMMERSED_FRACTION: u32 = 32;
     pub const ALTITUDE: u32 = 33;
-    pub const GAMMA: u32 = 34;
     /// Propeller shaft power and energy (MODEL.md 12).
     pub const SHAFT_POWER: u32 = 36;
     pub const SHAFT_ENERGY: u32 = 37;
@@ -543,21 +542,6 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
             ),
             join(&[&[vr::Z]]),
             |m: &mut M, _| Ok(m.simulator()?.altitude()),
-        ),
-        output(
-            real(
-                "gamma",
-                vr::GAMMA,
-                Output,
-                "rad",
-                Start::None,
-                "Flight-path angle theta - alpha (scratch)",
-            ),
-            join(&[&QUAT, &LIN]),
-            |m: &mut M, _| {
-                let y = m.simulator()?.outputs();
-                Ok(y.euler[1] - y.alpha)
-            },
         ),
         output(
             sourced(

@@ -37,9 +37,4 @@ pub const FMUS: &[FmuCrate] = &[
         lib_stem: "auv_mission_fmu",
         table: auv_mission_fmu::model_table,
     },
-    FmuCrate {
-        package: "probe-fmu",
-        lib_stem: "probe_fmu",
-        table: probe_fmu::model_table,
-    },
 ];

@@ -178,51 +178,95 @@ impl<M> Declared<M> {
         }
     }
 
-    /// The value of a Real variable; `None` if `var` has no Real accessor.
-    pub fn get_real(&self, m: &mut M, var: Var) -> Option<Result<f64, ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Real { get, .. } => Some(get(m, var)),
-            _ => None,
+    // Each accessor's result is returned straight through (a tail call): wrapping it first
+    // (an `Option<Result<..>>`) made the caller copy it back from the stack, a stalled load
+    // that tripled the cost of a get. `missing` words the error for a variable without an
+    // accessor of the kind asked (the layer's checks make that unreachable from a master).
+
+    /// The value of a Real variable.
+    #[inline]
+    pub fn get_real(
+        &self,
+        m: &mut M,
+        var: Var,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<f64, ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Real { get, .. }) => get(m, var),
+            _ => Err(missing(var)),
         }
     }
 
-    /// Sets a Real variable; `None` if `var` has no Real setter.
-    pub fn set_real(&self, m: &mut M, var: Var, value: f64) -> Option<Result<(), ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Real { set: Some(set), .. } => Some(set(m, var, value)),
-            _ => None,
+    /// Sets a Real variable.
+    #[inline]
+    pub fn set_real(
+        &self,
+        m: &mut M,
+        var: Var,
+        value: f64,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<(), ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Real { set: Some(set), .. }) => set(m, var, value),
+            _ => Err(missing(var)),
         }
     }
 
-    /// The value of an Integer or Enumeration variable; `None` if `var` has no such accessor.
-    pub fn get_integer(&self, m: &mut M, var: Var) -> Option<Result<i32, ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Integer { get, .. } => Some(get(m, var)),
-            _ => None,
+    /// The value of an Integer or Enumeration variable.
+    #[inline]
+    pub fn get_integer(
+        &self,
+        m: &mut M,
+        var: Var,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<i32, ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Integer { get, .. }) => get(m, var),
+            _ => Err(missing(var)),
         }
     }
 
-    /// Sets an Integer or Enumeration variable; `None` if `var` has no such setter.
-    pub fn set_integer(&self, m: &mut M, var: Var, value: i32) -> Option<Result<(), ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Integer { set: Some(set), .. } => Some(set(m, var, value)),
-            _ => None,
+    /// Sets an Integer or Enumeration variable.
+    #[inline]
+    pub fn set_integer(
+        &self,
+        m: &mut M,
+        var: Var,
+        value: i32,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<(), ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Integer { set: Some(set), .. }) => set(m, var, value),
+            _ => Err(missing(var)),
         }
     }
 
-    /// The value of a Boolean variable; `None` if `var` has no Boolean accessor.
-    pub fn get_boolean(&self, m: &mut M, var: Var) -> Option<Result<bool, ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Boolean { get, .. } => Some(get(m, var)),
-            _ => None,
+    /// The value of a Boolean variable.
+    #[inline]
+    pub fn get_boolean(
+        &self,
+        m: &mut M,
+        var: Var,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<bool, ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Boolean { get, .. }) => get(m, var),
+            _ => Err(missing(var)),
         }
     }
 
-    /// Sets a Boolean variable; `None` if `var` has no Boolean setter.
-    pub fn set_boolean(&self, m: &mut M, var: Var, value: bool) -> Option<Result<(), ModelError>> {
-        match self.access.get(var.index)? {
-            Access::Boolean { set: Some(set), .. } => Some(set(m, var, value)),
-            _ => None,
+    /// Sets a Boolean variable.
+    #[inline]
+    pub fn set_boolean(
+        &self,
+        m: &mut M,
+        var: Var,
+        value: bool,
+        missing: impl FnOnce(Var) -> ModelError,
+    ) -> Result<(), ModelError> {
+        match self.access.get(var.index) {
+            Some(Access::Boolean { set: Some(set), .. }) => set(m, var, value),
+            _ => Err(missing(var)),
         }
     }
 }
@@ -333,15 +377,25 @@ mod tests {
             flag: false,
         };
         let (u, y, positive) = (var(d, "u"), var(d, "y"), var(d, "positive"));
-        d.set_real(&mut m, u, 1.5).unwrap().unwrap();
+        let missing = |v: Var| ModelError::error(format!("none for {}", v.name()));
+        d.set_real(&mut m, u, 1.5, missing).unwrap();
         assert_eq!(m.u, 1.5);
-        assert_eq!(d.get_real(&mut m, y).unwrap().unwrap(), 3.0);
-        assert!(d.get_boolean(&mut m, positive).unwrap().unwrap());
-        // Read only, or another kind: no accessor (the adapter words the error).
-        assert!(d.set_real(&mut m, y, 1.0).is_none());
-        assert!(d.get_integer(&mut m, u).is_none());
-        assert!(d.get_real(&mut m, positive).is_none());
-        assert!(d.set_boolean(&mut m, positive, true).is_none());
+        assert_eq!(d.get_real(&mut m, y, missing).unwrap(), 3.0);
+        assert!(d.get_boolean(&mut m, positive, missing).unwrap());
+        // Read only, or another kind: no accessor, the caller's error.
+        fn none<T: std::fmt::Debug>(r: Result<T, ModelError>) -> String {
+            r.unwrap_err().to_string()
+        }
+        assert_eq!(none(d.set_real(&mut m, y, 1.0, missing)), "none for y");
+        assert_eq!(none(d.get_integer(&mut m, u, missing)), "none for u");
+        assert_eq!(
+            none(d.get_real(&mut m, positive, missing)),
+            "none for positive"
+        );
+        assert_eq!(
+            none(d.set_boolean(&mut m, positive, true, missing)),
+            "none for positive"
+        );
         assert_eq!(m.u, 1.5);
     }
 

@@ -50,6 +50,9 @@ impl<T: Send + Sync + 'static> TableCell<T> {
     }
 
     /// The table, built by `build` on first use (a racing second build is dropped).
+    // Inlined: every get/set of a variable passes here (the dispatch lives in the cell), and
+    // the first-use path stays out of line.
+    #[inline]
     pub fn get_or_init(&'static self, build: impl FnOnce() -> T) -> &'static T {
         let p = self.table.load(Ordering::Acquire);
         if !p.is_null() {
@@ -57,6 +60,12 @@ impl<T: Send + Sync + 'static> TableCell<T> {
             // when no code of this library can run any more (library unload).
             return unsafe { &*p };
         }
+        self.init(build)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn init(&'static self, build: impl FnOnce() -> T) -> &'static T {
         let new = Box::into_raw(Box::new(build()));
         match self
             .table

@@ -268,53 +268,33 @@ impl Model for MissionModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        mission_declared().get_real(self, var).unwrap_or_else(|| {
-            Err(ModelError::error(format!(
-                "{} (vr {}) has no value",
-                var.name(),
-                var.vr
-            )))
+        mission_declared().get_real(self, var, |v| {
+            ModelError::error(format!("{} (vr {}) has no value", v.name(), v.vr))
         })
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        mission_declared()
-            .set_real(self, var, value)
-            .unwrap_or_else(|| {
-                Err(ModelError::error(format!(
-                    "{} (vr {}) cannot be set",
-                    var.name(),
-                    var.vr
-                )))
-            })
+        mission_declared().set_real(self, var, value, |v| {
+            ModelError::error(format!("{} (vr {}) cannot be set", v.name(), v.vr))
+        })
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        mission_declared()
-            .get_integer(self, var)
-            .unwrap_or_else(|| {
-                Err(ModelError::error(format!(
-                    "{} has no Integer value",
-                    var.name()
-                )))
-            })
+        mission_declared().get_integer(self, var, |v| {
+            ModelError::error(format!("{} has no Integer value", v.name()))
+        })
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        mission_declared()
-            .set_integer(self, var, value)
-            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
+        mission_declared().set_integer(self, var, value, |v| {
+            ModelError::error(format!("{} cannot be set", v.name()))
+        })
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        mission_declared()
-            .get_boolean(self, var)
-            .unwrap_or_else(|| {
-                Err(ModelError::error(format!(
-                    "{} has no Boolean value",
-                    var.name()
-                )))
-            })
+        mission_declared().get_boolean(self, var, |v| {
+            ModelError::error(format!("{} has no Boolean value", v.name()))
+        })
     }
 
     fn setup_experiment(

@@ -61,20 +61,16 @@ impl Model for TrivialModel {
 
     #[inline]
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        trivial_declared().get_real(self, var).unwrap_or_else(|| {
-            Err(ModelError::error(format!(
-                "{} (vr {}) has no value",
-                var.name(),
-                var.vr
-            )))
+        trivial_declared().get_real(self, var, |v| {
+            ModelError::error(format!("{} (vr {}) has no value", v.name(), v.vr))
         })
     }
 
     #[inline]
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        trivial_declared()
-            .set_real(self, var, value)
-            .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))
+        trivial_declared().set_real(self, var, value, |v| {
+            ModelError::error(format!("{} cannot be set", v.name()))
+        })
     }
 
     #[inline]

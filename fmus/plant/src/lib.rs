@@ -594,6 +594,32 @@ mod tests {
         assert_eq!(other.get_real(var("z0")).unwrap(), 12.0);
     }
 
+    /// Each state and derivative variable reads its own component of the state vector and of
+    /// the derivative vector (the accessors' indices follow `table::STATES`).
+    #[test]
+    fn states_and_derivatives_read_their_own_components() {
+        let mut m = plant();
+        // Away from the origin and the trim, so that the components differ.
+        m.set_real(var("x0"), 3.0).unwrap();
+        m.set_real(var("y0"), -7.0).unwrap();
+        m.set_real(var("n_prop"), 900.0).unwrap();
+        m.set_real(var("delta_r1"), 0.1).unwrap();
+        let mut x = [0.0; 13];
+        m.get_states(&mut x);
+        let mut dx = [0.0; 13];
+        m.derivatives(&mut dx).unwrap();
+        for (i, s) in table::STATES.iter().enumerate() {
+            let name = auv_fmu::sim::STATE_NAMES[i];
+            assert_eq!(
+                m.get_real(var(name)).unwrap().to_bits(),
+                x[i].to_bits(),
+                "{name}"
+            );
+            let d = m.get_real(var(s.der_name)).unwrap();
+            assert_eq!(d.to_bits(), dx[i].to_bits(), "{}", s.der_name);
+        }
+    }
+
     #[test]
     fn profile_parameters_are_settable_and_checked() {
         let mut m = plant();

@@ -152,11 +152,6 @@ pub fn state_index(v: u32) -> Option<usize> {
     STATE_VRS.iter().position(|&s| s == v)
 }
 
-/// The index in the state vector of the derivative with value reference `v`.
-pub fn derivative_index(v: u32) -> Option<usize> {
-    STATES.iter().position(|s| s.der_vr == v)
-}
-
 /// Initial-state parameters, in vr order from [`vr::INITIAL`].
 pub const INITIAL_PARAMS: [(&str, &str, &str); 12] = [
     ("x0", "m", "Initial north position"),

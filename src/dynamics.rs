@@ -124,6 +124,66 @@ pub struct Plant {
     surface_clear_depth: f64,
     /// CB depth (m) above which the seabed cannot be touched; +inf without a seabed.
     seabed_clear_depth: f64,
+    /// The hydrostatic weights of the fully submerged hull, worked out once: every deep-water
+    /// derivative needs them and they depend on the parameters only.
+    deep_hydrostatics: Hydrostatics,
+    /// Izz - Iyy, Ixx - Izz, Iyy - Ixx, kg m^2 (the rigid-body moments' factors).
+    inertia_differences: [f64; 3],
+}
+
+/// Weight and buoyancy as the force sums use them: W - B (N) and the moment arms' weights
+/// x_g W - x_b B, y_g W - y_b B, z_g W - z_b B (N m), for the buoyancy B at the CB given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Hydrostatics {
+    net_weight: f64,
+    xw: f64,
+    yw: f64,
+    zw: f64,
+}
+
+impl Hydrostatics {
+    fn of(p: &VehicleParams, b_n: f64, cb: [f64; 3]) -> Hydrostatics {
+        let w_n = p.weight();
+        Hydrostatics {
+            net_weight: w_n - b_n,
+            xw: p.x_g * w_n - cb[0] * b_n,
+            yw: p.y_g * w_n - cb[1] * b_n,
+            zw: p.z_g * w_n - cb[2] * b_n,
+        }
+    }
+}
+
+/// The commands' share of the force sums that does not depend on the motion: the fin
+/// deflections as the fin terms combine them (rad) and, for the paper's propeller, its thrust
+/// (N) and torque (N m). Over the four stages of an RK4 step they stay the same.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Actuators {
+    n_rpm: f64,
+    /// The propeller's immersion (0..1).
+    prop: f64,
+    /// Thrust and torque when they depend on n alone (prop_model 0), already immersed.
+    fixed_prop: Option<(f64, f64)>,
+    delta_s: f64,
+    delta_r: f64,
+    delta_roll: f64,
+    /// Mean immersion of the four fins.
+    fin_wet: f64,
+}
+
+/// Commands inside the limits, with their deep-water forces worked out once
+/// ([`Plant::hold`]): what an integrator passes to [`Plant::derivative_held`] in every stage
+/// of a step, instead of working the propeller and fin sums out four times.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldCommands {
+    controls: Controls,
+    deep: Actuators,
+}
+
+impl HeldCommands {
+    /// The commands held.
+    pub fn controls(&self) -> &Controls {
+        &self.controls
+    }
 }
 
 impl Plant {
@@ -169,12 +229,21 @@ impl Plant {
         } else {
             f64::INFINITY
         };
+        let deep_hydrostatics =
+            Hydrostatics::of(&params, params.B, [params.x_b, params.y_b, params.z_b]);
+        let inertia_differences = [
+            params.Izz - params.Iyy,
+            params.Ixx - params.Izz,
+            params.Iyy - params.Ixx,
+        ];
         Ok(Plant {
             params,
             mass_inverse: inverse,
             hull,
             surface_clear_depth,
             seabed_clear_depth,
+            deep_hydrostatics,
+            inertia_differences,
         })
     }
 
@@ -203,10 +272,10 @@ impl Plant {
         down: &Vector3<f64>,
         c: &Controls,
     ) -> Vector6<f64> {
-        let p = &self.params;
         // Deep water: the constant factors fold away, so this is the model of MODEL.md 1-8
         // operation for operation.
-        self.acceleration_core(nu_r, down, c, p.B, [p.x_b, p.y_b, p.z_b], [1.0; 4], 1.0)
+        let act = self.actuators(c, [1.0; 4], 1.0);
+        self.acceleration_core(nu_r, down, &act, &self.deep_hydrostatics)
     }
 
     /// [`Plant::acceleration_unclamped`] with the vehicle partly out of the water
@@ -226,58 +295,85 @@ impl Plant {
             p.z_b + wet.cb_shift_m[2],
         ];
         let b_n = p.B * wet.volume_fraction;
-        self.acceleration_core(nu_r, down, c, b_n, cb, wet.fins, wet.propeller)
+        let act = self.actuators(c, wet.fins, wet.propeller);
+        self.acceleration_core(nu_r, down, &act, &Hydrostatics::of(p, b_n, cb))
     }
 
-    /// The force sums with the buoyancy `b_n` (N) at `cb` (body, m), the fin immersions
-    /// [s1, s2, r1, r2] and the propeller immersion.
+    /// The commands' motion-independent share of the force sums with the fin immersions
+    /// [s1, s2, r1, r2] and the propeller immersion `prop`.
+    #[inline(always)]
+    fn actuators(&self, c: &Controls, fins: [f64; 4], prop: f64) -> Actuators {
+        let par = &self.params;
+        let fixed_prop = (par.prop_model == 0.0).then(|| {
+            let n = c.n_rpm / 60.0;
+            (
+                par.propeller_thrust(n) * prop,
+                par.propeller_torque(n) * prop,
+            )
+        });
+        // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when
+        // backing). The pair factor is 1 for the paper's sum and 1/2 for the mean (MODEL.md
+        // 12); x * 1.0 is exact, so the paper's form is unchanged bit for bit.
+        let pair = if par.fin_pair_mean != 0.0 { 0.5 } else { 1.0 };
+        let (ds1, ds2) = (c.delta_s1 * fins[0], c.delta_s2 * fins[1]);
+        let (dr1, dr2) = (c.delta_r1 * fins[2], c.delta_r2 * fins[3]);
+        Actuators {
+            n_rpm: c.n_rpm,
+            prop,
+            fixed_prop,
+            delta_s: (ds1 + ds2) * pair,
+            delta_r: (dr1 + dr2) * pair,
+            delta_roll: ((ds1 - ds2) + (dr1 - dr2)) * pair,
+            fin_wet: (fins[0] + fins[1] + fins[2] + fins[3]) * 0.25,
+        }
+    }
+
+    /// Commands inside the limits held over a step, their deep-water forces worked out once.
+    pub fn hold(&self, within_limits: &Controls) -> HeldCommands {
+        HeldCommands {
+            controls: *within_limits,
+            deep: self.actuators(within_limits, [1.0; 4], 1.0),
+        }
+    }
+
+    /// The force sums with the commands' share `act` and the hydrostatic weights `hs`.
     ///
     /// Named as in Fossen's book: relative velocities u, v, w and rates p, q, r (`par` the
     /// parameter set), the generalised forces X, Y, Z (N) and moments K, M, N (N m).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments, non_snake_case)]
+    #[allow(non_snake_case)]
     fn acceleration_core(
         &self,
         nu_r: &Vector6<f64>,
         down: &Vector3<f64>,
-        c: &Controls,
-        b_n: f64,
-        cb: [f64; 3],
-        fins: [f64; 4],
-        prop: f64,
+        act: &Actuators,
+        hs: &Hydrostatics,
     ) -> Vector6<f64> {
         let par = &self.params;
         let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
         let m = par.m;
         let (x_g, y_g, z_g) = (par.x_g, par.y_g, par.z_g);
 
-        let (x_prop, k_prop) = self.propeller(c.n_rpm, u);
-        let (x_prop, k_prop) = (x_prop * prop, k_prop * prop);
+        let (x_prop, k_prop) = match act.fixed_prop {
+            Some(fixed) => fixed,
+            None => {
+                let (x_prop, k_prop) = self.propeller(act.n_rpm, u);
+                (x_prop * act.prop, k_prop * act.prop)
+            }
+        };
 
-        // Fins: lift ~ u_r|u_r| (MODEL.md 6; the paper's u^2 would not reverse when backing).
-        // The pair factor is 1 for the paper's sum and 1/2 for the mean (MODEL.md 12); x * 1.0
-        // is exact, so the paper's form is unchanged bit for bit.
-        let pair = if par.fin_pair_mean != 0.0 { 0.5 } else { 1.0 };
         let uu = u * u.abs();
-        let (ds1, ds2) = (c.delta_s1 * fins[0], c.delta_s2 * fins[1]);
-        let (dr1, dr2) = (c.delta_r1 * fins[2], c.delta_r2 * fins[3]);
-        let delta_s = (ds1 + ds2) * pair;
-        let delta_r = (dr1 + dr2) * pair;
-        let delta_roll = ((ds1 - ds2) + (dr1 - dr2)) * pair;
+        let (delta_s, delta_r, delta_roll) = (act.delta_s, act.delta_r, act.delta_roll);
         // Fin roll damping K_up u_r p (MODEL.md 12), lost with the fins' mean immersion.
-        let fin_wet = (fins[0] + fins[1] + fins[2] + fins[3]) * 0.25;
-        let k_fin_damping = par.K_up * u * p * fin_wet;
+        let k_fin_damping = par.K_up * u * p * act.fin_wet;
 
         // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
         // sign errors in K and N).
-        let w_n = par.weight();
         let (s_th_neg, cth_sphi, cth_cphi) = (down[0], down[1], down[2]);
-        let zw = z_g * w_n - cb[2] * b_n;
-        let xw = x_g * w_n - cb[0] * b_n;
-        let yw = y_g * w_n - cb[1] * b_n;
-        let x_hs = (w_n - b_n) * s_th_neg;
-        let y_hs = (w_n - b_n) * cth_sphi;
-        let z_hs = (w_n - b_n) * cth_cphi;
+        let (xw, yw, zw) = (hs.xw, hs.yw, hs.zw);
+        let x_hs = hs.net_weight * s_th_neg;
+        let y_hs = hs.net_weight * cth_sphi;
+        let z_hs = hs.net_weight * cth_cphi;
         let k_hs = yw * cth_cphi - zw * cth_sphi;
         let m_hs = zw * s_th_neg - xw * cth_cphi;
         let n_hs = xw * cth_sphi - yw * s_th_neg;
@@ -332,13 +428,14 @@ impl Plant {
 
         // Rigid-body velocity terms of MODEL.md 4 (standard Newton-Euler form; the paper's
         // eq. e6dof1 X line has typos), with the acceleration terms in the mass matrix.
+        let [izz_iyy, ixx_izz, iyy_ixx] = self.inertia_differences;
         let rb = Vector6::new(
             m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * p * q + z_g * p * r),
             m * (-w * p + u * r - y_g * (r * r + p * p) + z_g * q * r + x_g * q * p),
             m * (-u * q + v * p - z_g * (p * p + q * q) + x_g * r * p + y_g * r * q),
-            (par.Izz - par.Iyy) * q * r + m * (y_g * (-u * q + v * p) - z_g * (-w * p + u * r)),
-            (par.Ixx - par.Izz) * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
-            (par.Iyy - par.Ixx) * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
+            izz_iyy * q * r + m * (y_g * (-u * q + v * p) - z_g * (-w * p + u * r)),
+            ixx_izz * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
+            iyy_ixx * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
         );
         self.mass_inverse * (Vector6::new(X, Y, Z, K, M, N) - rb)
     }
@@ -402,9 +499,22 @@ impl Plant {
         down: &Vector3<f64>,
         c: &Controls,
     ) -> Vector6<f64> {
+        self.acceleration_held(depth_m, nu_r, down, &self.hold(c))
+    }
+
+    /// [`Plant::acceleration_at_depth`] for commands held over a step.
+    #[inline(always)]
+    fn acceleration_held(
+        &self,
+        depth_m: f64,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        held: &HeldCommands,
+    ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
-            return self.acceleration_unclamped(nu_r, down, c);
+            return self.acceleration_core(nu_r, down, &held.deep, &self.deep_hydrostatics);
         }
+        let c = &held.controls;
         let wet = self.immersion(depth_m, down);
         let acc = if wet.is_full() {
             self.acceleration_unclamped(nu_r, down, c)
@@ -485,6 +595,17 @@ impl Plant {
         controls: &Controls,
         current_ned: &Vector3<f64>,
     ) -> State {
+        self.derivative_held(state, &self.hold(controls), current_ned)
+    }
+
+    /// [`Plant::derivative_within_limits`] for commands held over a step ([`Plant::hold`]):
+    /// what an integrator calls in each stage. The same numbers bit for bit.
+    pub fn derivative_held(
+        &self,
+        state: &State,
+        held: &HeldCommands,
+        current_ned: &Vector3<f64>,
+    ) -> State {
         let quat = Vector4::new(state[3], state[4], state[5], state[6]);
         let rot = rotation_from_quaternion(&quat);
         let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
@@ -492,7 +613,7 @@ impl Plant {
         let omega = nu_r.fixed_rows::<3>(3).into_owned();
         let quat_rate = quaternion_rate(&quat, &omega);
         let down = down_in_body(&rot);
-        let acc = self.acceleration_at_depth(state[2], &nu_r, &down, controls);
+        let acc = self.acceleration_held(state[2], &nu_r, &down, held);
         let mut d = State::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
         d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);

@@ -344,8 +344,9 @@ impl Simulator {
         }
         let plant = &self.plant;
         let (controls, _) = self.controls.clamped(plant.params());
+        let held = plant.hold(&controls);
         let current = self.current_ned();
-        let f = |x: &State| plant.derivative_within_limits(x, &controls, &current);
+        let f = |x: &State| plant.derivative_held(x, &held, &current);
         let next = match self.config.method {
             Method::Rk4 => rk4_step(f, &self.state, dt),
             Method::Dopri5 => self

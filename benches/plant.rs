@@ -2,7 +2,8 @@
 //!
 //! `cargo bench --bench plant`. The baseline in the same run is a bare 13-state RK4 step of a
 //! linear system of the same size, so the ratio shows what the AUV physics costs on top of
-//! the integrator's own arithmetic.
+//! the integrator's own arithmetic. `examples/step_cost.rs` runs the same steps for instruction
+//! counts (`benchmarks/run_all.py` prints them beside these times).
 
 use auv_fmu::integrate::rk4_step;
 use auv_fmu::{trim, Controls, Plant, State, VehicleParams, KNOT_MPS};
@@ -61,6 +62,26 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // What Simulator does since issue 13: the commands' fin and propeller sums worked out
+    // once per step too (Plant::hold), deep and awash.
+    for (name, start) in [
+        ("plant rk4 step 0.01 s, commands held (Simulator), 60 m", x),
+        (
+            "plant rk4 step 0.01 s, commands held (Simulator), awash (z = 0.1 m)",
+            awash,
+        ),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let held = plant.hold(black_box(&within));
+                rk4_step(
+                    |s: &State| plant.derivative_held(s, &held, &current),
+                    black_box(&start),
+                    0.01,
+                )
+            })
+        });
+    }
     let a = SMatrix::<f64, 13, 13>::from_fn(|i, j| {
         if i == j {
             -1.0

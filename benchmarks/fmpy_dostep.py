@@ -6,6 +6,11 @@ then `steps` calls of doStep with communication points k * h). Two loops:
 - doStep + one getReal of 12 outputs (AUVPlant: x y z phi theta psi u v w p q r; Trivial has
   one output, so its getReal asks for `y` 12 times: the same call with the same array sizes).
 The ratio AUVPlant/Trivial is what the plant's physics costs over fmpy + the FMI layer.
+AUVPlant runs twice, since its cost depends on where the vehicle is (MODEL.md 12):
+- deep: start_floating = false, start_at_trim at z0 = 30 m, the trim commands held (level
+  flight in deep water: one depth comparison decides the free surface is out of reach);
+- surface: the default start, floating at rest at the surface, no commands (the hull's
+  station quadrature runs in every stage).
 
 Then a 1-hour run through fmpy's `simulate_fmu`, output every 0.1 s: AUVMission if
 dist/AUVMission.fmu exists (the standard survey geometry with 30 legs, so still flying at
@@ -36,13 +41,18 @@ PLANT_OUTPUTS = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", 
 class Slave:
     """One FMU2Slave instance, initialised, with value references by name."""
 
-    def __init__(self, path: Path, name: str = "bench"):
+    def __init__(self, path: Path, name: str = "bench", start: dict | None = None):
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.unzip = extract(str(path))
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate()
+        for name_, value in (start or {}).items():
+            if isinstance(value, bool):
+                self.fmu.setBoolean([self.vr[name_]], [value])
+            else:
+                self.fmu.setReal([self.vr[name_]], [value])
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
@@ -60,11 +70,15 @@ def feed_plant_trim(s: Slave) -> None:
                   [g[0], g[1], g[1], g[2], g[2]])
 
 
-def time_loop(path: Path, steps: int, h: float, outputs: list[str] | None, plant: bool) -> float:
-    """Seconds per doStep (+ getReal of `outputs` if given) over `steps` steps."""
-    s = Slave(path)
+DEEP_START = {"start_floating": False, "start_at_trim": True, "z0": 30.0}
+
+
+def time_loop(path: Path, steps: int, h: float, outputs: list[str] | None, plant: str | None) -> float:
+    """Seconds per doStep (+ getReal of `outputs` if given) over `steps` steps; `plant` is
+    "deep" or "surface" for AUVPlant (see the module's doc), None for Trivial."""
+    s = Slave(path, start=DEEP_START if plant == "deep" else None)
     try:
-        if plant:
+        if plant == "deep":
             feed_plant_trim(s)
         do_step = s.fmu.doStep
         vrs = [s.vr[n] for n in outputs] if outputs else None
@@ -87,17 +101,20 @@ def best(f, repeats: int) -> float:
 
 
 def dostep_table(dist: Path, steps: int, h: float, repeats: int) -> list[tuple[str, float, float, float]]:
-    """[(loop, AUVPlant s/step, Trivial s/step, ratio)], each the best of `repeats`, the two
-    FMUs interleaved so that a change of load hits both."""
+    """[(loop, AUVPlant s/step, Trivial s/step, ratio)], each the best of `repeats`, the FMUs
+    interleaved so that a change of load hits all of them; AUVPlant deep and at the surface."""
     plant, trivial = dist / "AUVPlant.fmu", dist / "Trivial.fmu"
     rows = []
     for label, outs_p, outs_t in [("doStep", None, None),
                                   ("doStep + getReal(12)", PLANT_OUTPUTS, ["y"] * 12)]:
-        tp, tt = [], []
+        tp = {"deep": [], "surface": []}
+        tt = []
         for _ in range(repeats):
-            tp.append(time_loop(plant, steps, h, outs_p, plant=True))
-            tt.append(time_loop(trivial, steps, h, outs_t, plant=False))
-        rows.append((label, min(tp), min(tt), min(tp) / min(tt)))
+            for where in tp:
+                tp[where].append(time_loop(plant, steps, h, outs_p, plant=where))
+            tt.append(time_loop(trivial, steps, h, outs_t, plant=None))
+        for where, times in tp.items():
+            rows.append((f"{label}, {where}", min(times), min(tt), min(times) / min(tt)))
     return rows
 
 
@@ -152,9 +169,9 @@ def measure(dist: Path, steps: int = 50000, h: float = 0.01, repeats: int = 5, m
 
 def report(r: dict) -> None:
     print(f"fmpy FMU2Slave loop, {r['steps']} steps of {r['h']} s, best of {r['repeats']}:")
-    print(f"  {'loop':<22} {'AUVPlant':>12} {'Trivial':>12} {'ratio':>7}")
+    print(f"  {'loop':<31} {'AUVPlant':>12} {'Trivial':>12} {'ratio':>7}")
     for label, tp, tt, ratio in r["table"]:
-        print(f"  {label:<22} {tp * 1e6:9.2f} us {tt * 1e6:9.2f} us {ratio:7.2f}")
+        print(f"  {label:<31} {tp * 1e6:9.2f} us {tt * 1e6:9.2f} us {ratio:7.2f}")
     if "mission" in r:
         what, wall = r["mission"]
         print(f"simulate_fmu, output every 0.1 s: {what}: {wall:.2f} s wall ({3600 / wall:.0f}x real time)")

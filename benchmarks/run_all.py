@@ -3,13 +3,17 @@
 1. `cargo bench --bench plant` and `cargo bench --bench mission` (criterion; native Rust);
 2. benchmarks/fmpy_dostep.py (doStep under fmpy, AUVPlant vs Trivial, and a 1-hour simulate_fmu);
 3. benchmarks/numpy_plant.py (the plant in numpy, checked against the CLI, vs native);
-4. benchmarks/campaign_scaling.py (Dask campaign throughput; --quick unless --full).
+4. benchmarks/campaign_scaling.py (Dask campaign throughput; --quick unless --full);
+5. instruction counts per step under `valgrind --tool=callgrind` (examples/step_cost.rs: each
+   case at two step counts, the difference of the totals over the difference of the counts,
+   so that the set-up cancels), printed beside the times. They do not move with the
+   machine's load: a regression shows in them where a timing would drown in noise.
 
 Ratios are always against a baseline measured in the same run. The machine's load average is
 printed before and after: on the shared 2-core machine, numbers taken under load are slower
 and the 2-worker speed-up shrinks.
 
-    .venv/bin/python benchmarks/run_all.py [--full] [--skip-cargo] [--skip-campaign]
+    .venv/bin/python benchmarks/run_all.py [--full] [--skip-cargo] [--skip-campaign] [--skip-ir]
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -48,6 +53,43 @@ def criterion(bench: str) -> dict[str, float]:
     return res
 
 
+COLLECTED = re.compile(r"Collected : (\d+)")
+# examples/step_cost.rs cases: (case, the two step counts, what one step is).
+IR_CASES = [
+    ("baseline", 1000, 3000, "bare RK4 step, linear 13-state"),
+    ("rk4", 1000, 3000, "plant RK4 step, 60 m, commands clamped once per step"),
+    ("rk4-held", 1000, 3000, "plant RK4 step, 60 m, commands held (Simulator)"),
+    ("advance-deep", 1000, 3000, "Simulator::advance(0.01), 60 m"),
+    ("advance-surface", 500, 1500, "Simulator::advance(0.01), floating at the surface"),
+    ("autopilot", 1000, 3000, "Autopilot::step (Conventional)"),
+    ("mission", 200, 600, "AUVMission control step (5 RK4 + autopilot + guidance)"),
+]
+
+
+def instructions() -> dict[str, float]:
+    """{case: instructions per step} of examples/step_cost.rs under callgrind; empty without
+    valgrind."""
+    if shutil.which("valgrind") is None:
+        print("valgrind not found: no instruction counts\n")
+        return {}
+    subprocess.run(["cargo", "build", "--release", "--example", "step_cost"], cwd=ROOT, check=True,
+                   capture_output=True)
+    exe = ROOT / "target" / "release" / "examples" / "step_cost"
+
+    def total(case: str, n: int) -> int:
+        err = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", str(exe), case,
+                              str(n)], check=True, capture_output=True, text=True).stderr
+        return int(COLLECTED.search(err).group(1))
+
+    res = {}
+    print("instructions per step (callgrind, difference of two runs):")
+    for case, a, b, what in IR_CASES:
+        res[case] = (total(case, b) - total(case, a)) / (b - a)
+        print(f"  {case:<16} {res[case]:9.0f}  {what}")
+    print()
+    return res
+
+
 def fmt(t: float) -> str:
     for unit, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("ns", 1e-9)):
         if t >= f:
@@ -60,46 +102,63 @@ def main(argv=None) -> int:
     ap.add_argument("--full", action="store_true", help="full campaign sweeps and the 1000-run target")
     ap.add_argument("--skip-cargo", action="store_true")
     ap.add_argument("--skip-campaign", action="store_true")
+    ap.add_argument("--skip-ir", action="store_true", help="no callgrind instruction counts")
     a = ap.parse_args(argv)
     load0 = os.getloadavg()
     print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} ({os.cpu_count()} cores)\n")
 
-    rows = []  # (benchmark, time, ratio, baseline)
+    ir = {} if a.skip_ir else instructions()
+    rows = []  # (benchmark, time, ratio, baseline, instructions per step)
     if not a.skip_cargo:
         plant = criterion("plant")
         mission = criterion("mission")
         base = plant.get("baseline rk4 step, linear 13-state")
         rk4 = plant.get("plant rk4 step 0.01 s")
-        rows.append(("plant derivative (one evaluation)", plant.get("plant derivative"), None, ""))
-        rows.append(("plant RK4 step 0.01 s", rk4, rk4 / base if base and rk4 else None, "linear 13-state RK4"))
-        rows.append(("baseline: RK4 step, linear 13-state", base, 1.0, ""))
+        rows.append(("plant derivative (one evaluation)", plant.get("plant derivative"), None, "", None))
+        rows.append(("plant RK4 step 0.01 s", rk4, rk4 / base if base and rk4 else None, "linear 13-state RK4",
+                     None))
+        for label, key, case in [
+                ("plant RK4 step, commands clamped once", "plant rk4 step 0.01 s, commands clamped once", "rk4"),
+                ("plant RK4 step, held (Simulator), 60 m",
+                 "plant rk4 step 0.01 s, commands held (Simulator), 60 m", "rk4-held"),
+                ("plant RK4 step, held (Simulator), awash",
+                 "plant rk4 step 0.01 s, commands held (Simulator), awash (z = 0.1 m)", None)]:
+            t = plant.get(key)
+            rows.append((label, t, t / base if base and t else None, "linear 13-state RK4", ir.get(case)))
+        rows.append(("baseline: RK4 step, linear 13-state", base, 1.0, "", ir.get("baseline")))
         mb = mission.get("baseline: plant rk4 step 0.01 s")
         for k in ("autopilot step (Conventional)", "autopilot step (Smc)"):
-            rows.append((k, mission.get(k), mission[k] / mb if mb and k in mission else None, "plant RK4 step"))
+            rows.append((k, mission.get(k), mission[k] / mb if mb and k in mission else None, "plant RK4 step",
+                         ir.get("autopilot") if "Conventional" in k else None))
         m = mission.get("mission/lawnmower 3600 s (Conventional)")
         if m:
             rows.append(("mission 3600 s in-process (72 000 control steps)", m, m / (360000 * mb) if mb else None,
-                         "360 000 plant RK4 steps"))
-            rows.append(("  per control step (5 RK4 + autopilot + guidance)", m / 72000, None, ""))
-        rows.append(("baseline (mission bench): plant RK4 step", mb, 1.0, ""))
+                         "360 000 plant RK4 steps", None))
+            rows.append(("  per control step (5 RK4 + autopilot + guidance)", m / 72000, None, "",
+                         ir.get("mission")))
+        rows.append(("baseline (mission bench): plant RK4 step", mb, 1.0, "", None))
+    for case, label in [("advance-deep", "Simulator::advance(0.01), 60 m"),
+                        ("advance-surface", "Simulator::advance(0.01), floating at the surface")]:
+        if case in ir:
+            rows.append((label, None, None, "", ir[case]))
 
     fm = fmpy_dostep.measure(Path(os.environ.get("AUV_FMU_DIST", ROOT / "dist")))
     fmpy_dostep.report(fm)
     print()
     for label, tp, tt, ratio in fm["table"]:
-        rows.append((f"fmpy {label}: AUVPlant", tp, ratio, f"Trivial {fmt(tt)}"))
+        rows.append((f"fmpy {label}: AUVPlant", tp, ratio, f"Trivial {fmt(tt)}", None))
     what, wall = fm["mission"]
-    rows.append((f"simulate_fmu 3600 s, output 0.1 s ({what.split(',')[0]})", wall, None, ""))
+    rows.append((f"simulate_fmu 3600 s, output 0.1 s ({what.split(',')[0]})", wall, None, "", None))
 
     npr = numpy_plant.measure()
     numpy_plant.report(npr)
     print()
-    rows.append(("numpy plant, per simulated second", npr["numpy_s_per_s"], npr["ratio"], "native CLI"))
-    rows.append(("native plant (CLI), per simulated second", npr["native_s_per_s"], 1.0, ""))
+    rows.append(("numpy plant, per simulated second", npr["numpy_s_per_s"], npr["ratio"], "native CLI", None))
+    rows.append(("native plant (CLI), per simulated second", npr["native_s_per_s"], 1.0, "", None))
     if not a.skip_cargo and rk4:
         # The same work as numpy's loop: 100 bare RK4 steps of 0.01 s per simulated second.
         rows.append(("numpy plant vs criterion's plant RK4 step x 100", npr["numpy_s_per_s"],
-                     npr["numpy_s_per_s"] / (100 * rk4), f"100 x {fmt(rk4)}"))
+                     npr["numpy_s_per_s"] / (100 * rk4), f"100 x {fmt(rk4)}", None))
 
     if not a.skip_campaign:
         args = [] if a.full else ["--quick", "--runs", "100", "--target", "0"]
@@ -108,11 +167,12 @@ def main(argv=None) -> int:
         print()
 
     load1 = os.getloadavg()
-    print(f"{'benchmark':<58} {'time':>10} {'ratio':>8}  baseline")
-    for name, t, ratio, base in rows:
+    print(f"{'benchmark':<58} {'time':>10} {'ratio':>8} {'instr/step':>10}  baseline")
+    for name, t, ratio, base, instr in rows:
         ts = fmt(t) if t else "-"
         rs = f"{ratio:.2f}" if ratio is not None and ratio < 100 else (f"{ratio:.0f}" if ratio else "")
-        print(f"{name:<58} {ts:>10} {rs:>8}  {base}")
+        irs = f"{instr:.0f}" if instr else ""
+        print(f"{name:<58} {ts:>10} {rs:>8} {irs:>10}  {base}")
     print(f"\nload average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
     return 0
 

@@ -514,6 +514,21 @@ impl Plant {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
             return self.acceleration_core(nu_r, down, &held.deep, &self.deep_hydrostatics);
         }
+        self.acceleration_near_boundary(depth_m, nu_r, down, held)
+    }
+
+    /// [`Plant::acceleration_held`] where the surface or the seabed may be reached. Kept out
+    /// of line: inlined, its live values crowd the registers of the deep-water path (the
+    /// compiler spilled them there), and this path's station quadrature costs far more than
+    /// a call anyway.
+    #[inline(never)]
+    fn acceleration_near_boundary(
+        &self,
+        depth_m: f64,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        held: &HeldCommands,
+    ) -> Vector6<f64> {
         let c = &held.controls;
         let wet = self.immersion(depth_m, down);
         let acc = if wet.is_full() {
@@ -531,6 +546,13 @@ impl Plant {
             Some(tau) => acc + self.mass_inverse * tau,
             None => acc,
         }
+    }
+
+    /// Whether the seabed is out of reach with the CB at `depth_m` (always true without a
+    /// seabed): [`Plant::touches_seabed`] is then false whatever the attitude.
+    #[inline]
+    pub fn clear_of_seabed(&self, depth_m: f64) -> bool {
+        depth_m < self.seabed_clear_depth
     }
 
     /// Whether the hull touches the seabed (MODEL.md 12) at CB depth `depth_m`.

@@ -6,6 +6,8 @@
 //! (MODEL.md 7: held over each step), so the noise sequence, and with it the trajectory, does
 //! not depend on how a master chops time into communication steps.
 
+use std::cell::Cell;
+
 use nalgebra::{Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -124,6 +126,36 @@ pub struct Simulator {
     /// trapezoidal rule over each internal step (exact for the paper's propeller, whose power
     /// depends on n only; second order in h for the open-water curves, MODEL.md 12).
     shaft_energy: f64,
+    /// [`Simulator::outputs`] at the present state and current, worked out on the first read
+    /// after a change: a master reads a dozen outputs after each step, and each of them
+    /// needed the Euler angles or the rotation.
+    #[serde(skip)]
+    outputs_memo: OutputsMemo,
+}
+
+/// A cache of the outputs, not part of the simulator's value: two simulators are equal, and
+/// serialise the same, whether or not one of them has read its outputs.
+#[derive(Debug, Clone, Default)]
+struct OutputsMemo(Cell<Option<Outputs>>);
+
+impl PartialEq for OutputsMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// What [`Simulator::advance`] changes, to undo an advance that failed
+/// ([`Simulator::checkpoint`], [`Simulator::restore`]) without copying the plant.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    state: State,
+    t: f64,
+    grid_index: u64,
+    current_speed: f64,
+    /// The whole current model only when it draws noise (sigma > 0): its random stream moves.
+    current: Option<OceanCurrent>,
+    dopri: Dopri5,
+    shaft_energy: f64,
 }
 
 impl Simulator {
@@ -148,7 +180,40 @@ impl Simulator {
             controls: Controls::default(),
             current_input_ned: Vector3::zeros(),
             shaft_energy: 0.0,
+            outputs_memo: OutputsMemo::default(),
         })
+    }
+
+    /// The part of the simulator an [`Simulator::advance`] changes.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            state: self.state,
+            t: self.t,
+            grid_index: self.grid_index,
+            current_speed: self.current.speed(),
+            current: (self.current.params().sigma > 0.0).then(|| self.current.clone()),
+            dopri: self.dopri,
+            shaft_energy: self.shaft_energy,
+        }
+    }
+
+    /// Back to a [`Checkpoint`] of this simulator (the inputs stay as they are now).
+    pub fn restore(&mut self, c: Checkpoint) {
+        self.state = c.state;
+        self.t = c.t;
+        self.grid_index = c.grid_index;
+        match c.current {
+            Some(current) => self.current = current,
+            None => self.current.set_speed(c.current_speed),
+        }
+        self.dopri = c.dopri;
+        self.shaft_energy = c.shaft_energy;
+        self.changed();
+    }
+
+    /// The state or the current changed: the outputs are to be worked out again.
+    fn changed(&mut self) {
+        self.outputs_memo.0.set(None);
     }
 
     /// Checks a simulator that came from outside (a deserialised FMU state): every number
@@ -223,18 +288,24 @@ impl Simulator {
 
     /// Sets the externally supplied NED current, m/s (added to the model's own current).
     pub fn set_current_input(&mut self, ned: Vector3<f64>) {
-        self.current_input_ned = ned;
+        // The FMUs pass their inputs before every read: the same value keeps the outputs.
+        if ned != self.current_input_ned {
+            self.current_input_ned = ned;
+            self.changed();
+        }
     }
 
     /// Sets the model current's speed U_c, m/s (Model Exchange follows the deterministic
     /// mean U_c(t) instead of the sampled process).
     pub fn set_model_current_speed(&mut self, speed: f64) {
         self.current.set_speed(speed);
+        self.changed();
     }
 
     /// Replaces the state (Model Exchange sets it from outside).
     pub fn set_state(&mut self, state: State) {
         self.state = state;
+        self.changed();
     }
 
     /// Shaft power now, W (2 pi n Q, [`Plant::shaft_power`]), with the held command clamped to
@@ -250,6 +321,11 @@ impl Simulator {
 
     fn shaft_power_at(&self, state: &State) -> f64 {
         let (c, _) = self.controls.clamped(self.plant.params());
+        self.shaft_power_within_limits(state, &c)
+    }
+
+    /// [`Simulator::shaft_power_at`] with the held commands already clamped.
+    fn shaft_power_within_limits(&self, state: &State, c: &Controls) -> f64 {
         let prop = if self.plant.clear_of_surface(state[2]) {
             1.0
         } else {
@@ -268,6 +344,10 @@ impl Simulator {
 
     /// Whether the hull touches the seabed at the state (MODEL.md 12).
     pub fn touches_seabed(&self) -> bool {
+        // The rotation only where the seabed is within reach: FMUs ask after every step.
+        if self.plant.clear_of_seabed(self.state[2]) {
+            return false;
+        }
         let (depth, down) = self.depth_and_down();
         self.plant.touches_seabed(depth, &down)
     }
@@ -315,6 +395,7 @@ impl Simulator {
                 ),
             ));
         }
+        self.changed();
         let h = self.config.h;
         let t_end = self.t + dt;
         // Grid points closer than this to the end count as the end: masters add step sizes
@@ -378,9 +459,11 @@ impl Simulator {
             && plant.clear_of_surface(self.state[2])
             && plant.clear_of_surface(next[2]);
         self.shaft_energy += if constant_power {
-            self.shaft_power_at(&next) * dt
+            self.shaft_power_within_limits(&next, &controls) * dt
         } else {
-            0.5 * (self.shaft_power_at(&self.state) + self.shaft_power_at(&next)) * dt
+            0.5 * (self.shaft_power_within_limits(&self.state, &controls)
+                + self.shaft_power_within_limits(&next, &controls))
+                * dt
         };
         self.state = next;
         Ok(())
@@ -388,12 +471,27 @@ impl Simulator {
 
     /// The outputs a user reads (see [`Outputs`]).
     pub fn outputs(&self) -> Outputs {
-        Outputs::of(&self.state, &self.current_ned(), self.current.speed())
+        if let Some(o) = self.outputs_memo.0.get() {
+            return o;
+        }
+        let o = Outputs::of(&self.state, &self.current_ned(), self.current.speed());
+        self.outputs_memo.0.set(Some(o));
+        o
     }
 }
 
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
 pub fn check_state(state: &State) -> Result<(), ModelError> {
+    // Every step passes here: the good case in one pass without a branch per component
+    // (the loops below then name the component that failed).
+    let finite = state.iter().fold(true, |ok, v| ok & v.is_finite());
+    let in_range = (0..3).fold(true, |ok, i| {
+        ok & (state[NU_START_QUAT + i].abs() <= MAX_SPEED_MPS)
+            & (state[NU_START_QUAT + 3 + i].abs() <= MAX_RATE_RADPS)
+    });
+    if finite && in_range {
+        return Ok(());
+    }
     for (i, v) in state.iter().enumerate() {
         if !v.is_finite() {
             return Err(ModelError::BlowUp(format!(

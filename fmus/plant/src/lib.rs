@@ -166,6 +166,9 @@ impl PlantModel {
 
     /// Reports a clamped command once per kind; returns whether it warned now.
     fn report_clamps(&mut self, log: &Logger) -> bool {
+        if self.warned.fins && self.warned.rpm {
+            return false;
+        }
         let (_, report): (Controls, ClampReport) =
             self.controls.clamped(&self.settings.plant.vehicle);
         let p = &self.settings.plant.vehicle;
@@ -467,10 +470,10 @@ impl Model for PlantModel {
         let warned = self.report_clamps(log);
         self.apply_inputs()?;
         let r = self.running()?;
-        let before = r.sim.clone();
+        let before = r.sim.checkpoint();
         if let Err(e) = r.sim.advance(h) {
             // Roll back: the instance stays at the communication point, usable.
-            r.sim = before;
+            r.sim.restore(before);
             return Err(ModelError::error(format!(
                 "{e}: the instance stays at t = {t:.6} s, usable. A blow-up comes from \
                  parameters or inputs far outside the vehicle's range (see the ranges and \

@@ -6,7 +6,8 @@
 4. benchmarks/campaign_scaling.py (Dask campaign throughput; --quick unless --full);
 5. instruction counts per step under `valgrind --tool=callgrind` (examples/step_cost.rs: each
    case at two step counts, the difference of the totals over the difference of the counts,
-   so that the set-up cancels), printed beside the times. They do not move with the
+   so that the set-up cancels), and per FMI call of the binaries in dist/ driven by
+   benchmarks/fmi_step_cost.c (the fmpy loops in C), printed beside the times. They do not move with the
    machine's load: a regression shows in them where a timing would drown in noise.
 
 Ratios are always against a baseline measured in the same run. The machine's load average is
@@ -60,7 +61,7 @@ IR_CASES = [
     ("rk4", 1000, 3000, "plant RK4 step, 60 m, commands clamped once per step"),
     ("rk4-held", 1000, 3000, "plant RK4 step, 60 m, commands held (Simulator)"),
     ("advance-deep", 1000, 3000, "Simulator::advance(0.01), 60 m"),
-    ("advance-surface", 500, 1500, "Simulator::advance(0.01), floating at the surface"),
+    ("advance-surface", 500, 1500, "Simulator::advance(0.01), from rest with the CB at z = 0"),
     ("autopilot", 1000, 3000, "Autopilot::step (Conventional)"),
     ("mission", 200, 600, "AUVMission control step (5 RK4 + autopilot + guidance)"),
 ]
@@ -86,6 +87,58 @@ def instructions() -> dict[str, float]:
     for case, a, b, what in IR_CASES:
         res[case] = (total(case, b) - total(case, a)) / (b - a)
         print(f"  {case:<16} {res[case]:9.0f}  {what}")
+    print()
+    return res
+
+
+def fmi_instructions(dist: Path) -> dict[str, float]:
+    """{loop: instructions per call} of AUVPlant's and Trivial's binaries in dist/ driven by
+    benchmarks/fmi_step_cost.c (a master in C, the fmpy loops without fmpy) under callgrind,
+    each at two step counts as in `instructions`; empty without valgrind or gcc."""
+    import tempfile
+    import zipfile
+
+    from fmpy import read_model_description
+
+    if shutil.which("valgrind") is None or shutil.which("gcc") is None:
+        print("valgrind or gcc not found: no instruction counts of the FMI calls\n")
+        return {}
+    exe = ROOT / "target" / "fmi_step_cost"
+    exe.parent.mkdir(exist_ok=True)
+    subprocess.run(["gcc", "-O2", "-o", str(exe), str(ROOT / "benchmarks" / "fmi_step_cost.c"), "-ldl"],
+                   check=True)
+    res = {}
+    with tempfile.TemporaryDirectory(prefix="auvfmu-ir-") as tmp:
+        def fmu(name: str):
+            d = Path(tmp) / name
+            zipfile.ZipFile(dist / f"{name}.fmu").extractall(d)
+            md = read_model_description(str(d / "modelDescription.xml"))
+            vr = {v.name: v.valueReference for v in md.modelVariables}
+            so = d / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+            return [str(so), md.guid, (d / "resources").as_uri()], vr
+
+        plant, pv = fmu("AUVPlant")
+        trivial, tv = fmu("Trivial")
+        outs = ",".join(str(pv[n]) for n in fmpy_dostep.PLANT_OUTPUTS)
+        trim = (",".join(str(pv[n]) for n in ("trim.n_prop", "trim.delta_s", "trim.delta_r")) + ":"
+                + ",".join(str(pv[n]) for n in ("n_prop", "delta_s1", "delta_s2", "delta_r1", "delta_r2")))
+        deep = [f"{pv['start_floating']}=0,{pv['start_at_trim']}=1", f"{pv['z0']}=30", trim]
+        cases = [("Trivial", trivial, ["-", "-", "-"], ",".join([str(tv["y"])] * 12)),
+                 ("AUVPlant deep", plant, deep, outs),
+                 ("AUVPlant surface", plant, ["-", "-", "-"], outs)]
+
+        def total(args: list[str], n: int) -> int:
+            err = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", str(exe),
+                                  *args[:3], str(n), *args[3:]], check=True, capture_output=True, text=True).stderr
+            return int(COLLECTED.search(err).group(1))
+
+        print("instructions per FMI call (callgrind, benchmarks/fmi_step_cost.c):")
+        for label, base, pre, get in cases:
+            for loop, vrs in (("doStep", "-"), ("doStep + getReal(12)", get)):
+                args = [*base, vrs, *pre]
+                a, b = (500, 1500) if "surface" in label else (1000, 3000)
+                res[f"{loop}, {label}"] = (total(args, b) - total(args, a)) / (b - a)
+                print(f"  {label:<17} {loop:<21} {res[f'{loop}, {label}']:9.0f}")
     print()
     return res
 
@@ -138,15 +191,21 @@ def main(argv=None) -> int:
                          ir.get("mission")))
         rows.append(("baseline (mission bench): plant RK4 step", mb, 1.0, "", None))
     for case, label in [("advance-deep", "Simulator::advance(0.01), 60 m"),
-                        ("advance-surface", "Simulator::advance(0.01), floating at the surface")]:
+                        ("advance-surface", "Simulator::advance(0.01), from rest at z = 0")]:
         if case in ir:
             rows.append((label, None, None, "", ir[case]))
 
-    fm = fmpy_dostep.measure(Path(os.environ.get("AUV_FMU_DIST", ROOT / "dist")))
+    dist = Path(os.environ.get("AUV_FMU_DIST", ROOT / "dist"))
+    fir = {} if a.skip_ir else fmi_instructions(dist)
+    fm = fmpy_dostep.measure(dist)
     fmpy_dostep.report(fm)
     print()
     for label, tp, tt, ratio in fm["table"]:
-        rows.append((f"fmpy {label}: AUVPlant", tp, ratio, f"Trivial {fmt(tt)}", None))
+        # label: "doStep, deep" -> the C master's "doStep, AUVPlant deep"
+        loop, where = label.rsplit(", ", 1)
+        ir_p, ir_t = fir.get(f"{loop}, AUVPlant {where}"), fir.get(f"{loop}, Trivial")
+        base = f"Trivial {fmt(tt)}" + (f" ({ir_t:.0f} instructions)" if ir_t else "")
+        rows.append((f"fmpy {label}: AUVPlant", tp, ratio, base, ir_p))
     what, wall = fm["mission"]
     rows.append((f"simulate_fmu 3600 s, output 0.1 s ({what.split(',')[0]})", wall, None, "", None))
 

@@ -11,7 +11,8 @@
 //!   ([`Plant::hold`], what `Simulator` does);
 //! - `baseline`: the bare linear 13-state RK4 step of the plant benchmark;
 //! - `advance-deep`: `Simulator::advance(0.01)` at 60 m (the FMU's do_step physics);
-//! - `advance-surface`: `Simulator::advance(0.01)` floating at the surface (awash, no thrust);
+//! - `advance-surface`: `Simulator::advance(0.01)` from rest with the CB at z = 0 (awash, no
+//!   thrust: the hull's station quadrature in every stage);
 //! - `autopilot`: one `Autopilot::step` (conventional) on a fixed measurement;
 //! - `mission`: one AUVMission control step of 0.05 s (N control steps of the standard survey).
 
@@ -106,7 +107,7 @@ fn main() {
             black_box(sim.state());
         }
         "advance-surface" => {
-            // The FMU's default start: at rest, floating at the surface.
+            // At rest with the CB at the surface: the vehicle bobs up to its float.
             let start = InitialCondition::default().to_state();
             let mut sim = simulator(start, Controls::default());
             for _ in 0..n {

@@ -16,9 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
 use crate::hull::{Hull, Immersion};
-use crate::kinematics::{
-    euler_rate_matrix, quaternion_norm_squared, quaternion_rate_of, rotation_rows, rotation_zyx,
-};
+use crate::kinematics::{euler_rate_matrix, quaternion_rate_of, rotation_rows, rotation_zyx};
 use crate::params::VehicleParams;
 
 /// Simulation state: position (m, NED), attitude quaternion (w, x, y, z), nu_r (m/s, rad/s).
@@ -665,12 +663,11 @@ impl Plant {
         // (each row summed left to right, the current added last).
         let s = state;
         let quat = [s[3], s[4], s[5], s[6]];
-        let norm_squared = quaternion_norm_squared(quat);
-        let rot = rotation_rows(quat, norm_squared);
+        let rot = rotation_rows(quat[0], quat[1], quat[2], quat[3]);
         let nu_r = [s[7], s[8], s[9], s[10], s[11], s[12]];
         let [u, v, w, p, q, r] = nu_r;
         let pos_rate = |row: &[f64; 3], c: f64| row[0] * u + row[1] * v + row[2] * w + c;
-        let quat_rate = quaternion_rate_of(quat, [p, q, r], norm_squared);
+        let quat_rate = quaternion_rate_of(quat, [p, q, r]);
         let acc = self.acceleration_held(s[2], &nu_r, &rot[2], held);
         State::from([
             pos_rate(&rot[0], current_ned[0]),

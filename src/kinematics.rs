@@ -63,35 +63,22 @@ pub fn euler_from_quaternion(q: &Vector4<f64>) -> (f64, f64, f64) {
 
 /// Rotation body -> NED of a quaternion (w, x, y, z), normalised first.
 pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
-    let q = [q[0], q[1], q[2], q[3]];
-    let r = rotation_rows(q, quaternion_norm_squared(q));
+    let r = rotation_rows(q[0], q[1], q[2], q[3]);
     Matrix3::new(
         r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
     )
 }
 
-/// |q|^2 of q = [w x y z], summed as (w^2 + y^2) + (x^2 + z^2): nalgebra's 4-vector dot
-/// product pairs the first component with the third and the second with the fourth. Over
-/// `Quaternion`'s storage order [x y z w] that is (x^2 + z^2) + (y^2 + w^2), the same number
-/// (a floating-point sum of two does not depend on their order), so the rotation and the
-/// quaternion rate share one.
-#[inline(always)]
-pub fn quaternion_norm_squared(q: [f64; 4]) -> f64 {
-    let [w, x, y, z] = q;
-    (w * w + y * y) + (x * x + z * z)
-}
-
-/// [`rotation_from_quaternion`] of q = [w x y z] with |q|^2 = `norm_squared`
-/// ([`quaternion_norm_squared`]), as rows of plain scalars.
+/// [`rotation_from_quaternion`] of the components (w, x, y, z) as rows of plain scalars.
 ///
 /// The derivative forms it in every stage; through nalgebra's `UnitQuaternion` the compiler
 /// kept the matrix in memory. The operations and their order are nalgebra's
 /// (`Unit::new_normalize`, then `to_rotation_matrix`), so the numbers are the same bit for
-/// bit: each component divided by |q|, products of two doubled after.
+/// bit: |q|^2 summed as (x^2 + z^2) + (y^2 + w^2) (its 4-vector dot product over the storage
+/// order [x y z w]), each component divided by |q|, products of two doubled after.
 #[inline(always)]
-pub fn rotation_rows(q: [f64; 4], norm_squared: f64) -> [[f64; 3]; 3] {
-    let [w, x, y, z] = q;
-    let norm = norm_squared.sqrt();
+pub fn rotation_rows(w: f64, x: f64, y: f64, z: f64) -> [[f64; 3]; 3] {
+    let norm = ((x * x + z * z) + (y * y + w * w)).sqrt();
     let (w, i, j, k) = (w / norm, x / norm, y / norm, z / norm);
     let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
     let ij = i * j * 2.0;
@@ -117,18 +104,20 @@ pub const QUATERNION_NORM_GAIN: f64 = 1.0;
 
 /// q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q, omega = body rates [p q r] in rad/s.
 pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
-    let q = [q[0], q[1], q[2], q[3]];
-    let omega = [omega[0], omega[1], omega[2]];
-    Vector4::from(quaternion_rate_of(q, omega, quaternion_norm_squared(q)))
+    Vector4::from(quaternion_rate_of(
+        [q[0], q[1], q[2], q[3]],
+        [omega[0], omega[1], omega[2]],
+    ))
 }
 
-/// [`quaternion_rate`] on plain arrays, q = [w x y z] with |q|^2 = `norm_squared`
-/// ([`quaternion_norm_squared`]), omega = [p q r] (rad/s): what the derivative calls in
-/// every stage, sharing |q|^2 with the rotation.
+/// [`quaternion_rate`] on plain arrays, q = [w x y z], omega = [p q r] (rad/s): what the
+/// derivative calls in every stage. |q|^2 is summed as nalgebra's 4-vector dot product sums
+/// it, (w^2 + y^2) + (x^2 + z^2), so both give the same bits.
 #[inline(always)]
-pub fn quaternion_rate_of(q: [f64; 4], omega: [f64; 3], norm_squared: f64) -> [f64; 4] {
+pub fn quaternion_rate_of(q: [f64; 4], omega: [f64; 3]) -> [f64; 4] {
     let [w, x, y, z] = q;
     let [p, qr, r] = omega;
+    let norm_squared = (w * w + y * y) + (x * x + z * z);
     let correction = QUATERNION_NORM_GAIN * (1.0 - norm_squared);
     [
         0.5 * (-x * p - y * qr - z * r) + correction * w,

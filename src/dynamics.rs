@@ -716,18 +716,9 @@ impl Plant {
 /// of 1 are exact), so that the sums round as they did.
 #[inline(always)]
 fn mat6_vec(rows: &[[f64; 6]; 6], f: &[f64; 6]) -> [f64; 6] {
-    // Written out: `rows.map` was left as a call.
-    let row = |m: &[f64; 6]| {
+    rows.map(|m| {
         m[0] * f[0] + m[1] * f[1] + m[2] * f[2] + m[3] * f[3] + m[4] * f[4] + m[5] * f[5]
-    };
-    [
-        row(&rows[0]),
-        row(&rows[1]),
-        row(&rows[2]),
-        row(&rows[3]),
-        row(&rows[4]),
-        row(&rows[5]),
-    ]
+    })
 }
 
 /// The NED down axis expressed in body axes: the third row of R (body -> NED).

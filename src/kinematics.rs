@@ -104,10 +104,7 @@ pub const QUATERNION_NORM_GAIN: f64 = 1.0;
 
 /// q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q, omega = body rates [p q r] in rad/s.
 pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
-    Vector4::from(quaternion_rate_of(
-        [q[0], q[1], q[2], q[3]],
-        [omega[0], omega[1], omega[2]],
-    ))
+    Vector4::from(quaternion_rate_of([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
 }
 
 /// [`quaternion_rate`] on plain arrays, q = [w x y z], omega = [p q r] (rad/s): what the

@@ -11,12 +11,14 @@
 //! - [`EulerState`] (12): [x y z | phi theta psi | u_r v_r w_r p q r], used for trim and
 //!   linearisation, where the paper's subsystems are written in Euler angles.
 
-use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
 use crate::hull::{Hull, Immersion};
-use crate::kinematics::{euler_rate_matrix, quaternion_rate_of, rotation_rows, rotation_zyx};
+use crate::kinematics::{
+    euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
+};
 use crate::params::VehicleParams;
 
 /// Simulation state: position (m, NED), attitude quaternion (w, x, y, z), nu_r (m/s, rad/s).
@@ -116,8 +118,6 @@ pub struct Plant {
     params: VehicleParams,
     /// M^-1, from an LU factorisation at construction: a derivative is then one 6x6 product.
     mass_inverse: Matrix6<f64>,
-    /// The same M^-1 by rows, for the derivative's product in plain scalars.
-    mass_inverse_rows: [[f64; 6]; 6],
     /// The hull's stations for the free surface (MODEL.md 12).
     hull: Hull,
     /// CB depth (m) below which nothing can be out of the water; -inf with the surface off.
@@ -236,11 +236,9 @@ impl Plant {
             params.Ixx - params.Izz,
             params.Iyy - params.Ixx,
         ];
-        let mass_inverse_rows = std::array::from_fn(|i| std::array::from_fn(|j| inverse[(i, j)]));
         Ok(Plant {
             params,
             mass_inverse: inverse,
-            mass_inverse_rows,
             hull,
             surface_clear_depth,
             seabed_clear_depth,
@@ -277,12 +275,7 @@ impl Plant {
         // Deep water: the constant factors fold away, so this is the model of MODEL.md 1-8
         // operation for operation.
         let act = self.actuators(c, [1.0; 4], 1.0);
-        Vector6::from(self.acceleration_core(
-            &(*nu_r).into(),
-            &(*down).into(),
-            &act,
-            &self.deep_hydrostatics,
-        ))
+        self.acceleration_core(nu_r, down, &act, &self.deep_hydrostatics)
     }
 
     /// [`Plant::acceleration_unclamped`] with the vehicle partly out of the water
@@ -303,12 +296,7 @@ impl Plant {
         ];
         let b_n = p.B * wet.volume_fraction;
         let act = self.actuators(c, wet.fins, wet.propeller);
-        Vector6::from(self.acceleration_core(
-            &(*nu_r).into(),
-            &(*down).into(),
-            &act,
-            &Hydrostatics::of(p, b_n, cb),
-        ))
+        self.acceleration_core(nu_r, down, &act, &Hydrostatics::of(p, b_n, cb))
     }
 
     /// The commands' motion-independent share of the force sums with the fin immersions
@@ -352,22 +340,17 @@ impl Plant {
     ///
     /// Named as in Fossen's book: relative velocities u, v, w and rates p, q, r (`par` the
     /// parameter set), the generalised forces X, Y, Z (N) and moments K, M, N (N m).
-    ///
-    /// Plain scalars and arrays rather than nalgebra vectors: with the 6-vectors of the
-    /// rigid-body terms and the product the compiler paired values into 2-wide registers and
-    /// spilled them. The operations and their order are those of nalgebra's (M^-1 f summed
-    /// column by column, see [`mat6_vec`]), so the numbers are the same bit for bit.
     #[inline(always)]
     #[allow(non_snake_case)]
     fn acceleration_core(
         &self,
-        nu_r: &[f64; 6],
-        down: &[f64; 3],
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
         act: &Actuators,
         hs: &Hydrostatics,
-    ) -> [f64; 6] {
+    ) -> Vector6<f64> {
         let par = &self.params;
-        let [u, v, w, p, q, r] = *nu_r;
+        let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
         let m = par.m;
         let (x_g, y_g, z_g) = (par.x_g, par.y_g, par.z_g);
 
@@ -386,7 +369,7 @@ impl Plant {
 
         // Hydrostatics (MODEL.md 5, derived from first principles; the paper's eq. ehs has
         // sign errors in K and N).
-        let [s_th_neg, cth_sphi, cth_cphi] = *down;
+        let (s_th_neg, cth_sphi, cth_cphi) = (down[0], down[1], down[2]);
         let (xw, yw, zw) = (hs.xw, hs.yw, hs.zw);
         let x_hs = hs.net_weight * s_th_neg;
         let y_hs = hs.net_weight * cth_sphi;
@@ -446,23 +429,15 @@ impl Plant {
         // Rigid-body velocity terms of MODEL.md 4 (standard Newton-Euler form; the paper's
         // eq. e6dof1 X line has typos), with the acceleration terms in the mass matrix.
         let [izz_iyy, ixx_izz, iyy_ixx] = self.inertia_differences;
-        let rb = [
+        let rb = Vector6::new(
             m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * p * q + z_g * p * r),
             m * (-w * p + u * r - y_g * (r * r + p * p) + z_g * q * r + x_g * q * p),
             m * (-u * q + v * p - z_g * (p * p + q * q) + x_g * r * p + y_g * r * q),
             izz_iyy * q * r + m * (y_g * (-u * q + v * p) - z_g * (-w * p + u * r)),
             ixx_izz * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
             iyy_ixx * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
-        ];
-        let tau = [
-            X - rb[0],
-            Y - rb[1],
-            Z - rb[2],
-            K - rb[3],
-            M - rb[4],
-            N - rb[5],
-        ];
-        mat6_vec(&self.mass_inverse_rows, &tau)
+        );
+        self.mass_inverse * (Vector6::new(X, Y, Z, K, M, N) - rb)
     }
 
     /// Propeller thrust along body x (N, as the hull feels it) and torque on the vehicle about
@@ -524,12 +499,7 @@ impl Plant {
         down: &Vector3<f64>,
         c: &Controls,
     ) -> Vector6<f64> {
-        Vector6::from(self.acceleration_held(
-            depth_m,
-            &(*nu_r).into(),
-            &(*down).into(),
-            &self.hold(c),
-        ))
+        self.acceleration_held(depth_m, nu_r, down, &self.hold(c))
     }
 
     /// [`Plant::acceleration_at_depth`] for commands held over a step.
@@ -537,15 +507,14 @@ impl Plant {
     fn acceleration_held(
         &self,
         depth_m: f64,
-        nu_r: &[f64; 6],
-        down: &[f64; 3],
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
         held: &HeldCommands,
-    ) -> [f64; 6] {
+    ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
             return self.acceleration_core(nu_r, down, &held.deep, &self.deep_hydrostatics);
         }
-        self.acceleration_near_boundary(depth_m, &(*nu_r).into(), &(*down).into(), held)
-            .into()
+        self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
 
     /// [`Plant::acceleration_held`] where the surface or the seabed may be reached. Kept out
@@ -659,31 +628,19 @@ impl Plant {
         held: &HeldCommands,
         current_ned: &Vector3<f64>,
     ) -> State {
-        // Plain scalars, as in the core: the same operations as nalgebra's R nu_1 + v_c
-        // (each row summed left to right, the current added last).
-        let s = state;
-        let quat = [s[3], s[4], s[5], s[6]];
-        let rot = rotation_rows(quat[0], quat[1], quat[2], quat[3]);
-        let nu_r = [s[7], s[8], s[9], s[10], s[11], s[12]];
-        let [u, v, w, p, q, r] = nu_r;
-        let pos_rate = |row: &[f64; 3], c: f64| row[0] * u + row[1] * v + row[2] * w + c;
-        let quat_rate = quaternion_rate_of(quat, [p, q, r]);
-        let acc = self.acceleration_held(s[2], &nu_r, &rot[2], held);
-        State::from([
-            pos_rate(&rot[0], current_ned[0]),
-            pos_rate(&rot[1], current_ned[1]),
-            pos_rate(&rot[2], current_ned[2]),
-            quat_rate[0],
-            quat_rate[1],
-            quat_rate[2],
-            quat_rate[3],
-            acc[0],
-            acc[1],
-            acc[2],
-            acc[3],
-            acc[4],
-            acc[5],
-        ])
+        let quat = Vector4::new(state[3], state[4], state[5], state[6]);
+        let rot = rotation_from_quaternion(&quat);
+        let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        let pos_rate = rot * nu_r.fixed_rows::<3>(0) + current_ned;
+        let omega = nu_r.fixed_rows::<3>(3).into_owned();
+        let quat_rate = quaternion_rate(&quat, &omega);
+        let down = down_in_body(&rot);
+        let acc = self.acceleration_held(state[2], &nu_r, &down, held);
+        let mut d = State::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
+        d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);
+        d.fixed_rows_mut::<6>(NU_START_QUAT).copy_from(&acc);
+        d
     }
 
     /// Derivative of the Euler state (for trim and linearisation) in deep water, commands
@@ -709,16 +666,6 @@ impl Plant {
         d.fixed_rows_mut::<6>(NU_START_EULER).copy_from(&acc);
         Some(d)
     }
-}
-
-/// M^-1 f for M^-1 by rows: each row summed over the columns in order, starting from the
-/// first product, as nalgebra's matrix-vector product adds column after column (its factors
-/// of 1 are exact), so that the sums round as they did.
-#[inline(always)]
-fn mat6_vec(rows: &[[f64; 6]; 6], f: &[f64; 6]) -> [f64; 6] {
-    rows.map(|m| {
-        m[0] * f[0] + m[1] * f[1] + m[2] * f[2] + m[3] * f[3] + m[4] * f[4] + m[5] * f[5]
-    })
 }
 
 /// The NED down axis expressed in body axes: the third row of R (body -> NED).

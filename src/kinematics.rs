@@ -63,35 +63,7 @@ pub fn euler_from_quaternion(q: &Vector4<f64>) -> (f64, f64, f64) {
 
 /// Rotation body -> NED of a quaternion (w, x, y, z), normalised first.
 pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
-    let r = rotation_rows(q[0], q[1], q[2], q[3]);
-    Matrix3::new(
-        r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
-    )
-}
-
-/// [`rotation_from_quaternion`] of the components (w, x, y, z) as rows of plain scalars.
-///
-/// The derivative forms it in every stage; through nalgebra's `UnitQuaternion` the compiler
-/// kept the matrix in memory. The operations and their order are nalgebra's
-/// (`Unit::new_normalize`, then `to_rotation_matrix`), so the numbers are the same bit for
-/// bit: |q|^2 summed as (x^2 + z^2) + (y^2 + w^2) (its 4-vector dot product over the storage
-/// order [x y z w]), each component divided by |q|, products of two doubled after.
-#[inline(always)]
-pub fn rotation_rows(w: f64, x: f64, y: f64, z: f64) -> [[f64; 3]; 3] {
-    let norm = ((x * x + z * z) + (y * y + w * w)).sqrt();
-    let (w, i, j, k) = (w / norm, x / norm, y / norm, z / norm);
-    let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
-    let ij = i * j * 2.0;
-    let wk = w * k * 2.0;
-    let wj = w * j * 2.0;
-    let ik = i * k * 2.0;
-    let jk = j * k * 2.0;
-    let wi = w * i * 2.0;
-    [
-        [ww + ii - jj - kk, ij - wk, wj + ik],
-        [wk + ij, ww - ii + jj - kk, jk - wi],
-        [ik - wj, wi + jk, ww - ii - jj + kk],
-    ]
+    unit(q).to_rotation_matrix().into_inner()
 }
 
 fn unit(q: &Vector4<f64>) -> UnitQuaternion<f64> {
@@ -104,22 +76,13 @@ pub const QUATERNION_NORM_GAIN: f64 = 1.0;
 
 /// q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q, omega = body rates [p q r] in rad/s.
 pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
-    Vector4::from(quaternion_rate_of([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
-}
-
-/// [`quaternion_rate`] on plain arrays, q = [w x y z], omega = [p q r] (rad/s): what the
-/// derivative calls in every stage. |q|^2 is summed as nalgebra's 4-vector dot product sums
-/// it, (w^2 + y^2) + (x^2 + z^2), so both give the same bits.
-#[inline(always)]
-pub fn quaternion_rate_of(q: [f64; 4], omega: [f64; 3]) -> [f64; 4] {
-    let [w, x, y, z] = q;
-    let [p, qr, r] = omega;
-    let norm_squared = (w * w + y * y) + (x * x + z * z);
-    let correction = QUATERNION_NORM_GAIN * (1.0 - norm_squared);
-    [
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let (p, qr, r) = (omega[0], omega[1], omega[2]);
+    let correction = QUATERNION_NORM_GAIN * (1.0 - q.norm_squared());
+    Vector4::new(
         0.5 * (-x * p - y * qr - z * r) + correction * w,
         0.5 * (w * p + y * r - z * qr) + correction * x,
         0.5 * (w * qr + z * p - x * r) + correction * y,
         0.5 * (w * r + x * qr - y * p) + correction * z,
-    ]
+    )
 }

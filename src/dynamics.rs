@@ -118,6 +118,10 @@ pub struct Plant {
     params: VehicleParams,
     /// M^-1, from an LU factorisation at construction: a derivative is then one 6x6 product.
     mass_inverse: Matrix6<f64>,
+    /// Whether M^-1 keeps the longitudinal (u, w, q) and lateral (v, p, r) motions apart:
+    /// every entry between the two is exactly 0, as with y_g = 0 (the paper's vehicle).
+    /// The product then skips the zero products (see [`Plant::solve`]).
+    decoupled: bool,
     /// The hull's stations for the free surface (MODEL.md 12).
     hull: Hull,
     /// CB depth (m) below which nothing can be out of the water; -inf with the surface off.
@@ -236,9 +240,11 @@ impl Plant {
             params.Ixx - params.Izz,
             params.Iyy - params.Ixx,
         ];
+        let decoupled = (0..6).all(|i| (0..6).all(|j| (i + j) % 2 == 0 || inverse[(i, j)] == 0.0));
         Ok(Plant {
             params,
             mass_inverse: inverse,
+            decoupled,
             hull,
             surface_clear_depth,
             seabed_clear_depth,
@@ -437,7 +443,31 @@ impl Plant {
             ixx_izz * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
             iyy_ixx * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
         );
-        self.mass_inverse * (Vector6::new(X, Y, Z, K, M, N) - rb)
+        self.solve(&(Vector6::new(X, Y, Z, K, M, N) - rb))
+    }
+
+    /// M^-1 f. Decoupled, each row adds its three non-zero products in the order the full
+    /// product adds them (column by column): a product with an exact 0 of M^-1 is +-0 for a
+    /// finite f, and adding +-0 leaves a non-zero sum's bits as they were, so the result is
+    /// the full product's (up to the sign of an acceleration that is exactly 0) at half the
+    /// multiplications.
+    #[inline(always)]
+    fn solve(&self, f: &Vector6<f64>) -> Vector6<f64> {
+        if !self.decoupled {
+            return self.mass_inverse * f;
+        }
+        let m = &self.mass_inverse;
+        let row = |i: usize, j: usize| {
+            m[(i, j)] * f[j] + m[(i, j + 2)] * f[j + 2] + m[(i, j + 4)] * f[j + 4]
+        };
+        Vector6::new(
+            row(0, 0),
+            row(1, 1),
+            row(2, 0),
+            row(3, 1),
+            row(4, 0),
+            row(5, 1),
+        )
     }
 
     /// Propeller thrust along body x (N, as the hull feels it) and torque on the vehicle about
@@ -683,5 +713,39 @@ impl TryFrom<VehicleParams> for Plant {
 impl From<Plant> for VehicleParams {
     fn from(p: Plant) -> Self {
         p.params().clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The decoupled product gives the full 6x6 product's bits, for forces of mixed signs
+    /// and sizes; with y_g != 0 the plant is coupled and uses the full product.
+    #[test]
+    fn decoupled_solve_is_the_full_product_bit_for_bit() {
+        let plant = Plant::new(VehicleParams::default()).unwrap();
+        assert!(plant.decoupled, "the paper's vehicle (y_g = 0)");
+        let mut f = Vector6::new(12.5, -3.25e-3, 7.0e2, -0.125, 4.4, -9.9e-7);
+        for k in 0..200 {
+            let full = plant.mass_inverse * f;
+            let split = plant.solve(&f);
+            for i in 0..6 {
+                assert_eq!(split[i].to_bits(), full[i].to_bits(), "f {f:?}, row {i}");
+            }
+            // Irrational-ish factors walk f through many magnitudes and both signs.
+            f = Vector6::from_fn(|i, _| {
+                f[(i + 1) % 6] * -1.37 + (k as f64 * 0.71 + i as f64).sin()
+            });
+        }
+        let coupled = Plant::new(VehicleParams {
+            y_g: 0.01,
+            ..VehicleParams::default()
+        })
+        .unwrap();
+        assert!(
+            !coupled.decoupled,
+            "y_g couples sway and roll with surge and pitch"
+        );
     }
 }

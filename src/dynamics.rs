@@ -735,7 +735,7 @@ mod tests {
             }
             // Irrational-ish factors walk f through many magnitudes and both signs.
             f = Vector6::from_fn(|i, _| {
-                f[(i + 1) % 6] * -1.37 + (k as f64 * 0.71 + i as f64).sin()
+                f[(i + 1) % 6] * -1.37 + (f64::from(k) * 0.71 + i as f64).sin()
             });
         }
         let coupled = Plant::new(VehicleParams {

@@ -8,6 +8,8 @@
 //! sequence on every machine.
 #![allow(non_snake_case)]
 
+use std::cell::OnceCell;
+
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha20Rng;
@@ -186,6 +188,22 @@ pub struct OceanCurrent {
     /// Current speed U_c, m/s.
     speed: f64,
     rng: ChaCha20Rng,
+    /// [`CurrentParams::direction`], worked out on first use: the simulator asks for the
+    /// current at every step and every output read, and the two sin_cos cost more than the
+    /// rest of a deep-water step's bookkeeping.
+    #[serde(skip)]
+    direction: DirectionMemo,
+}
+
+/// A cache of the (fixed) direction, not part of the current's value: equal and serialised
+/// the same whether or not it has been worked out.
+#[derive(Debug, Clone, Default)]
+struct DirectionMemo(OnceCell<Vector3<f64>>);
+
+impl PartialEq for DirectionMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl OceanCurrent {
@@ -195,6 +213,7 @@ impl OceanCurrent {
             speed: params.U_c0,
             rng: ChaCha20Rng::seed_from_u64(params.seed),
             params,
+            direction: DirectionMemo::default(),
         })
     }
 
@@ -214,7 +233,7 @@ impl OceanCurrent {
 
     /// The model's current in NED, m/s.
     pub fn velocity_ned(&self) -> Vector3<f64> {
-        self.params.direction() * self.speed
+        *self.direction.0.get_or_init(|| self.params.direction()) * self.speed
     }
 
     /// Advances U_c over `h` seconds with the exact discretisation of MODEL.md 7:

@@ -6,7 +6,7 @@
 //! (MODEL.md 7: held over each step), so the noise sequence, and with it the trajectory, does
 //! not depend on how a master chops time into communication steps.
 
-use std::cell::Cell;
+use std::cell::OnceCell;
 
 use nalgebra::{Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
@@ -136,7 +136,7 @@ pub struct Simulator {
 /// A cache of the outputs, not part of the simulator's value: two simulators are equal, and
 /// serialise the same, whether or not one of them has read its outputs.
 #[derive(Debug, Clone, Default)]
-struct OutputsMemo(Cell<Option<Outputs>>);
+struct OutputsMemo(OnceCell<Outputs>);
 
 impl PartialEq for OutputsMemo {
     fn eq(&self, _: &Self) -> bool {
@@ -213,7 +213,7 @@ impl Simulator {
 
     /// The state or the current changed: the outputs are to be worked out again.
     fn changed(&mut self) {
-        self.outputs_memo.0.set(None);
+        self.outputs_memo.0.take();
     }
 
     /// Checks a simulator that came from outside (a deserialised FMU state): every number
@@ -471,12 +471,15 @@ impl Simulator {
 
     /// The outputs a user reads (see [`Outputs`]).
     pub fn outputs(&self) -> Outputs {
-        if let Some(o) = self.outputs_memo.0.get() {
-            return o;
-        }
-        let o = Outputs::of(&self.state, &self.current_ned(), self.current.speed());
-        self.outputs_memo.0.set(Some(o));
-        o
+        *self.outputs_ref()
+    }
+
+    /// [`Simulator::outputs`] without the copy: an FMU reads one number of them per value
+    /// reference, and copying all 20 for each cost more than the read.
+    pub fn outputs_ref(&self) -> &Outputs {
+        self.outputs_memo
+            .0
+            .get_or_init(|| Outputs::of(&self.state, &self.current_ned(), self.current.speed()))
     }
 }
 

@@ -604,16 +604,24 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 
 /// The layer's guarantee that fmi2OK never comes with a non-finite Real: a model that computed
 /// one (an overflow the model did not foresee) gets an fmi2Error naming the variable instead.
+/// Inline with the message out of line: it runs on every value a master reads.
+#[inline]
 fn finite_output(var: Var, x: f64) -> Result<f64, ModelError> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(ModelError::error(format!(
-            "{} (vr {}) evaluates to {x}: the model left its finite range (an input or state too large?)",
-            var.name(),
-            var.vr
-        )))
+        Err(not_finite_output(var, x))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn not_finite_output(var: Var, x: f64) -> ModelError {
+    ModelError::error(format!(
+        "{} (vr {}) evaluates to {x}: the model left its finite range (an input or state too large?)",
+        var.name(),
+        var.vr
+    ))
 }
 
 /// Reads `nvr` values by value reference into `value`, each through `get`.

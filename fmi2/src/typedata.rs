@@ -135,10 +135,7 @@ impl TypeData {
                 vr,
                 def: &self.table.variables[index],
             }),
-            None => Err(ModelError::Error(format!(
-                "unknown value reference {vr} (no {} variable has it)",
-                base.name()
-            ))),
+            None => Err(unknown_vr(base, vr)),
         }
     }
 
@@ -147,6 +144,16 @@ impl TypeData {
     pub fn set_mask(&self, var: Var) -> u16 {
         self.set_masks[var.index]
     }
+}
+
+/// Out of line: the lookup runs on every value a master reads or writes.
+#[cold]
+#[inline(never)]
+fn unknown_vr(base: Base, vr: u32) -> ModelError {
+    ModelError::Error(format!(
+        "unknown value reference {vr} (no {} variable has it)",
+        base.name()
+    ))
 }
 
 /// Effective `initial` (as written, else the FMI 2.0 default for causality x variability).

@@ -94,6 +94,28 @@ pub struct PlantModel {
     warned_seabed: bool,
     model_exchange: bool,
     start_time: f64,
+    /// What already follows the inputs as they are now.
+    #[serde(skip)]
+    synced: Synced,
+}
+
+/// What the last [`PlantModel::apply_inputs`] and [`PlantModel::report_clamps`] left up to
+/// date, until an input or a setting is set again: a master reads a dozen outputs per step,
+/// and each read passed the inputs to the simulator again, and each step clamped the
+/// commands once more for the report. Not part of the instance's value: an instance compares
+/// and serialises the same either way, and a restored one simply checks again.
+#[derive(Debug, Clone, Copy, Default)]
+struct Synced {
+    /// The simulator holds `controls` and `current_input`.
+    inputs: bool,
+    /// `report_clamps` has seen `controls` against the present limits.
+    clamps: bool,
+}
+
+impl PartialEq for Synced {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Bumped whenever the serialised layout of [`PlantModel`] changes (3: the simulator's shaft
@@ -137,30 +159,51 @@ impl PlantModel {
 
     fn running(&mut self) -> Result<&mut Running, ModelError> {
         if self.running.is_none() {
-            self.running = Some(self.build()?);
+            self.start()?;
         }
         Ok(self.running.as_mut().expect("just built"))
+    }
+
+    /// Out of line: inlined, the build's kilobytes of stack were reserved (and probed) in
+    /// every output read and step.
+    #[cold]
+    #[inline(never)]
+    fn start(&mut self) -> Result<(), ModelError> {
+        self.running = Some(self.build()?);
+        self.synced.inputs = false;
+        Ok(())
     }
 
     /// Settings may change only before the vehicle is built; a set drops a stale build.
     fn settings_changed(&mut self) {
         self.running = None;
+        self.synced = Synced::default();
+    }
+
+    /// An input was set: the simulator and the clamp report are to follow it.
+    fn inputs_changed(&mut self) {
+        self.synced = Synced::default();
     }
 
     fn apply_inputs(&mut self) -> Result<(), ModelError> {
+        if self.synced.inputs && self.running.is_some() {
+            return Ok(());
+        }
         let controls = self.controls;
         let current = Vector3::from(self.current_input);
         let r = self.running()?;
         r.sim.set_controls(controls);
         r.sim.set_current_input(current);
+        self.synced.inputs = true;
         Ok(())
     }
 
     /// Reports a clamped command once per kind; returns whether it warned now.
     fn report_clamps(&mut self, log: &Logger) -> bool {
-        if self.warned.fins && self.warned.rpm {
+        if (self.warned.fins && self.warned.rpm) || self.synced.clamps {
             return false;
         }
+        self.synced.clamps = true;
         let (_, report): (Controls, ClampReport) =
             self.controls.clamped(&self.settings.plant.vehicle);
         let p = &self.settings.plant.vehicle;
@@ -287,6 +330,7 @@ impl Model for PlantModel {
             warned_seabed: false,
             model_exchange: info.fmu_type == FmuType::ModelExchange,
             start_time: 0.0,
+            synced: Synced::default(),
         })
     }
 
@@ -530,7 +574,10 @@ impl Model for PlantModel {
 
 impl ReadsPlant for PlantModel {
     fn simulator(&mut self) -> Result<&Simulator, ModelError> {
-        self.apply_inputs()?;
+        // Every output read comes here: the usual case (built, inputs passed) in one test.
+        if !(self.synced.inputs && self.running.is_some()) {
+            self.apply_inputs()?;
+        }
         Ok(&self.running()?.sim)
     }
 }

@@ -330,7 +330,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Roll angle (zyx Euler)",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[0]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[0]),
         ),
         output(
             real(
@@ -342,7 +342,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Pitch angle (zyx Euler)",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[1]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[1]),
         ),
         output(
             real(
@@ -354,7 +354,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Heading (zyx Euler), in (-pi, pi]",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().euler[2]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[2]),
         ),
         output(
             real(
@@ -366,7 +366,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Surge velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[0]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[0]),
         ),
         output(
             real(
@@ -378,7 +378,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Sway velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[1]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[1]),
         ),
         output(
             real(
@@ -390,7 +390,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Heave velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().velocity_ground[2]),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[2]),
         ),
         output(
             real(
@@ -467,7 +467,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Speed through water",
             ),
             join(&[&LIN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().speed),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().speed),
         ),
         output(
             real(
@@ -479,7 +479,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Angle of attack atan2(w_r, u_r)",
             ),
             join(&[&LIN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().alpha),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().alpha),
         ),
         output(
             real(
@@ -491,7 +491,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Side-slip angle asin(v_r / speed)",
             ),
             join(&[&LIN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().beta),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().beta),
         ),
         output(
             real(
@@ -503,7 +503,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Magnitude of the total current",
             ),
             join(&[&CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs().current_speed),
+            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().current_speed),
         ),
     ];
     v.extend(trim);
@@ -731,6 +731,7 @@ const CURRENT_ACCESS: RealAccess = (
     |m, var| Ok(m.current_input[current_input(var)]),
     |m, var, x| {
         m.current_input[current_input(var)] = checked(var, x)?;
+        m.inputs_changed();
         Ok(())
     },
 );
@@ -759,6 +760,7 @@ fn declarations() -> Vec<Decl<PlantModel>> {
                 |m, _| Ok(m.controls.n_rpm),
                 |m, var, x| {
                     m.controls.n_rpm = checked(var, x)?;
+                    m.inputs_changed();
                     Ok(())
                 },
             ),
@@ -773,6 +775,7 @@ fn declarations() -> Vec<Decl<PlantModel>> {
                 |m, _| Ok(m.controls.delta_s1),
                 |m, var, x| {
                     m.controls.delta_s1 = checked(var, x)?;
+                    m.inputs_changed();
                     Ok(())
                 },
             ),
@@ -787,6 +790,7 @@ fn declarations() -> Vec<Decl<PlantModel>> {
                 |m, _| Ok(m.controls.delta_s2),
                 |m, var, x| {
                     m.controls.delta_s2 = checked(var, x)?;
+                    m.inputs_changed();
                     Ok(())
                 },
             ),
@@ -801,6 +805,7 @@ fn declarations() -> Vec<Decl<PlantModel>> {
                 |m, _| Ok(m.controls.delta_r1),
                 |m, var, x| {
                     m.controls.delta_r1 = checked(var, x)?;
+                    m.inputs_changed();
                     Ok(())
                 },
             ),
@@ -815,6 +820,7 @@ fn declarations() -> Vec<Decl<PlantModel>> {
                 |m, _| Ok(m.controls.delta_r2),
                 |m, var, x| {
                     m.controls.delta_r2 = checked(var, x)?;
+                    m.inputs_changed();
                     Ok(())
                 },
             ),

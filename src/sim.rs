@@ -134,9 +134,14 @@ pub struct Simulator {
 }
 
 /// A cache of the outputs, not part of the simulator's value: two simulators are equal, and
-/// serialise the same, whether or not one of them has read its outputs.
+/// serialise the same, whether or not one of them has read its outputs. The attitude apart:
+/// a master that reads the states and angles needs neither the flow angles nor the speeds
+/// (two atan2, an asin and three hypot).
 #[derive(Debug, Clone, Default)]
-struct OutputsMemo(OnceCell<Outputs>);
+struct OutputsMemo {
+    attitude: OnceCell<Attitude>,
+    all: OnceCell<Outputs>,
+}
 
 impl PartialEq for OutputsMemo {
     fn eq(&self, _: &Self) -> bool {
@@ -213,7 +218,7 @@ impl Simulator {
 
     /// The state or the current changed: the outputs are to be worked out again.
     fn changed(&mut self) {
-        self.outputs_memo.0.take();
+        self.outputs_memo = OutputsMemo::default();
     }
 
     /// Checks a simulator that came from outside (a deserialised FMU state): every number
@@ -477,9 +482,21 @@ impl Simulator {
     /// [`Simulator::outputs`] without the copy: an FMU reads one number of them per value
     /// reference, and copying all 20 for each cost more than the read.
     pub fn outputs_ref(&self) -> &Outputs {
+        self.outputs_memo.all.get_or_init(|| {
+            Outputs::with_attitude(
+                *self.attitude(),
+                &self.state,
+                &self.current_ned(),
+                self.current.speed(),
+            )
+        })
+    }
+
+    /// The Euler angles and the velocity over ground of [`Simulator::outputs`], alone.
+    pub fn attitude(&self) -> &Attitude {
         self.outputs_memo
-            .0
-            .get_or_init(|| Outputs::of(&self.state, &self.current_ned(), self.current.speed()))
+            .attitude
+            .get_or_init(|| Attitude::of(&self.state, &self.current_ned()))
     }
 }
 
@@ -545,11 +562,45 @@ pub struct Outputs {
     pub model_current_speed: f64,
 }
 
-impl Outputs {
-    pub fn of(state: &State, current_ned: &Vector3<f64>, model_current_speed: f64) -> Outputs {
+/// The part of [`Outputs`] that needs the attitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    /// Roll, pitch, yaw, rad.
+    pub euler: Vector3<f64>,
+    /// Velocity over ground in body axes, m/s (nu = nu_r + R^T V_c, MODEL.md 1).
+    pub velocity_ground: Vector3<f64>,
+}
+
+impl Attitude {
+    pub fn of(state: &State, current_ned: &Vector3<f64>) -> Attitude {
         let quat = Vector4::new(state[3], state[4], state[5], state[6]);
         let (phi, theta, psi) = euler_from_quaternion(&quat);
         let rot = rotation_from_quaternion(&quat);
+        let v_r = Vector3::new(
+            state[NU_START_QUAT],
+            state[NU_START_QUAT + 1],
+            state[NU_START_QUAT + 2],
+        );
+        Attitude {
+            euler: Vector3::new(phi, theta, psi),
+            velocity_ground: v_r + rot.transpose() * current_ned,
+        }
+    }
+}
+
+impl Outputs {
+    pub fn of(state: &State, current_ned: &Vector3<f64>, model_current_speed: f64) -> Outputs {
+        let attitude = Attitude::of(state, current_ned);
+        Outputs::with_attitude(attitude, state, current_ned, model_current_speed)
+    }
+
+    /// [`Outputs::of`] with its [`Attitude`] already worked out.
+    fn with_attitude(
+        attitude: Attitude,
+        state: &State,
+        current_ned: &Vector3<f64>,
+        model_current_speed: f64,
+    ) -> Outputs {
         let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
         let v_r = nu_r.fixed_rows::<3>(0).into_owned();
         // Scaled norms: no overflow for components beyond 1e154 (a current input of 1e200 m/s
@@ -562,8 +613,8 @@ impl Outputs {
         };
         Outputs {
             position: Vector3::new(state[0], state[1], state[2]),
-            euler: Vector3::new(phi, theta, psi),
-            velocity_ground: v_r + rot.transpose() * current_ned,
+            euler: attitude.euler,
+            velocity_ground: attitude.velocity_ground,
             nu_r,
             speed,
             alpha: v_r[2].atan2(v_r[0]),

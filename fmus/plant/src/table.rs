@@ -330,7 +330,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Roll angle (zyx Euler)",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[0]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().euler[0]),
         ),
         output(
             real(
@@ -342,7 +342,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Pitch angle (zyx Euler)",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[1]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().euler[1]),
         ),
         output(
             real(
@@ -354,7 +354,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Heading (zyx Euler), in (-pi, pi]",
             ),
             join(&[&QUAT]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().euler[2]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().euler[2]),
         ),
         output(
             real(
@@ -366,7 +366,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Surge velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[0]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().velocity_ground[0]),
         ),
         output(
             real(
@@ -378,7 +378,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Sway velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[1]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().velocity_ground[1]),
         ),
         output(
             real(
@@ -390,7 +390,7 @@ pub fn plant_outputs<M: ReadsPlant>(trim: Vec<Decl<M>>) -> Vec<Decl<M>> {
                 "Heave velocity over ground, body axes",
             ),
             join(&[&QUAT, &LIN, &CURRENT_IN]),
-            |m: &mut M, _| Ok(m.simulator()?.outputs_ref().velocity_ground[2]),
+            |m: &mut M, _| Ok(m.simulator()?.attitude().velocity_ground[2]),
         ),
         output(
             real(

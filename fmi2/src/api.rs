@@ -160,32 +160,50 @@ unsafe fn guarded<M: Model>(
     }
 }
 
+// The array checks run in every get and set: inline, with their messages out of line (the
+// size is a constant there, so the length check folds to one comparison).
+#[inline]
 fn check_len(n: usize, size: usize, what: &str) -> Result<(), ModelError> {
     if n.checked_mul(size.max(1))
         .is_none_or(|b| b > isize::MAX as usize)
     {
-        return Err(ModelError::error(format!(
-            "argument {what}: length {n} is too large"
-        )));
+        return Err(bad_array(what, n, ArrayFault::TooLong));
     }
     Ok(())
+}
+
+/// What is wrong with an array argument.
+#[derive(Clone, Copy)]
+enum ArrayFault {
+    TooLong,
+    Null,
+    Misaligned,
+}
+
+#[cold]
+#[inline(never)]
+fn bad_array(what: &str, n: usize, fault: ArrayFault) -> ModelError {
+    ModelError::error(match fault {
+        ArrayFault::TooLong => format!("argument {what}: length {n} is too large"),
+        ArrayFault::Null => format!("argument {what} is NULL but its length is {n}"),
+        ArrayFault::Misaligned => format!("argument {what} is misaligned"),
+    })
 }
 
 /// `p[0..n]`; NULL is fine when `n == 0`.
 ///
 /// # Safety
 /// `p` is NULL or valid for reading `n` elements while the result lives.
+#[inline]
 unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], ModelError> {
     if n == 0 {
         return Ok(&[]);
     }
     if p.is_null() {
-        return Err(ModelError::error(format!(
-            "argument {what} is NULL but its length is {n}"
-        )));
+        return Err(bad_array(what, n, ArrayFault::Null));
     }
     if !(p as usize).is_multiple_of(std::mem::align_of::<T>()) {
-        return Err(ModelError::error(format!("argument {what} is misaligned")));
+        return Err(bad_array(what, n, ArrayFault::Misaligned));
     }
     check_len(n, std::mem::size_of::<T>(), what)?;
     // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked above); valid for
@@ -197,17 +215,16 @@ unsafe fn in_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], 
 ///
 /// # Safety
 /// `p` is NULL or valid for writing `n` elements, unaliased, while the result lives.
+#[inline]
 unsafe fn out_slice<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], ModelError> {
     if n == 0 {
         return Ok(&mut []);
     }
     if p.is_null() {
-        return Err(ModelError::error(format!(
-            "argument {what} is NULL but its length is {n}"
-        )));
+        return Err(bad_array(what, n, ArrayFault::Null));
     }
     if !(p as usize).is_multiple_of(std::mem::align_of::<T>()) {
-        return Err(ModelError::error(format!("argument {what} is misaligned")));
+        return Err(bad_array(what, n, ArrayFault::Misaligned));
     }
     check_len(n, std::mem::size_of::<T>(), what)?;
     // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked above); valid for

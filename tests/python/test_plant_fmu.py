@@ -246,6 +246,35 @@ def test_clamped_fin_command_is_a_warning_logged_once(plant):
     assert len(warnings) == 1 and warnings[0].status == 1
 
 
+def test_a_command_clamped_after_steps_within_the_limits_is_still_reported(plant):
+    # The clamp check runs again only after a command or a limit is set: a command set
+    # beyond the limit after steps within it must still be reported, once per kind.
+    plant.initialize(DEEP)
+    plant.feed_trim()
+    for _ in range(3):
+        plant.step(0.1)
+    assert not [m for m in plant.messages if "limit" in m.text]
+    plant.set(delta_r1=math.radians(40))
+    plant.step(0.1)
+    plant.set(n_prop=5000.0)
+    plant.step(0.1)
+    plant.step(0.1)
+    fins = [m for m in plant.messages if "fin_limit" in m.text]
+    rpm = [m for m in plant.messages if "rpm_limit" in m.text]
+    assert len(fins) == 1 and len(rpm) == 1 and fins[0].status == rpm[0].status == 1
+
+
+def test_an_input_set_between_two_reads_shows_in_the_second(plant):
+    # At rest and level the body axes are the NED axes: the velocity over ground is the
+    # current itself, read right after it is set (no step between).
+    plant.initialize({"start_floating": False, "start_at_trim": False, "z0": 30.0})
+    assert plant.get("u", "v", "w") == [0.0, 0.0, 0.0]
+    plant.set(current_north=0.3)
+    assert plant.get("u", "v", "w") == [0.3, 0.0, 0.0]
+    plant.set(current_east=-0.2, current_down=0.1)
+    assert plant.get("u", "v", "w", "u_r") == [0.3, -0.2, 0.1, 0.0]
+
+
 def expect_error(plant: Plant, call, *fragments: str):
     count = len(plant.messages)
     with pytest.raises(FMICallException) as info:

@@ -10,6 +10,11 @@ grid of 0.01 s is the same whatever the step). Cluster start-up is timed apart f
 (each measurement reuses one LocalCluster); the serial line is the same runs in-process.
 
     python benchmarks/campaign_scaling.py [--runs 1000] [--memory-runs 2000] [--sweeps [--quick]]
+    python benchmarks/campaign_scaling.py --two-workers-only --runs 10000 [--repeat 2]
+
+--two-workers-only times the 2-worker case alone (one LocalCluster, the 20-run warm-up, then
+the runs, each of --repeat times), with each worker's CPU seconds: at 10 000 runs the serial
+and 1-worker cases would add about 450 s.
 """
 
 from __future__ import annotations
@@ -145,6 +150,31 @@ def memory(n: int) -> None:
               f"(3 s each) = {res[reload]:.2f} KB/run, {float(wall) / n * 1e3:.2f} ms/run")
 
 
+def two_workers(runs: int, repeat: int) -> None:
+    """The 2-worker line alone: one LocalCluster of 2 workers, a 20-run warm-up (each worker
+    loads the FMU), then `repeat` timings of the runs on it."""
+    s, what = spec(runs)
+    c = check(s)
+    print(f"runs: {what}, {runs} runs, 2 workers only")
+    cluster, client = cmp.local_cluster(2)
+    try:
+        client.wait_for_workers(2)
+        timed(check(spec(20)[0]), client)
+        for _ in range(repeat):
+            cpu0 = cpu_seconds()
+            wall, failed = timed(c, client)
+            cpu1 = cpu_seconds()
+            used = {pid: cpu1[pid] - cpu0[pid] for pid in cpu0 if pid in cpu1}
+            main_cpu = used.pop(os.getpid())
+            print(f"  2 workers: {wall:7.2f} s  {runs / wall:6.1f} runs/s  ({failed} failed); CPU s: "
+                  f"client+scheduler {main_cpu:.2f}, per child process "
+                  + ", ".join(f"{v:.2f}" for v in sorted(used.values(), reverse=True) if v > 0.05)
+                  + f"; load average {os.getloadavg()[0]:.2f}")
+    finally:
+        client.close()
+        cluster.close()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000, help="runs of the throughput comparison")
@@ -153,7 +183,14 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller scaling sweeps")
     ap.add_argument("--target", type=int, default=0,
                     help="(benchmarks/run_all.py) 0: no sweeps; N > 0: sweeps as with --sweeps")
+    ap.add_argument("--two-workers-only", action="store_true",
+                    help="only the 2-worker timing (no memory, serial, 1-worker or sweeps)")
+    ap.add_argument("--repeat", type=int, default=1, help="timings of --two-workers-only on one cluster")
     a = ap.parse_args(argv)
+    if a.two_workers_only:
+        print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
+        two_workers(a.runs, a.repeat)
+        return 0
     a.sweeps = a.sweeps or a.target > 0
     print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores)")
     if a.memory_runs:

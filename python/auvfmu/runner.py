@@ -24,6 +24,7 @@ Metrics:
 from __future__ import annotations
 
 import atexit
+import ctypes
 import math
 import os
 import shutil
@@ -35,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -72,6 +74,32 @@ class RunTask:
     trajectory: bool = False  # also return the outputs at every communication point
 
 
+class _Loop:
+    """fmi2DoStep, fmi2GetReal and fmi2GetBoolean of the loaded library, called directly with
+    the argument types declared once: a run's loop makes ~800 doSteps, and fmpy's wrappers
+    (new ctypes arrays for every get, a logger check and a lookup per call) cost the Python
+    side of a run as much again as those calls themselves. A status above fmi2Warning raises
+    the exception fmpy raises, with its message, so an error row reads the same."""
+
+    def __init__(self, dll):
+        c_int, c_double, c_size_t, c_void_p = ctypes.c_int, ctypes.c_double, ctypes.c_size_t, ctypes.c_void_p
+        vrs = ctypes.POINTER(ctypes.c_uint)
+        # dll[name] makes a function object of its own: fmpy's (dll.name) keep their settings.
+        self.do_step = dll["fmi2DoStep"]
+        self.do_step.argtypes = [c_void_p, c_double, c_double, c_int]
+        self.get_real = dll["fmi2GetReal"]
+        self.get_real.argtypes = [c_void_p, vrs, c_size_t, ctypes.POINTER(c_double)]
+        self.get_boolean = dll["fmi2GetBoolean"]
+        self.get_boolean.argtypes = [c_void_p, vrs, c_size_t, ctypes.POINTER(c_int)]
+        for f in (self.do_step, self.get_real, self.get_boolean):
+            f.restype = c_int
+
+
+def _failed(function: str, status: int) -> None:
+    if status > 1:  # above fmi2Warning, as fmpy checks
+        raise FMICallException(function=function, status=status)
+
+
 class _Fmu:
     """The FMU loaded once in this process: modelDescription, the binary, one logger."""
 
@@ -97,6 +125,7 @@ class _Fmu:
         # The constructor loads the shared library; it stays loaded for the process's life.
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="run")
+        self.loop = _Loop(self.slave.dll)
         with zipfile.ZipFile(path) as z:
             has_resources = any(n.startswith("resources/") and not n.endswith("/") for n in z.namelist())
         if not has_resources:
@@ -272,15 +301,31 @@ def _recorder(inst: _Instance, traj: list | None):
 def _mission(inst: _Instance, task: RunTask, traj: list | None = None) -> dict:
     f = inst.f
     outs = f.outputs
-    fmu = inst.fmu
+    loop = f.loop
+    comp = inst.fmu.component
     h = task.step
     n = _steps(task)
     complete_var = f.vars.get("mission_complete") if "mission_complete" in outs else None
-    sampled = [name for name in ("cross_track_error", "depth_error", "n_prop", "u_r")
-               if name in outs and not (name == "cross_track_error" and "cross_track_rmse" in outs)]
-    sampled_vr = [inst.vr(s) for s in sampled]
+    # Read every step only what the FMU does not total itself (AUVMission has the cumulative
+    # cross_track_rmse, max_depth_error and energy: then only mission_complete is read).
+    need_e = "cross_track_error" in outs and "cross_track_rmse" not in outs
+    need_depth = "depth_error" in outs and "max_depth_error" not in outs
+    need_energy = {"n_prop", "u_r"} <= outs and "energy" not in outs
+    sampled = [name for name, needed in (("cross_track_error", need_e), ("depth_error", need_depth),
+                                         ("n_prop", need_energy), ("u_r", need_energy)) if needed]
+    n_sampled = len(sampled)
+    sampled_vr = (ctypes.c_uint * max(1, n_sampled))(*[inst.vr(s) for s in sampled])
+    vals = (ctypes.c_double * max(1, n_sampled))()
+    i_e, i_depth = (sampled.index(x) if x in sampled else -1 for x in ("cross_track_error", "depth_error"))
+    i_n, i_u = (sampled.index(x) if x in sampled else -1 for x in ("n_prop", "u_r"))
+    if complete_var is not None:
+        complete_vr = (ctypes.c_uint * 1)(complete_var.valueReference)
+        boolean = complete_var.type == "Boolean"
+        done_buf = (ctypes.c_int * 1)() if boolean else (ctypes.c_double * 1)()
+        get_done, get_name = ((loop.get_boolean, "fmi2GetBoolean") if boolean else (loop.get_real, "fmi2GetReal"))
     thrust_params = _params(inst, task)
     rec = _recorder(inst, traj)
+    do_step, get_real = loop.do_step, loop.get_real
     sum_sq = 0.0
     depth_max = 0.0
     energy = 0.0
@@ -288,26 +333,26 @@ def _mission(inst: _Instance, task: RunTask, traj: list | None = None) -> dict:
     t_complete = math.nan
     completed = False
     for k in range(n):
-        t = k * h
-        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        status = do_step(comp, k * h, h, 1)
+        if status > 1:
+            _failed("fmi2DoStep", status)
         if rec:
             rec((k + 1) * h)
-        if sampled_vr:
-            vals = dict(zip(sampled, fmu.getReal(sampled_vr)))
-            e = vals.get("cross_track_error")
-            if e is not None:
+        if n_sampled:
+            _failed("fmi2GetReal", get_real(comp, sampled_vr, n_sampled, vals))
+            if i_e >= 0:
+                e = vals[i_e]
                 sum_sq += e * e
                 count += 1
-            if "depth_error" in vals:
-                depth_max = max(depth_max, abs(vals["depth_error"]))
-            if "n_prop" in vals and "u_r" in vals:
-                energy += abs(_thrust(thrust_params, vals["n_prop"]) * vals["u_r"]) * h
+            if i_depth >= 0:
+                depth_max = max(depth_max, abs(vals[i_depth]))
+            if i_n >= 0:
+                energy += abs(_thrust(thrust_params, vals[i_n]) * vals[i_u]) * h
         if complete_var is not None:
-            if complete_var.type == "Boolean":
-                done = fmu.getBoolean([complete_var.valueReference])[0]
-            else:
-                done = fmu.getReal([complete_var.valueReference])[0] > 0.5
-            if done:
+            status = get_done(comp, complete_vr, 1, done_buf)
+            if status > 1:
+                _failed(get_name, status)
+            if (done_buf[0] != 0) if boolean else (done_buf[0] > 0.5):
                 completed = True
                 t_complete = (k + 1) * h
                 break
@@ -345,11 +390,19 @@ def _plant(inst: _Instance, task: RunTask, traj: list | None = None) -> dict:
     sum_sq = 0.0
     depth_max = 0.0
     energy = 0.0
+    loop = f.loop
+    comp = fmu.component
+    do_step, get_real = loop.do_step, loop.get_real
+    vr_buf = (ctypes.c_uint * len(vrs))(*vrs)
+    out = (ctypes.c_double * len(vrs))()
     for k in range(n):
-        fmu.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        status = do_step(comp, k * h, h, 1)
+        if status > 1:
+            _failed("fmi2DoStep", status)
         if rec:
             rec((k + 1) * h)
-        x, y, z, u_r = fmu.getReal(vrs)
+        _failed("fmi2GetReal", get_real(comp, vr_buf, 4, out))
+        x, y, z, u_r = out
         e = -(x - x0) * spsi + (y - y0) * cpsi  # positive to starboard of the start track
         sum_sq += e * e
         depth_max = max(depth_max, abs(z - z0))

@@ -46,7 +46,8 @@ impl<M> Access<M> {
     pub fn real(get: Get<M, f64>) -> Self {
         Access::Real { get, set: None }
     }
-    pub fn real_settable(get: Get<M, f64>, set: Set<M, f64>) -> Self {
+    // `const`: a model may keep the accessor of a block of variables in a constant.
+    pub const fn real_settable(get: Get<M, f64>, set: Set<M, f64>) -> Self {
         Access::Real {
             get,
             set: Some(set),
@@ -80,6 +81,30 @@ impl<M> Access<M> {
                 | (Access::Boolean { .. }, Kind::Boolean)
         )
     }
+}
+
+/// The accessor of a settable Real kept in one place of the model (an [`Access::Real`]): read
+/// as it is; written after [`check_real`](crate::check_real) (finite, within the variable's
+/// `min`/`max`), then the statements after the `;`, which drop what the old value built.
+///
+/// `settable_real!(|m, var| m.inputs[var.index]; m.plan = None)` names the model and the
+/// [`Var`] as the closures of [`Get`] and [`Set`] do; the place may use both.
+#[macro_export]
+macro_rules! settable_real {
+    (|$m:ident, $var:ident| $place:expr $(; $($stale:stmt);+)?) => {
+        $crate::Access::real_settable(
+            |$m, $var| {
+                let _ = $var;
+                Ok($place)
+            },
+            |$m, $var, value| {
+                $crate::check_real($var, value)?;
+                $place = value;
+                $($($stale;)+)?
+                Ok(())
+            },
+        )
+    };
 }
 
 /// One variable: what the model description says of it, what it depends on (outputs and

@@ -87,6 +87,31 @@ impl ModelError {
         ModelError::Error(format!("{what} is not supported by this model"))
     }
 
+    // The refusals of a variable without an accessor of the kind asked, worded once for every
+    // model (the `missing` of the `Declared` getters and setters, and the block accessors that
+    // find no entry for a value reference). The Real ones name the value reference too.
+
+    /// A Real variable without a value (an `Error`).
+    pub fn no_real_value(var: Var) -> Self {
+        ModelError::Error(format!("{} (vr {}) has no value", var.name(), var.vr))
+    }
+    /// A Real variable that cannot be set (an `Error`).
+    pub fn real_not_settable(var: Var) -> Self {
+        ModelError::Error(format!("{} (vr {}) cannot be set", var.name(), var.vr))
+    }
+    /// A variable without an Integer value (an `Error`).
+    pub fn no_integer_value(var: Var) -> Self {
+        ModelError::Error(format!("{} has no Integer value", var.name()))
+    }
+    /// A variable without a Boolean value (an `Error`).
+    pub fn no_boolean_value(var: Var) -> Self {
+        ModelError::Error(format!("{} has no Boolean value", var.name()))
+    }
+    /// A variable that cannot be set, named without its value reference (an `Error`).
+    pub fn not_settable(var: Var) -> Self {
+        ModelError::Error(format!("{} cannot be set", var.name()))
+    }
+
     /// The message.
     pub fn message(&self) -> &str {
         match self {

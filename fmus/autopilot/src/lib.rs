@@ -246,33 +246,23 @@ impl Model for AutopilotModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        autopilot_declared().get_real(self, var, |v| {
-            ModelError::error(format!("{} (vr {}) has no value", v.name(), v.vr))
-        })
+        autopilot_declared().get_real(self, var, ModelError::no_real_value)
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        autopilot_declared().set_real(self, var, value, |v| {
-            ModelError::error(format!("{} (vr {}) cannot be set", v.name(), v.vr))
-        })
+        autopilot_declared().set_real(self, var, value, ModelError::real_not_settable)
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        autopilot_declared().get_integer(self, var, |v| {
-            ModelError::error(format!("{} has no Integer value", v.name()))
-        })
+        autopilot_declared().get_integer(self, var, ModelError::no_integer_value)
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        autopilot_declared().set_integer(self, var, value, |v| {
-            ModelError::error(format!("{} cannot be set", v.name()))
-        })
+        autopilot_declared().set_integer(self, var, value, ModelError::not_settable)
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        autopilot_declared().get_boolean(self, var, |v| {
-            ModelError::error(format!("{} has no Boolean value", v.name()))
-        })
+        autopilot_declared().get_boolean(self, var, ModelError::no_boolean_value)
     }
 
     fn exit_initialization_mode(&mut self, _log: &Logger) -> ModelResult {

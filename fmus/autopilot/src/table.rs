@@ -29,7 +29,7 @@ use auv_fmu::KNOT_MPS;
 
 use auv_fmu::Controls;
 use auv_plant_fmu::table::{plant_table, vr as plant_vr};
-use fmi2::{check_real, Access, Decl, Declared, Get, ModelError, Set};
+use fmi2::{Access, Decl, Declared, Get, ModelError};
 use model_description::*;
 
 use crate::{AutopilotModel, ControllerSettings, Guidance};
@@ -566,34 +566,24 @@ fn controller_parameter<M: SetsController>(v: Variable) -> Decl<M> {
     let access = match v.kind {
         Kind::Real { .. } => Access::real_settable(
             |m: &mut M, var| {
-                m.controller_settings().get_real(var.vr).ok_or_else(|| {
-                    ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr))
-                })
+                let value = m.controller_settings().get_real(var.vr);
+                value.ok_or_else(|| ModelError::no_real_value(var))
             },
             |m, var, x| {
                 let set = m.controller_settings().set_real(var, x);
-                set.unwrap_or_else(|| {
-                    Err(ModelError::error(format!(
-                        "{} (vr {}) cannot be set",
-                        var.name(),
-                        var.vr
-                    )))
-                })?;
+                set.unwrap_or_else(|| Err(ModelError::real_not_settable(var)))?;
                 m.controller_changed();
                 Ok(())
             },
         ),
         _ => Access::integer_settable(
             |m: &mut M, var| {
-                m.controller_settings().get_integer(var.vr).ok_or_else(|| {
-                    ModelError::error(format!("{} has no Integer value", var.name()))
-                })
+                let value = m.controller_settings().get_integer(var.vr);
+                value.ok_or_else(|| ModelError::no_integer_value(var))
             },
             |m, var, x| {
                 let set = m.controller_settings().set_integer(var, x);
-                set.unwrap_or_else(|| {
-                    Err(ModelError::error(format!("{} cannot be set", var.name())))
-                })?;
+                set.unwrap_or_else(|| Err(ModelError::not_settable(var)))?;
                 m.controller_changed();
                 Ok(())
             },
@@ -719,33 +709,18 @@ pub fn mission_complete(description: &'static str) -> Variable {
 }
 
 /// An input of the autopilot, read and written in the model's input arrays (no rebuild).
-fn input(
-    variable: Variable,
-    (get, set): (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>),
-) -> Decl<AutopilotModel> {
-    Decl::new(variable, Access::real_settable(get, set))
+fn input(variable: Variable, access: Access<AutopilotModel>) -> Decl<AutopilotModel> {
+    Decl::new(variable, access)
 }
 
 /// A measurement: the measurements are declared first, so a measurement's position in the
 /// table is its index in `AutopilotModel::measurements` (MEASUREMENTS order).
-const MEASUREMENT_ACCESS: (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>) = (
-    |m, var| Ok(m.measurements[var.index]),
-    |m, var, x| {
-        check_real(var, x)?;
-        m.measurements[var.index] = x;
-        Ok(())
-    },
-);
+const MEASUREMENT_ACCESS: Access<AutopilotModel> =
+    fmi2::settable_real!(|m, var| m.measurements[var.index]);
 
 /// A reference input: u_ref, z_ref, psi_ref, phi_ref from `vr::U_REF` on.
-const REFERENCE_ACCESS: (Get<AutopilotModel, f64>, Set<AutopilotModel, f64>) = (
-    |m, var| Ok(m.references[(var.vr - vr::U_REF) as usize]),
-    |m, var, x| {
-        check_real(var, x)?;
-        m.references[(var.vr - vr::U_REF) as usize] = x;
-        Ok(())
-    },
-);
+const REFERENCE_ACCESS: Access<AutopilotModel> =
+    fmi2::settable_real!(|m, var| m.references[(var.vr - vr::U_REF) as usize]);
 
 /// Every variable of AUVAutopilot, in the order of modelDescription.xml.
 fn declarations() -> Vec<Decl<AutopilotModel>> {
@@ -856,15 +831,7 @@ fn declarations() -> Vec<Decl<AutopilotModel>> {
             ),
             Some(f64::MIN_POSITIVE),
         ),
-        Access::real_settable(
-            |m, _| Ok(m.settings.design_speed),
-            |m, var, x| {
-                check_real(var, x)?;
-                m.settings.design_speed = x;
-                m.running = None;
-                Ok(())
-            },
-        ),
+        fmi2::settable_real!(|m, var| m.settings.design_speed; m.running = None),
     ));
     v
 }

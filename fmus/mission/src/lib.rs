@@ -268,33 +268,23 @@ impl Model for MissionModel {
     }
 
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        mission_declared().get_real(self, var, |v| {
-            ModelError::error(format!("{} (vr {}) has no value", v.name(), v.vr))
-        })
+        mission_declared().get_real(self, var, ModelError::no_real_value)
     }
 
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        mission_declared().set_real(self, var, value, |v| {
-            ModelError::error(format!("{} (vr {}) cannot be set", v.name(), v.vr))
-        })
+        mission_declared().set_real(self, var, value, ModelError::real_not_settable)
     }
 
     fn get_integer(&mut self, var: Var) -> Result<i32, ModelError> {
-        mission_declared().get_integer(self, var, |v| {
-            ModelError::error(format!("{} has no Integer value", v.name()))
-        })
+        mission_declared().get_integer(self, var, ModelError::no_integer_value)
     }
 
     fn set_integer(&mut self, var: Var, value: i32) -> Result<(), ModelError> {
-        mission_declared().set_integer(self, var, value, |v| {
-            ModelError::error(format!("{} cannot be set", v.name()))
-        })
+        mission_declared().set_integer(self, var, value, ModelError::not_settable)
     }
 
     fn get_boolean(&mut self, var: Var) -> Result<bool, ModelError> {
-        mission_declared().get_boolean(self, var, |v| {
-            ModelError::error(format!("{} has no Boolean value", v.name()))
-        })
+        mission_declared().get_boolean(self, var, ModelError::no_boolean_value)
     }
 
     fn setup_experiment(

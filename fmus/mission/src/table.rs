@@ -18,7 +18,7 @@ use auv_plant_fmu::table::{
     integrator_parameters, plant_table, vehicle_and_current_parameters, vr as plant_vr,
     INITIAL_PARAMS,
 };
-use fmi2::{check_real, Access, Decl, Declared, Get};
+use fmi2::{Access, Decl, Declared, Get};
 use model_description::*;
 
 use crate::MissionModel;
@@ -144,15 +144,7 @@ fn declarations() -> Vec<Decl<MissionModel>> {
     }
     v.push(Decl::new(
         dt,
-        Access::real_settable(
-            |m, _| Ok(m.settings.control_dt),
-            |m, var, x| {
-                check_real(var, x)?;
-                m.settings.control_dt = x;
-                m.run = None;
-                Ok(())
-            },
-        ),
+        fmi2::settable_real!(|m, var| m.settings.control_dt; m.run = None),
     ));
     v
 }

@@ -159,20 +159,14 @@ pub trait SetsPlant {
 pub fn get_real<M: SetsPlant>(m: &mut M, var: Var) -> Result<f64, ModelError> {
     m.plant_parameters()
         .get_real(var.vr)
-        .ok_or_else(|| ModelError::error(format!("{} (vr {}) has no value", var.name(), var.vr)))
+        .ok_or_else(|| ModelError::no_real_value(var))
 }
 
 /// The setter of a Real plant parameter.
 pub fn set_real<M: SetsPlant>(m: &mut M, var: Var, value: f64) -> Result<(), ModelError> {
     m.plant_parameters()
         .set_real(var, value)
-        .unwrap_or_else(|| {
-            Err(ModelError::error(format!(
-                "{} (vr {}) cannot be set",
-                var.name(),
-                var.vr
-            )))
-        })?;
+        .unwrap_or_else(|| Err(ModelError::real_not_settable(var)))?;
     m.parameters_changed();
     Ok(())
 }
@@ -181,14 +175,14 @@ pub fn set_real<M: SetsPlant>(m: &mut M, var: Var, value: f64) -> Result<(), Mod
 pub fn get_integer<M: SetsPlant>(m: &mut M, var: Var) -> Result<i32, ModelError> {
     m.plant_parameters()
         .get_integer(var.vr)
-        .ok_or_else(|| ModelError::error(format!("{} has no Integer value", var.name())))
+        .ok_or_else(|| ModelError::no_integer_value(var))
 }
 
 /// The setter of an Integer plant parameter.
 pub fn set_integer<M: SetsPlant>(m: &mut M, var: Var, value: i32) -> Result<(), ModelError> {
     m.plant_parameters()
         .set_integer(var, value)
-        .unwrap_or_else(|| Err(ModelError::error(format!("{} cannot be set", var.name()))))?;
+        .unwrap_or_else(|| Err(ModelError::not_settable(var)))?;
     m.parameters_changed();
     Ok(())
 }

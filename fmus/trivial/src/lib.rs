@@ -61,16 +61,12 @@ impl Model for TrivialModel {
 
     #[inline]
     fn get_real(&mut self, var: Var) -> Result<f64, ModelError> {
-        trivial_declared().get_real(self, var, |v| {
-            ModelError::error(format!("{} (vr {}) has no value", v.name(), v.vr))
-        })
+        trivial_declared().get_real(self, var, ModelError::no_real_value)
     }
 
     #[inline]
     fn set_real(&mut self, var: Var, value: f64) -> Result<(), ModelError> {
-        trivial_declared().set_real(self, var, value, |v| {
-            ModelError::error(format!("{} cannot be set", v.name()))
-        })
+        trivial_declared().set_real(self, var, value, ModelError::not_settable)
     }
 
     #[inline]

@@ -2,7 +2,7 @@
 //! variable is declared once, with its dependencies and its accessor; the table and the
 //! adapter's dispatch follow from the list.
 
-use fmi2::{check_real, Access, Decl, Declared};
+use fmi2::{Access, Decl, Declared};
 use model_description::{
     Capabilities, Causality, DefaultExperiment, Header, Initial, Kind, ModelTable, Start,
     Variability, Variable,
@@ -64,14 +64,7 @@ fn declarations() -> Vec<Decl<TrivialModel>> {
                 Start::Real(0.0),
                 "Input u",
             ),
-            Access::real_settable(
-                |m, _| Ok(m.u),
-                |m, var, x| {
-                    check_real(var, x)?;
-                    m.u = x;
-                    Ok(())
-                },
-            ),
+            fmi2::settable_real!(|m, var| m.u),
         ),
         Decl::new(
             Variable {
@@ -85,14 +78,7 @@ fn declarations() -> Vec<Decl<TrivialModel>> {
                     "State x",
                 )
             },
-            Access::real_settable(
-                |m, _| Ok(m.x),
-                |m, var, x| {
-                    check_real(var, x)?;
-                    m.x = x;
-                    Ok(())
-                },
-            ),
+            fmi2::settable_real!(|m, var| m.x),
         ),
         Decl::unknown(
             real(
@@ -140,14 +126,7 @@ fn declarations() -> Vec<Decl<TrivialModel>> {
                     "Rate k of x' = k (u - x)",
                 )
             },
-            Access::real_settable(
-                |m, _| Ok(m.k),
-                |m, var, x| {
-                    check_real(var, x)?;
-                    m.k = x;
-                    Ok(())
-                },
-            ),
+            fmi2::settable_real!(|m, var| m.k),
         ),
     ]
 }

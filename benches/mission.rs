@@ -15,41 +15,26 @@
 
 use std::time::{Duration, Instant};
 
-use auv_fmu::control::{Autopilot, ControllerKind, Gains, References};
-use auv_fmu::guidance::{Lawnmower, TrackReference};
+use auv_fmu::control::{Autopilot, ControllerKind, Gains};
 use auv_fmu::integrate::rk4_step;
-use auv_fmu::mission::{run_mission, MissionConfig};
-use auv_fmu::{
-    trim, Controls, OceanCurrent, Plant, Simulator, State, StepConfig, VehicleParams, KNOT_MPS,
-};
+use auv_fmu::mission::run_mission;
+use auv_fmu::{OceanCurrent, Simulator, State, StepConfig};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
+
+mod common;
 
 /// Simulated length of the benchmark mission, s.
 const MISSION_SECONDS: f64 = 3600.0;
 
-fn one_hour_mission() -> MissionConfig {
-    MissionConfig {
-        survey: Lawnmower {
-            legs: 30,
-            ..Lawnmower::default()
-        },
-        max_time: MISSION_SECONDS,
-        ..MissionConfig::default()
-    }
-}
-
 fn bench(c: &mut Criterion) {
-    let plant = Plant::new(VehicleParams::default()).unwrap();
-    let speed = 4.0 * KNOT_MPS;
-    let t = trim(&plant, speed).unwrap();
-    let x = t.state([0.0, 0.0, 60.0], 0.3);
-    let controls = Controls {
-        delta_r1: 0.05,
-        delta_r2: 0.05,
-        ..t.controls()
-    };
-    let current = Vector3::new(0.1, 0.05, 0.0);
+    let common::OperatingPoint {
+        plant,
+        speed,
+        deep: x,
+        controls,
+        current,
+        ..
+    } = common::operating_point();
 
     // The same baseline as benches/plant.rs ("plant rk4 step 0.01 s").
     c.bench_function("baseline: plant rk4 step 0.01 s", |b| {
@@ -72,17 +57,7 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let y = sim.outputs();
-    let refs = References {
-        z: 61.0,
-        u: speed,
-        phi: 0.0,
-        track: TrackReference {
-            cross_track: 1.5,
-            cross_track_rate: 0.0,
-            course: 0.0,
-            course_rate: 0.0,
-        },
-    };
+    let refs = common::off_references(speed);
     for kind in [ControllerKind::Conventional, ControllerKind::Smc] {
         let mut ap = Autopilot::new(kind, Gains::default(), &plant, speed).unwrap();
         ap.reset_depth_reference(60.0);
@@ -92,7 +67,7 @@ fn bench(c: &mut Criterion) {
         });
     }
 
-    let cfg = one_hour_mission();
+    let cfg = common::long_survey(MISSION_SECONDS);
     let mut group = c.benchmark_group("mission");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(8));

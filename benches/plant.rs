@@ -6,20 +6,21 @@
 //! counts (`benchmarks/run_all.py` prints them beside these times).
 
 use auv_fmu::integrate::rk4_step;
-use auv_fmu::{trim, Controls, Plant, State, VehicleParams, KNOT_MPS};
+use auv_fmu::{Plant, State, VehicleParams};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::SMatrix;
+
+mod common;
 
 fn bench(c: &mut Criterion) {
-    let plant = Plant::new(VehicleParams::default()).unwrap();
-    let t = trim(&plant, 4.0 * KNOT_MPS).unwrap();
-    let x = t.state([0.0, 0.0, 60.0], 0.3);
-    let controls = Controls {
-        delta_r1: 0.05,
-        delta_r2: 0.05,
-        ..t.controls()
-    };
-    let current = Vector3::new(0.1, 0.05, 0.0);
+    let common::OperatingPoint {
+        plant,
+        trim: t,
+        deep: x,
+        controls,
+        current,
+        ..
+    } = common::operating_point();
     c.bench_function("plant derivative", |b| {
         b.iter(|| plant.derivative(black_box(&x), black_box(&controls), black_box(&current)))
     });

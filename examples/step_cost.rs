@@ -18,15 +18,14 @@
 
 use std::hint::black_box;
 
-use auv_fmu::control::{Autopilot, ControllerKind, Gains, References};
-use auv_fmu::guidance::TrackReference;
+use auv_fmu::control::{Autopilot, ControllerKind, Gains};
 use auv_fmu::integrate::rk4_step;
 use auv_fmu::mission::{run_mission, MissionConfig};
-use auv_fmu::{
-    trim, Controls, InitialCondition, OceanCurrent, Plant, Simulator, State, StepConfig,
-    VehicleParams, KNOT_MPS,
-};
-use nalgebra::{SMatrix, Vector3};
+use auv_fmu::{Controls, InitialCondition, OceanCurrent, Simulator, State, StepConfig};
+use nalgebra::SMatrix;
+
+#[path = "../benches/common/mod.rs"]
+mod common;
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -35,16 +34,14 @@ fn main() {
         .next()
         .and_then(|s| s.parse().ok())
         .expect("usage: step_cost <case> <n>");
-    let plant = Plant::new(VehicleParams::default()).expect("default plant");
-    let speed = 4.0 * KNOT_MPS;
-    let t = trim(&plant, speed).expect("trim");
-    let deep = t.state([0.0, 0.0, 60.0], 0.3);
-    let controls = Controls {
-        delta_r1: 0.05,
-        delta_r2: 0.05,
-        ..t.controls()
-    };
-    let current = Vector3::new(0.1, 0.05, 0.0);
+    let common::OperatingPoint {
+        plant,
+        speed,
+        trim: t,
+        deep,
+        controls,
+        current,
+    } = common::operating_point();
     let simulator = |start: State, controls: Controls| {
         let mut sim = Simulator::new(
             plant.clone(),
@@ -117,17 +114,7 @@ fn main() {
         }
         "autopilot" => {
             let y = simulator(deep, controls).outputs();
-            let refs = References {
-                z: 61.0,
-                u: speed,
-                phi: 0.0,
-                track: TrackReference {
-                    cross_track: 1.5,
-                    cross_track_rate: 0.0,
-                    course: 0.0,
-                    course_rate: 0.0,
-                },
-            };
+            let refs = common::off_references(speed);
             let mut ap = Autopilot::new(
                 ControllerKind::Conventional,
                 Gains::default(),
@@ -144,10 +131,7 @@ fn main() {
             }
         }
         "mission" => {
-            let mut cfg = MissionConfig::default();
-            cfg.max_time = n as f64 * cfg.control_dt;
-            // A long survey cut at max_time: every counted step is a real control step.
-            cfg.survey.legs = 30;
+            let cfg = common::long_survey(n as f64 * MissionConfig::default().control_dt);
             let summary = run_mission(&cfg).expect("mission");
             assert_eq!(summary.steps, n, "control steps");
         }

@@ -57,14 +57,18 @@ fn arc(
     );
 }
 
-/// The hull's outline as an SVG path: nose at `x0`, centreline at `y0`, `scale` px per m,
-/// pointing right (`dir` = 1) or up (`dir` = -1, for a plan view with north up).
-fn hull_path(h: &Myring, scale: f64, x0: f64, y0: f64, vertical: bool) -> String {
-    let o = h.outline(120);
-    let mut pts: Vec<(f64, f64)> = o.iter().map(|&(xi, r)| (xi, -r)).collect();
-    pts.extend(o.iter().rev().map(|&(xi, r)| (xi, r)));
+/// A closed SVG path through outline points (xi aft of the nose, r off the centreline, m):
+/// nose at (`x0`, `y0`), `scale` px per m, pointing right, or up when `vertical` (a plan view
+/// with north up).
+fn outline_path(
+    points: impl Iterator<Item = (f64, f64)>,
+    scale: f64,
+    x0: f64,
+    y0: f64,
+    vertical: bool,
+) -> String {
     let mut d = String::new();
-    for (k, (xi, r)) in pts.iter().enumerate() {
+    for (k, (xi, r)) in points.enumerate() {
         let (px, py) = if vertical {
             (x0 + r * scale, y0 + xi * scale)
         } else {
@@ -76,19 +80,35 @@ fn hull_path(h: &Myring, scale: f64, x0: f64, y0: f64, vertical: bool) -> String
     d
 }
 
+/// The hull's outline (both sides of the centreline).
+fn hull_path(h: &Myring, scale: f64, x0: f64, y0: f64, vertical: bool) -> String {
+    let o = h.outline(120);
+    let upper = o.iter().map(|&(xi, r)| (xi, -r));
+    let lower = o.iter().rev().map(|&(xi, r)| (xi, r));
+    outline_path(upper.chain(lower), scale, x0, y0, vertical)
+}
+
+/// A fin's outline, on the positive side of the centreline if `below`.
 fn fin_path(h: &Myring, scale: f64, x0: f64, y0: f64, below: bool, vertical: bool) -> String {
-    let mut d = String::new();
-    for (k, (xi, r)) in fin_outline(h).iter().enumerate() {
-        let r = if below { *r } else { -*r };
-        let (px, py) = if vertical {
-            (x0 + r * scale, y0 + xi * scale)
-        } else {
-            (x0 - xi * scale, y0 + r * scale)
-        };
-        let _ = write!(d, "{}{px:.1},{py:.1} ", if k == 0 { "M" } else { "L" });
+    let fin = fin_outline(h);
+    let side = fin.iter().map(|&(xi, r)| (xi, if below { r } else { -r }));
+    outline_path(side, scale, x0, y0, vertical)
+}
+
+/// The vehicle in outline, its two fins of the plane drawn behind the hull.
+fn vehicle(s: &mut String, h: &Myring, scale: f64, x0: f64, y0: f64, vertical: bool) {
+    for below in [false, true] {
+        let _ = write!(
+            s,
+            "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
+            fin_path(h, scale, x0, y0, below, vertical)
+        );
     }
-    d.push('z');
-    d
+    let _ = write!(
+        s,
+        "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>",
+        hull_path(h, scale, x0, y0, vertical)
+    );
 }
 
 /// The documentation's frames section: the drawing and the conventions it shows.
@@ -131,21 +151,7 @@ pub fn frames_svg() -> String {
     let nose_x = 560.0;
     let cy = 150.0;
     s.push_str("<text x=\"20\" y=\"28\" font-weight=\"bold\">Side view (from starboard)</text>");
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
-        fin_path(&h, scale, nose_x, cy, false, false)
-    );
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
-        fin_path(&h, scale, nose_x, cy, true, false)
-    );
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>",
-        hull_path(&h, scale, nose_x, cy, false)
-    );
+    vehicle(&mut s, &h, scale, nose_x, cy, false);
     let cb = nose_x - CB_FROM_NOSE * scale;
     let _ = write!(s, "<circle cx=\"{cb:.1}\" cy=\"{cy}\" r=\"4\" fill=\"#000\"/><text x=\"{:.1}\" y=\"{:.1}\">CB (origin)</text>", cb - 40.0, cy - 40.0);
     arrow(
@@ -216,21 +222,7 @@ pub fn frames_svg() -> String {
     let _ = write!(s, "<g transform=\"rotate({psi} {vx} {vy})\">");
     // Vertical hull: nose up (north) means xi grows downwards from the nose at the top.
     let top = vy - CB_FROM_NOSE * ps;
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
-        fin_path(&h, ps, vx, top, false, true)
-    );
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{FIN_FILL}\"/>",
-        fin_path(&h, ps, vx, top, true, true)
-    );
-    let _ = write!(
-        s,
-        "<path d=\"{}\" fill=\"{HULL_FILL}\" stroke=\"#333\"/>",
-        hull_path(&h, ps, vx, top, true)
-    );
+    vehicle(&mut s, &h, ps, vx, top, true);
     arrow(
         &mut s,
         (vx, vy),

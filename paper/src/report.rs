@@ -1,7 +1,7 @@
 //! report/paper.md and report/data/*.csv from the [`Results`].
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use auv_fmu::cli::{linearize_report, SpeedArg, PAPER_TRIM_4KN};
 use auv_fmu::control::ControllerKind::{self, Conventional, Smc};
@@ -204,10 +204,13 @@ fn step_metrics(s: &[StepSample]) -> Vec<(&'static str, f64)> {
 pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), String> {
     let data = out_dir.join("data");
     std::fs::create_dir_all(&data).map_err(|e| format!("creating {}: {e}", data.display()))?;
-    let mut t = Tables::default();
-    let mut md = String::new();
+    let mut out = Out {
+        md: String::new(),
+        t: Tables::default(),
+        data,
+    };
     let _ = writeln!(
-        md,
+        out.md,
         "# The paper's experiments, reproduced\n\n\
          Makam, Mane, Sundaram and Sujit, *A Comprehensive Study on Modelling and Control of \
          Autonomous Underwater Vehicle*, recomputed with this library (`cargo xtask paper`: the \
@@ -220,20 +223,29 @@ pub fn write_report(r: &Results, out_dir: &Path) -> Result<(Tables, String), Str
     let params = VehicleParams::default();
     let plant = Plant::new(params.clone()).map_err(|e| e.to_string())?;
     let tr = trim(&plant, U_REF).map_err(|e| e.to_string())?;
-    trim_section(&mut md, &mut t, &data, &tr)?;
-    transfer_function_section(&mut md, &mut t, &data, &params, &plant, &tr)?;
-    depth_step_section(&mut md, &mut t, &data, r)?;
-    ocean_current_section(&mut md, &mut t, &data, r)?;
-    lawnmower_section(&mut md, &mut t, &data, r)?;
-    rmse_section(&mut md, &mut t, &data, r)?;
-    chattering_section(&mut md, &mut t, &data, r)?;
-    coupled_section(&mut md);
-    write(&out_dir.join("paper.md"), &md)?;
-    Ok((t, md))
+    trim_section(&mut out, &tr)?;
+    transfer_function_section(&mut out, &params, &plant, &tr)?;
+    depth_step_section(&mut out, r)?;
+    ocean_current_section(&mut out, r)?;
+    lawnmower_section(&mut out, r)?;
+    rmse_section(&mut out, r)?;
+    chattering_section(&mut out, r)?;
+    coupled_section(&mut out.md);
+    write(&out_dir.join("paper.md"), &out.md)?;
+    Ok((out.t, out.md))
+}
+
+/// What the sections write to: the markdown, the tables returned with it and the folder of
+/// the CSV files.
+struct Out {
+    md: String,
+    t: Tables,
+    data: PathBuf,
 }
 
 /// Section 1: the level-flight trim at 4 kn against the paper's table `ttrim`.
-fn trim_section(md: &mut String, t: &mut Tables, data: &Path, tr: &Trim) -> Result<(), String> {
+fn trim_section(out: &mut Out, tr: &Trim) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 1. trim ----
     let v = tr.velocity();
     let ours = [
@@ -331,13 +343,12 @@ fn trim_section(md: &mut String, t: &mut Tables, data: &Path, tr: &Trim) -> Resu
 
 /// Section 2: the three linear subsystems against the paper's formulas and printed ones.
 fn transfer_function_section(
-    md: &mut String,
-    t: &mut Tables,
-    data: &Path,
+    out: &mut Out,
     params: &VehicleParams,
     plant: &Plant,
     tr: &Trim,
 ) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 2. transfer functions ----
     let lin = linearize(plant, tr);
     let model = lin.subsystems();
@@ -459,12 +470,8 @@ fn transfer_function_section(
 }
 
 /// Section 3: the depth step with and without x_g = 8 mm.
-fn depth_step_section(
-    md: &mut String,
-    t: &mut Tables,
-    data: &Path,
-    r: &Results,
-) -> Result<(), String> {
+fn depth_step_section(out: &mut Out, r: &Results) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 3. depth step with and without x_g ----
     write(
         &data.join("depth_step_nominal.csv"),
@@ -531,12 +538,8 @@ fn depth_step_section(
 }
 
 /// Section 4: the depth step in the paper's ocean current, beside still water.
-fn ocean_current_section(
-    md: &mut String,
-    t: &mut Tables,
-    data: &Path,
-    r: &Results,
-) -> Result<(), String> {
+fn ocean_current_section(out: &mut Out, r: &Results) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 4. ocean current ----
     write(&data.join("ocean_current.csv"), &step_csv(&r.current))?;
     let c = &r.current;
@@ -666,12 +669,8 @@ fn ocean_current_section(
 }
 
 /// Section 5: the lawnmower survey with both controllers.
-fn lawnmower_section(
-    md: &mut String,
-    t: &mut Tables,
-    data: &Path,
-    r: &Results,
-) -> Result<(), String> {
+fn lawnmower_section(out: &mut Out, r: &Results) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 5. lawnmower ----
     let nom_c = r.mission(Variation::Nominal, Conventional);
     let nom_s = r.mission(Variation::Nominal, Smc);
@@ -782,7 +781,8 @@ fn lawnmower_section(
 }
 
 /// Section 6: the cross-track RMSE over the coefficient and buoyancy variations.
-fn rmse_section(md: &mut String, t: &mut Tables, data: &Path, r: &Results) -> Result<(), String> {
+fn rmse_section(out: &mut Out, r: &Results) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 6. RMSE tables ----
     let nom_c = r.mission(Variation::Nominal, Conventional);
     let nom_s = r.mission(Variation::Nominal, Smc);
@@ -1046,12 +1046,8 @@ fn rmse_section(md: &mut String, t: &mut Tables, data: &Path, r: &Results) -> Re
 }
 
 /// Section 7: SMC chattering, the boundary layer against the paper's sgn.
-fn chattering_section(
-    md: &mut String,
-    t: &mut Tables,
-    data: &Path,
-    r: &Results,
-) -> Result<(), String> {
+fn chattering_section(out: &mut Out, r: &Results) -> Result<(), String> {
+    let Out { md, t, data } = out;
     // ---- 7. SMC chattering ----
     let nom_c = r.mission(Variation::Nominal, Conventional);
     let nom_s = r.mission(Variation::Nominal, Smc);

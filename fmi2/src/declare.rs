@@ -85,13 +85,13 @@ impl<M> Access<M> {
 
 /// The accessor of a settable Real kept in one place of the model (an [`Access::Real`]): read
 /// as it is; written after [`check_real`](crate::check_real) (finite, within the variable's
-/// `min`/`max`), then the statements after the `;`, which drop what the old value built.
+/// `min`/`max`), then the assignments after the `;`, which drop what the old value built.
 ///
 /// `settable_real!(|m, var| m.inputs[var.index]; m.plan = None)` names the model and the
 /// [`Var`] as the closures of [`Get`] and [`Set`] do; the place may use both.
 #[macro_export]
 macro_rules! settable_real {
-    (|$m:ident, $var:ident| $place:expr $(; $($stale:stmt);+)?) => {
+    (|$m:ident, $var:ident| $place:expr $(; $($stale:expr);+)?) => {
         $crate::Access::real_settable(
             |$m, $var| {
                 let _ = $var;
@@ -422,6 +422,27 @@ mod tests {
             "none for positive"
         );
         assert_eq!(m.u, 1.5);
+    }
+
+    #[test]
+    fn a_settable_real_checks_the_value_then_drops_what_is_stale() {
+        let access: Access<Two> = crate::settable_real!(|m, var| m.u; m.flag = false);
+        let decls = vec![Decl::new(real("u", 0, Causality::Input), access)];
+        let d: &'static Declared<Two> = Box::leak(Box::new(Declared::new(decls, header())));
+        let mut m = Two { u: 0.0, flag: true };
+        let u = var(d, "u");
+        let missing = |v: Var| ModelError::error(format!("none for {}", v.name()));
+        d.set_real(&mut m, u, 2.5, missing).unwrap();
+        assert_eq!((m.u, m.flag), (2.5, false));
+        m.flag = true;
+        let refused = d.set_real(&mut m, u, f64::NAN, missing).unwrap_err();
+        assert_eq!(refused.to_string(), "u (vr 0) = NaN is not a finite number");
+        assert_eq!(
+            (m.u, m.flag),
+            (2.5, true),
+            "a refused value changes nothing"
+        );
+        assert_eq!(d.get_real(&mut m, u, missing).unwrap(), 2.5);
     }
 
     #[test]

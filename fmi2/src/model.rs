@@ -90,24 +90,31 @@ impl ModelError {
     // The refusals of a variable without an accessor of the kind asked, worded once for every
     // model (the `missing` of the `Declared` getters and setters, and the block accessors that
     // find no entry for a value reference). The Real ones name the value reference too.
+    // Inlined as the closures they replace were: called out of line, they cost Trivial's
+    // fmi2GetReal of 12 values 4 instructions more (callgrind, benchmarks/fmi_step_cost.c).
 
     /// A Real variable without a value (an `Error`).
+    #[inline(always)]
     pub fn no_real_value(var: Var) -> Self {
         ModelError::Error(format!("{} (vr {}) has no value", var.name(), var.vr))
     }
     /// A Real variable that cannot be set (an `Error`).
+    #[inline(always)]
     pub fn real_not_settable(var: Var) -> Self {
         ModelError::Error(format!("{} (vr {}) cannot be set", var.name(), var.vr))
     }
     /// A variable without an Integer value (an `Error`).
+    #[inline(always)]
     pub fn no_integer_value(var: Var) -> Self {
         ModelError::Error(format!("{} has no Integer value", var.name()))
     }
     /// A variable without a Boolean value (an `Error`).
+    #[inline(always)]
     pub fn no_boolean_value(var: Var) -> Self {
         ModelError::Error(format!("{} has no Boolean value", var.name()))
     }
     /// A variable that cannot be set, named without its value reference (an `Error`).
+    #[inline(always)]
     pub fn not_settable(var: Var) -> Self {
         ModelError::Error(format!("{} cannot be set", var.name()))
     }

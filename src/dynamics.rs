@@ -614,6 +614,15 @@ impl Plant {
         }
     }
 
+    /// [`Immersion::propeller`] of [`Plant::immersion`] alone, without the hull's stations.
+    pub fn propeller_immersion(&self, depth_m: f64, down: &Vector3<f64>) -> f64 {
+        if depth_m > self.surface_clear_depth {
+            1.0
+        } else {
+            self.hull.propeller_immersion(depth_m, down)
+        }
+    }
+
     /// Whether nothing of the vehicle can be out of the water with the CB at `depth_m` (always
     /// true with the free surface off): the immersion is then [`Immersion::FULL`] without
     /// looking at the attitude.

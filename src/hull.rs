@@ -111,10 +111,27 @@ pub fn circle_segment(r: f64, d: f64) -> (f64, f64) {
     } else if d <= -r {
         (0.0, 0.0)
     } else {
-        let h2 = (r * r - d * d).max(0.0);
-        let h = h2.sqrt();
-        let area = r * r * (-d / r).clamp(-1.0, 1.0).acos() + d * h;
-        (area, 2.0 / 3.0 * h2 * h)
+        cut_segment(r, d)
+    }
+}
+
+/// [`circle_segment`] for a circle the line cuts (-r < d < r, or d NaN).
+#[inline]
+fn cut_segment(r: f64, d: f64) -> (f64, f64) {
+    let h2 = (r * r - d * d).max(0.0);
+    let h = h2.sqrt();
+    let area = r * r * (-d / r).clamp(-1.0, 1.0).acos() + d * h;
+    (area, 2.0 / 3.0 * h2 * h)
+}
+
+/// Depth of a section centre `h` m under the water plane over the in-section gradient `g` of
+/// the depth: the centre's distance from the cutting line, m (+-inf for a level cut, g ~ 0).
+#[inline]
+fn over_gradient(h: f64, g: f64) -> f64 {
+    if g > 1e-12 {
+        h / g
+    } else {
+        h.signum() * f64::INFINITY
     }
 }
 
@@ -133,6 +150,10 @@ pub struct Hull {
     r: [f64; STATIONS],
     /// Station width (midpoint weights), m.
     w: [f64; STATIONS],
+    /// Volume of each station under water, w pi r^2 (m^3), and its moment along x (m^4): the
+    /// quadrature's terms of a wet station, worked out once (the same numbers as in the sum).
+    wet_volume: [f64; STATIONS],
+    wet_moment_x: [f64; STATIONS],
     volume: f64,
     x_centroid: f64,
     /// Radius of the fin roots, m.
@@ -171,17 +192,25 @@ impl Hull {
                 i += 1;
             }
         }
+        let mut wet_volume = [0.0; STATIONS];
+        let mut wet_moment_x = [0.0; STATIONS];
+        for i in 0..STATIONS {
+            wet_volume[i] = w[i] * circle_segment(r[i], f64::INFINITY).0;
+            wet_moment_x[i] = wet_volume[i] * x[i];
+        }
         let mut hull = Hull {
             x,
             r,
             w,
+            wet_volume,
+            wet_moment_x,
             volume: 1.0,
             x_centroid: 0.0,
             fin_root: myring::radius(myring::CB_FROM_NOSE - FIN_X_M),
             prop_x: myring::CB_FROM_NOSE - myring::LENGTH,
             clear_depth: 0.0,
         };
-        let (v, mx, _) = hull.moments(f64::INFINITY, &Vector3::new(0.0, 0.0, 1.0));
+        let (v, mx, _) = hull.moments(f64::INFINITY, 0.0, 1.0);
         hull.volume = v;
         hull.x_centroid = mx / v;
         // The farthest point of the vehicle from the CB: hull ends, fin tips, disc rim.
@@ -213,31 +242,49 @@ impl Hull {
     }
 
     /// Submerged volume (m^3), its first moment along body x (m^4) and along the in-section
-    /// downward direction (m^4), for the CB at `depth_m` and NED down in body axes `down`.
-    fn moments(&self, depth_m: f64, down: &Vector3<f64>) -> (f64, f64, f64) {
-        let g = down[1].hypot(down[2]);
+    /// downward direction (m^4), for the CB at `depth_m`, the body-x component `down_x` of the
+    /// NED down axis and its in-section length `g` (hypot of the other two).
+    fn moments(&self, depth_m: f64, down_x: f64, g: f64) -> (f64, f64, f64) {
         let (mut v, mut mx, mut ms) = (0.0, 0.0, 0.0);
         for i in 0..STATIONS {
-            let h = depth_m + down[0] * self.x[i];
-            let d = if g > 1e-12 {
-                h / g
-            } else {
-                h.signum() * f64::INFINITY
-            };
-            let (a, m) = circle_segment(self.r[i], d);
-            v += self.w[i] * a;
-            mx += self.w[i] * a * self.x[i];
-            ms += self.w[i] * m;
+            let d = over_gradient(depth_m + down_x * self.x[i], g);
+            let r = self.r[i];
+            // A dry station adds zeros (the sums are never -0, so leaving them out is the same
+            // sum bit for bit) and a wet one its fixed terms; only a cut one needs the segment.
+            if d >= r {
+                v += self.wet_volume[i];
+                mx += self.wet_moment_x[i];
+            } else if !(d <= -r) {
+                let (a, m) = cut_segment(r, d);
+                v += self.w[i] * a;
+                mx += self.w[i] * a * self.x[i];
+                ms += self.w[i] * m;
+            }
         }
         (v, mx, ms)
+    }
+
+    /// Immersion of the propeller disc (area fraction under water), for the CB at `depth_m`,
+    /// the body-x component `down_x` of the NED down axis and its in-section length `g`.
+    #[inline]
+    fn propeller(&self, depth_m: f64, down_x: f64, g: f64) -> f64 {
+        let d = over_gradient(depth_m + down_x * self.prop_x, g);
+        circle_segment(PROPELLER_RADIUS_M, d).0
+            / (std::f64::consts::PI * PROPELLER_RADIUS_M * PROPELLER_RADIUS_M)
+    }
+
+    /// [`Immersion::propeller`] alone (what the shaft power needs), the same number as in
+    /// [`Hull::immersion`] without the hull's stations.
+    pub fn propeller_immersion(&self, depth_m: f64, down: &Vector3<f64>) -> f64 {
+        self.propeller(depth_m, down[0], down[1].hypot(down[2]))
     }
 
     /// Immersion of hull, fins and propeller for the CB at `depth_m` (NED z, m) and the NED
     /// down axis in body axes `down` (unit vector).
     pub fn immersion(&self, depth_m: f64, down: &Vector3<f64>) -> Immersion {
-        let (v, mx, ms) = self.moments(depth_m, down);
-        let volume_fraction = (v / self.volume).clamp(0.0, 1.0);
         let g = down[1].hypot(down[2]);
+        let (v, mx, ms) = self.moments(depth_m, down[0], g);
+        let volume_fraction = (v / self.volume).clamp(0.0, 1.0);
         let cb_shift_m = if v > 0.0 && ms != 0.0 && g > 1e-12 {
             let s = ms / v;
             Vector3::new(mx / v - self.x_centroid, s * down[1] / g, s * down[2] / g)
@@ -264,14 +311,7 @@ impl Hull {
                 .max(FIN_CHORD_M / 2.0);
             *f = smoothstep((h + half) / (2.0 * half));
         }
-        let hp = depth_m + down[0] * self.prop_x;
-        let dp = if g > 1e-12 {
-            hp / g
-        } else {
-            hp.signum() * f64::INFINITY
-        };
-        let propeller = circle_segment(PROPELLER_RADIUS_M, dp).0
-            / (std::f64::consts::PI * PROPELLER_RADIUS_M * PROPELLER_RADIUS_M);
+        let propeller = self.propeller(depth_m, down[0], g);
         Immersion {
             volume_fraction,
             cb_shift_m,

@@ -336,7 +336,7 @@ impl Simulator {
         } else {
             let q = Vector4::new(state[3], state[4], state[5], state[6]);
             let down = crate::dynamics::down_in_body(&rotation_from_quaternion(&q));
-            self.plant.immersion(state[2], &down).propeller
+            self.plant.propeller_immersion(state[2], &down)
         };
         self.plant.shaft_power(c.n_rpm, state[NU_START_QUAT], prop)
     }

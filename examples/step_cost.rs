@@ -13,12 +13,15 @@
 //! - `advance-deep`: `Simulator::advance(0.01)` at 60 m (the FMU's do_step physics);
 //! - `advance-surface`: `Simulator::advance(0.01)` from rest with the CB at z = 0 (awash, no
 //!   thrust: the hull's station quadrature in every stage);
+//! - `advance-float`: the same at rest at the float equilibrium (the CLI's and AUVPlant's
+//!   default start: about 30 of the 56 hull stations cut by the water plane);
 //! - `autopilot`: one `Autopilot::step` (conventional) on a fixed measurement;
 //! - `mission`: one AUVMission control step of 0.05 s (N control steps of the standard survey).
 
 use std::hint::black_box;
 
 use auv_fmu::control::{Autopilot, ControllerKind, Gains, References};
+use auv_fmu::float::float_equilibrium;
 use auv_fmu::guidance::TrackReference;
 use auv_fmu::integrate::rk4_step;
 use auv_fmu::mission::{run_mission, MissionConfig};
@@ -112,6 +115,16 @@ fn main() {
             let mut sim = simulator(start, Controls::default());
             for _ in 0..n {
                 sim.advance(0.01).expect("surface step");
+            }
+            black_box(sim.state());
+        }
+        "advance-float" => {
+            let start = float_equilibrium(&plant)
+                .expect("float")
+                .state(0.0, 0.0, 0.0);
+            let mut sim = simulator(start, Controls::default());
+            for _ in 0..n {
+                sim.advance(0.01).expect("float step");
             }
             black_box(sim.state());
         }

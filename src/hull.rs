@@ -155,7 +155,11 @@ pub struct Hull {
     wet_volume: [f64; STATIONS],
     wet_moment_x: [f64; STATIONS],
     volume: f64,
+    /// First moment of the whole hull's volume along body x, m^4 (the sum of `wet_moment_x`).
+    moment_x: f64,
     x_centroid: f64,
+    /// Largest station radius, m.
+    r_max: f64,
     /// Radius of the fin roots, m.
     fin_root: f64,
     /// Body x of the propeller disc, m.
@@ -205,13 +209,22 @@ impl Hull {
             wet_volume,
             wet_moment_x,
             volume: 1.0,
+            moment_x: 0.0,
             x_centroid: 0.0,
+            r_max: r.iter().fold(0.0, |a, &b| a.max(b)),
             fin_root: myring::radius(myring::CB_FROM_NOSE - FIN_X_M),
             prop_x: myring::CB_FROM_NOSE - myring::LENGTH,
             clear_depth: 0.0,
         };
-        let (v, mx, _) = hull.moments(f64::INFINITY, 0.0, 1.0);
+        // The station loop's sums with every station wet, term by term in its order (so that
+        // a wet hull's shortcut in `moments` returns the loop's numbers bit for bit).
+        let (mut v, mut mx) = (0.0, 0.0);
+        for i in 0..STATIONS {
+            v += hull.wet_volume[i];
+            mx += hull.wet_moment_x[i];
+        }
         hull.volume = v;
+        hull.moment_x = mx;
         hull.x_centroid = mx / v;
         // The farthest point of the vehicle from the CB: hull ends, fin tips, disc rim.
         let nose = myring::CB_FROM_NOSE;
@@ -245,6 +258,26 @@ impl Hull {
     /// downward direction (m^4), for the CB at `depth_m`, the body-x component `down_x` of the
     /// NED down axis and its in-section length `g` (hypot of the other two).
     fn moments(&self, depth_m: f64, down_x: f64, g: f64) -> (f64, f64, f64) {
+        // x falls strictly from nose to tail and each step of d = (depth + down_x x) / g is a
+        // rounded monotone operation, so every station's d lies between the end stations'
+        // (as the loop computes them): both ends at least the largest radius away on one side
+        // and the whole hull is wet (or dry) without the loop. Only with g > 0 clearly, where
+        // d has the sign of the numbers around it (no signed zeros or infinities).
+        if g > 1e-12 {
+            let nose = (depth_m + down_x * self.x[0]) / g;
+            let tail = (depth_m + down_x * self.x[STATIONS - 1]) / g;
+            if nose >= self.r_max && tail >= self.r_max {
+                return (self.volume, self.moment_x, 0.0);
+            }
+            if nose <= -self.r_max && tail <= -self.r_max {
+                return (0.0, 0.0, 0.0);
+            }
+        }
+        self.station_sums(depth_m, down_x, g)
+    }
+
+    /// [`Hull::moments`] station by station.
+    fn station_sums(&self, depth_m: f64, down_x: f64, g: f64) -> (f64, f64, f64) {
         let (mut v, mut mx, mut ms) = (0.0, 0.0, 0.0);
         for i in 0..STATIONS {
             let d = over_gradient(depth_m + down_x * self.x[i], g);
@@ -381,6 +414,41 @@ mod tests {
         // Continuous at the joints.
         assert!((myring::radius(myring::NOSE - 1e-9) - 0.0955).abs() < 1e-6);
         assert!((myring::radius(myring::FORWARD + 1e-9) - 0.0955).abs() < 1e-6);
+    }
+
+    /// The wet and dry shortcuts of `moments` rest on the stations' order and on r_max.
+    #[test]
+    fn stations_run_from_nose_to_tail_within_r_max() {
+        let hull = Hull::myring();
+        assert!(hull.x.windows(2).all(|p| p[0] > p[1]));
+        assert!(hull.r.iter().all(|&r| r > 0.0 && r <= hull.r_max));
+    }
+
+    /// The shortcuts give the station loop's numbers bit for bit, on depths and pitches
+    /// around the hull's wet and dry limits.
+    #[test]
+    fn wet_and_dry_shortcuts_match_the_station_loop() {
+        let hull = Hull::myring();
+        let r = hull.r_max;
+        for depth in [
+            -0.8,
+            -r - 1e-3,
+            -r,
+            -r + 1e-9,
+            0.0,
+            r - 1e-9,
+            r,
+            r + 1e-3,
+            0.8,
+        ] {
+            for theta in [-0.3f64, -1e-3, 0.0, 1e-3, 0.3] {
+                let (down_x, g) = (-theta.sin(), theta.cos());
+                let fast = hull.moments(depth, down_x, g);
+                let slow = hull.station_sums(depth, down_x, g);
+                let bits = |m: (f64, f64, f64)| (m.0.to_bits(), m.1.to_bits(), m.2.to_bits());
+                assert_eq!(bits(fast), bits(slow), "depth {depth} m, pitch {theta} rad");
+            }
+        }
     }
 
     #[test]

@@ -277,17 +277,21 @@ impl Hull {
     }
 
     /// [`Hull::moments`] station by station.
+    // `!(d <= -r)` rather than `d > -r || d.is_nan()`: the same test, which compiled to 240
+    // more instructions per step at the float.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn station_sums(&self, depth_m: f64, down_x: f64, g: f64) -> (f64, f64, f64) {
         let (mut v, mut mx, mut ms) = (0.0, 0.0, 0.0);
         for i in 0..STATIONS {
             let d = over_gradient(depth_m + down_x * self.x[i], g);
             let r = self.r[i];
-            // A dry station adds zeros (the sums are never -0, so leaving them out is the same
-            // sum bit for bit) and a wet one its fixed terms; only a cut one needs the segment.
+            // A wet station adds its fixed terms, a dry one zeros (the sums are never -0, so
+            // leaving them out is the same sum bit for bit); only a cut one needs the segment.
             if d >= r {
                 v += self.wet_volume[i];
                 mx += self.wet_moment_x[i];
             } else if !(d <= -r) {
+                // (NaN included: it stays in the sums as before.)
                 let (a, m) = cut_segment(r, d);
                 v += self.w[i] * a;
                 mx += self.w[i] * a * self.x[i];

@@ -29,6 +29,7 @@ pub mod linearize;
 pub mod mission;
 pub mod params;
 pub mod profile;
+pub mod shared;
 pub mod sim;
 pub mod trim;
 

@@ -17,7 +17,7 @@ use crate::guidance::TrackReference;
 use crate::guidance::{Lawnmower, Path, PathFollower};
 use crate::params::VehicleParams;
 use crate::sim::Outputs;
-use crate::sim::{Simulator, StepConfig};
+use crate::sim::{Checkpoint, Simulator, StepConfig};
 use crate::trim::trim;
 
 /// A mission scenario.
@@ -359,6 +359,43 @@ impl ClosedLoop {
         self.sim.validate().map_err(|e| e.to_string())?;
         self.guided.ap.validate()
     }
+
+    /// What samples and advances change, to undo them ([`ClosedLoop::restore`]): the
+    /// simulator's [`Checkpoint`] and held commands, the guidance and autopilot state (their
+    /// design model and path are [`Shared`](crate::shared::Shared), not copied).
+    pub fn checkpoint(&self) -> LoopCheckpoint {
+        // Exhaustive: a field added to the loop must be placed here or named as fixed.
+        let ClosedLoop {
+            sim,
+            guided,
+            coupling: _,
+            dt: _,
+            held,
+        } = self;
+        LoopCheckpoint {
+            sim: sim.checkpoint(),
+            controls: *sim.controls(),
+            guided: guided.clone(),
+            held: *held,
+        }
+    }
+
+    /// Back to a [`LoopCheckpoint`] of this loop.
+    pub fn restore(&mut self, c: LoopCheckpoint) {
+        self.sim.restore(c.sim);
+        self.sim.set_controls(c.controls);
+        self.guided = c.guided;
+        self.held = c.held;
+    }
+}
+
+/// A [`ClosedLoop`] at one instant, without its fixed parts (the plant).
+#[derive(Debug, Clone)]
+pub struct LoopCheckpoint {
+    sim: Checkpoint,
+    controls: Controls,
+    guided: GuidedAutopilot,
+    held: Option<Controls>,
 }
 
 /// The loop of `cfg` at its start (MODEL.md 10): the vehicle at its own trim, at the origin,

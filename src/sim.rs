@@ -8,14 +8,14 @@
 
 use std::cell::OnceCell;
 
-use nalgebra::{Vector3, Vector4, Vector6};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
 use crate::dynamics::{Controls, Plant, State, NU_START_QUAT};
 use crate::error::ModelError;
 use crate::integrate::{rk4_step, Dopri5, IntegrationError};
-use crate::kinematics::{euler_from_quaternion, quaternion_from_euler, rotation_from_quaternion};
+use crate::kinematics::{quaternion_from_euler, rotation_from_quaternion};
 
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -158,7 +158,9 @@ pub struct Checkpoint {
     grid_index: u64,
     current_speed: f64,
     /// The whole current model only when it draws noise (sigma > 0): its random stream moves.
-    current: Option<OceanCurrent>,
+    /// Boxed: the checkpoint is taken before every FMU step, and inline the current (its
+    /// random generator) made it several times larger to build and move.
+    current: Option<Box<OceanCurrent>>,
     dopri: Dopri5,
     shaft_energy: f64,
 }
@@ -196,7 +198,7 @@ impl Simulator {
             t: self.t,
             grid_index: self.grid_index,
             current_speed: self.current.speed(),
-            current: (self.current.params().sigma > 0.0).then(|| self.current.clone()),
+            current: (self.current.params().sigma > 0.0).then(|| Box::new(self.current.clone())),
             dopri: self.dopri,
             shaft_energy: self.shaft_energy,
         }
@@ -208,7 +210,7 @@ impl Simulator {
         self.t = c.t;
         self.grid_index = c.grid_index;
         match c.current {
-            Some(current) => self.current = current,
+            Some(current) => self.current = *current,
             None => self.current.set_speed(c.current_speed),
         }
         self.dopri = c.dopri;
@@ -573,9 +575,14 @@ pub struct Attitude {
 
 impl Attitude {
     pub fn of(state: &State, current_ned: &Vector3<f64>) -> Attitude {
-        let quat = Vector4::new(state[3], state[4], state[5], state[6]);
-        let (phi, theta, psi) = euler_from_quaternion(&quat);
-        let rot = rotation_from_quaternion(&quat);
+        // One normalisation and one rotation for both (what euler_from_quaternion and
+        // rotation_from_quaternion each work out): the same numbers, bit for bit.
+        let unit = UnitQuaternion::from_quaternion(Quaternion::new(
+            state[3], state[4], state[5], state[6],
+        ));
+        let rotation = unit.to_rotation_matrix();
+        let (phi, theta, psi) = rotation.euler_angles();
+        let rot = rotation.into_inner();
         let v_r = Vector3::new(
             state[NU_START_QUAT],
             state[NU_START_QUAT + 1],

@@ -261,12 +261,20 @@ unsafe fn c_str_lossy(p: fmi2String) -> Option<String> {
     }
 }
 
+/// Inline with the message out of line: it runs on every doStep's communication point.
+#[inline]
 fn check_finite(x: f64, what: &str) -> Result<(), ModelError> {
     if x.is_finite() {
         Ok(())
     } else {
-        Err(ModelError::error(format!("{what} = {x} is not finite")))
+        Err(not_finite(x, what))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn not_finite(x: f64, what: &str) -> ModelError {
+    ModelError::error(format!("{what} = {x} is not finite"))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1663,6 +1671,14 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= TIME_REL_TOL * a.abs().max(b.abs()).max(1.0)
 }
 
+#[cold]
+#[inline(never)]
+fn bad_step_size(h: f64) -> ModelError {
+    ModelError::error(format!(
+        "communicationStepSize = {h} must be finite and > 0"
+    ))
+}
+
 /// `fmi2DoStep`: checks the communication point against the FMU's time (relative tolerance
 /// [`TIME_REL_TOL`] of max(1, |t|)), `h > 0` finite, the stop time, and a constant step if
 /// the table says `canHandleVariableCommunicationStepSize = false`; then calls
@@ -1679,9 +1695,7 @@ pub unsafe fn do_step<M: Model>(
         let h = communication_step_size;
         check_finite(t, "currentCommunicationPoint")?;
         if !(h.is_finite() && h > 0.0) {
-            return Err(ModelError::error(format!(
-                "communicationStepSize = {h} must be finite and > 0"
-            )));
+            return Err(bad_step_size(h));
         }
         if !close(t, inst.ls.time) {
             return Err(ModelError::error(format!(

@@ -40,6 +40,7 @@ use crate::dynamics::{Controls, Plant};
 use crate::error::ModelError;
 use crate::guidance::{los_heading, HeadingLaw, TrackReference};
 use crate::linearize::linearize;
+use crate::shared::Shared;
 use crate::sim::Outputs;
 use crate::trim::trim;
 use blocks::{sat_phi, wrap_pi, LowPass, Pd};
@@ -307,7 +308,7 @@ pub struct Autopilot {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Speed {
     pd: Pd,
-    design: Plant,
+    design: Shared<Plant>,
     cached: Option<(f64, f64)>,
 }
 
@@ -315,7 +316,7 @@ impl Speed {
     pub fn new(g: &Gains, design: Plant) -> Self {
         Speed {
             pd: Pd::new(g.k_ps, g.k_ds, g.t_f, 1.0, g.rpm_limit, false),
-            design,
+            design: Shared::new(design),
             cached: None,
         }
     }

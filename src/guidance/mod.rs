@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::blocks::wrap_pi;
 use crate::error::ModelError;
 use crate::params::KNOT_MPS;
+use crate::shared::Shared;
 
 /// One piece of a path.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -157,7 +158,7 @@ impl Segment {
 /// A chain of segments with a continuous tangent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Path {
-    segments: Vec<Segment>,
+    segments: Shared<Vec<Segment>>,
 }
 
 /// Largest position gap (m) and course jump (rad) accepted between consecutive segments.
@@ -201,7 +202,9 @@ impl Path {
                 ));
             }
         }
-        Ok(Path { segments })
+        Ok(Path {
+            segments: Shared::new(segments),
+        })
     }
 
     pub fn segments(&self) -> &[Segment] {

@@ -13,7 +13,7 @@
 
 use auv_autopilot_fmu::table::{ControlReadout, RunsController, SetsController};
 use auv_fmu::control::MAX_SAMPLE_TIME;
-use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, MissionConfig};
+use auv_fmu::mission::{ClosedLoop, DepthErrorWindow, LoopCheckpoint, MissionConfig};
 use auv_fmu::{Controls, Simulator, VehicleParams};
 use auv_plant_fmu::error::AdapterError;
 use auv_plant_fmu::outputs::ReadsPlant;
@@ -76,6 +76,23 @@ pub struct MissionRun {
     pub theta_ref: f64,
     pub psi_cmd: f64,
     pub cross_track: f64,
+}
+
+/// A [`MissionRun`] at one instant without its fixed parts ([`MissionRun::checkpoint`]).
+struct RunCheckpoint {
+    cl: LoopCheckpoint,
+    ticks: u64,
+    steps: u64,
+    sum_sq: f64,
+    cross_track_max: f64,
+    depth_error_max_after_60s: f64,
+    depth_window: DepthErrorWindow,
+    energy: f64,
+    time_to_complete: Option<f64>,
+    commands: Controls,
+    theta_ref: f64,
+    psi_cmd: f64,
+    cross_track: f64,
 }
 
 impl MissionRun {
@@ -177,6 +194,60 @@ impl MissionRun {
         Ok(())
     }
 
+    /// What [`MissionRun::advance`] changes, to undo it ([`MissionRun::restore`]).
+    fn checkpoint(&self) -> RunCheckpoint {
+        // Exhaustive: a field added to the run must be placed here or named as fixed.
+        let MissionRun {
+            cl,
+            vehicle: _,
+            t0: _,
+            ticks,
+            steps,
+            sum_sq,
+            cross_track_max,
+            depth_error_max_after_60s,
+            depth_window,
+            energy,
+            time_to_complete,
+            commands,
+            theta_ref,
+            psi_cmd,
+            cross_track,
+        } = self;
+        RunCheckpoint {
+            cl: cl.checkpoint(),
+            ticks: *ticks,
+            steps: *steps,
+            sum_sq: *sum_sq,
+            cross_track_max: *cross_track_max,
+            depth_error_max_after_60s: *depth_error_max_after_60s,
+            depth_window: depth_window.clone(),
+            energy: *energy,
+            time_to_complete: *time_to_complete,
+            commands: *commands,
+            theta_ref: *theta_ref,
+            psi_cmd: *psi_cmd,
+            cross_track: *cross_track,
+        }
+    }
+
+    /// Back to a [`RunCheckpoint`] of this run.
+    fn restore(&mut self, c: RunCheckpoint) {
+        self.cl.restore(c.cl);
+        self.ticks = c.ticks;
+        self.steps = c.steps;
+        self.sum_sq = c.sum_sq;
+        self.cross_track_max = c.cross_track_max;
+        self.depth_error_max_after_60s = c.depth_error_max_after_60s;
+        self.depth_window = c.depth_window;
+        self.energy = c.energy;
+        self.time_to_complete = c.time_to_complete;
+        self.commands = c.commands;
+        self.theta_ref = c.theta_ref;
+        self.psi_cmd = c.psi_cmd;
+        self.cross_track = c.cross_track;
+    }
+
     /// Checks a restored run: plant and autopilot state.
     pub fn validate(&self) -> Result<(), String> {
         self.cl.validate()
@@ -251,9 +322,13 @@ impl MissionModel {
     /// fmi2DoStep's work: advance by `h`; on an error the instance stays where it was.
     pub fn communication_step(&mut self, h: f64) -> Result<(), ModelError> {
         let r = self.run()?;
-        let mut next = r.clone();
-        next.advance(h)?;
-        *r = next;
+        // A checkpoint, not a clone of the run: the clone copied the vehicle, the plant and
+        // the autopilot's design model before every step (~1 k instructions of a 0.01 s step).
+        let before = r.checkpoint();
+        if let Err(e) = r.advance(h) {
+            r.restore(before);
+            return Err(e.into());
+        }
         Ok(())
     }
 }
@@ -412,6 +487,40 @@ fmi2::export_fmi2!(MissionModel);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The checkpoint a doStep rolls back to holds everything an advance changes: restored
+    /// after an advance over several control instants, the run equals a copy taken before,
+    /// and goes on exactly as the copy does.
+    #[test]
+    fn a_restored_checkpoint_is_the_run_before_the_advance() {
+        let mut m = MissionModel::with_defaults();
+        let run = m.run().unwrap();
+        run.advance(20.0).unwrap();
+        let copy = run.clone();
+        let before = run.checkpoint();
+        run.advance(3.37).unwrap();
+        assert_ne!(*run, copy);
+        run.restore(before);
+        assert_eq!(*run, copy);
+        let mut copy = copy;
+        run.advance(1.3).unwrap();
+        copy.advance(1.3).unwrap();
+        assert_eq!(*run, copy);
+        assert_eq!(
+            run.simulator().outputs().euler,
+            copy.simulator().outputs().euler
+        );
+    }
+
+    /// A step the run refuses leaves the instance where it was.
+    #[test]
+    fn a_refused_step_leaves_the_run_unchanged() {
+        let mut m = MissionModel::with_defaults();
+        m.communication_step(2.0).unwrap();
+        let copy = m.clone();
+        assert!(m.communication_step(1e12).is_err());
+        assert_eq!(m, copy);
+    }
 
     #[test]
     fn a_state_of_the_previous_format_is_refused() {

@@ -198,11 +198,19 @@ impl PlantModel {
         Ok(())
     }
 
-    /// Reports a clamped command once per kind; returns whether it warned now.
+    /// Reports a clamped command once per kind; returns whether it warned now. Inline, with
+    /// the clamping and the messages out of line: it runs before every step, and almost always
+    /// has nothing to check.
+    #[inline]
     fn report_clamps(&mut self, log: &Logger) -> bool {
         if (self.warned.fins && self.warned.rpm) || self.synced.clamps {
             return false;
         }
+        self.report_new_clamps(log)
+    }
+
+    #[inline(never)]
+    fn report_new_clamps(&mut self, log: &Logger) -> bool {
         self.synced.clamps = true;
         let (_, report): (Controls, ClampReport) =
             self.controls.clamped(&self.settings.plant.vehicle);
@@ -229,24 +237,40 @@ impl PlantModel {
     }
 
     /// Warns once when the depth passes depth_rating and once when the hull touches the
-    /// seabed (MODEL.md 12); returns whether it warned now.
+    /// seabed (MODEL.md 12); returns whether it warned now. Inline, with the messages out of
+    /// line: it runs after every step.
+    #[inline]
     fn report_depth(&mut self, log: &Logger) -> bool {
+        let Some(r) = self.running.as_ref() else {
+            return false;
+        };
+        let beyond = !self.warned_depth && r.sim.state()[2] > r.sim.plant().params().depth_rating;
+        let touching = !self.warned_seabed && r.sim.touches_seabed();
+        if beyond || touching {
+            self.warn_depth(log, beyond, touching)
+        } else {
+            false
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn warn_depth(&mut self, log: &Logger, beyond: bool, touching: bool) -> bool {
         let Some(r) = self.running.as_ref() else {
             return false;
         };
         let z = r.sim.state()[2];
         let p = r.sim.plant().params();
         let (rating, water_depth) = (p.depth_rating, p.water_depth);
-        let touching = r.sim.touches_seabed();
         let mut warned = false;
-        if z > rating && !self.warned_depth {
+        if beyond {
             log.warn(&format!(
                 "depth z = {z:.2} m beyond depth_rating {rating:.1} m (reported once)"
             ));
             self.warned_depth = true;
             warned = true;
         }
-        if touching && !self.warned_seabed {
+        if touching {
             log.warn(&format!(
                 "the hull touches the seabed at water_depth {water_depth:.2} m (z = {z:.3} m): it rests on the bottom (reported once)"
             ));
@@ -254,6 +278,13 @@ impl PlantModel {
             warned = true;
         }
         warned
+    }
+
+    /// [`PlantModel::apply_inputs`] for [`ReadsPlant::simulator`], which keeps only its
+    /// test inline.
+    #[inline(never)]
+    fn apply_inputs_out_of_line(&mut self) -> Result<(), ModelError> {
+        self.apply_inputs()
     }
 
     fn derivative_vector(&mut self) -> Result<State, ModelError> {
@@ -312,6 +343,18 @@ impl PlantModel {
             ))),
         }
     }
+}
+
+/// The error of a step that failed and was rolled back to `t` (s). Out of line: inlined, its
+/// formatting made every step save and restore more registers.
+#[cold]
+#[inline(never)]
+fn step_failed(e: auv_fmu::ModelError, t: f64) -> ModelError {
+    ModelError::error(format!(
+        "{e}: the instance stays at t = {t:.6} s, usable. A blow-up comes from \
+         parameters or inputs far outside the vehicle's range (see the ranges and \
+         sources on the documentation page): check them, or try a shorter h"
+    ))
 }
 
 impl Model for PlantModel {
@@ -431,11 +474,7 @@ impl Model for PlantModel {
         if let Err(e) = r.sim.advance(h) {
             // Roll back: the instance stays at the communication point, usable.
             r.sim.restore(before);
-            return Err(ModelError::error(format!(
-                "{e}: the instance stays at t = {t:.6} s, usable. A blow-up comes from \
-                 parameters or inputs far outside the vehicle's range (see the ranges and \
-                 sources on the documentation page): check them, or try a shorter h"
-            )));
+            return Err(step_failed(e, t));
         }
         let deep = self.report_depth(log);
         Ok(if warned || deep {
@@ -573,12 +612,18 @@ impl Model for PlantModel {
 }
 
 impl ReadsPlant for PlantModel {
+    #[inline]
     fn simulator(&mut self) -> Result<&Simulator, ModelError> {
-        // Every output read comes here: the usual case (built, inputs passed) in one test.
+        // Every output read comes here: the usual case (built, inputs passed) inline, the
+        // rest out of line.
         if !(self.synced.inputs && self.running.is_some()) {
-            self.apply_inputs()?;
+            self.apply_inputs_out_of_line()?;
         }
-        Ok(&self.running()?.sim)
+        match &self.running {
+            Some(r) => Ok(&r.sim),
+            // apply_inputs builds the vehicle or fails.
+            None => Err(ModelError::error("the vehicle is not built")),
+        }
     }
 }
 

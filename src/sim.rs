@@ -158,9 +158,7 @@ pub struct Checkpoint {
     grid_index: u64,
     current_speed: f64,
     /// The whole current model only when it draws noise (sigma > 0): its random stream moves.
-    /// Boxed: the checkpoint is taken before every FMU step, and inline the current (its
-    /// random generator) made it several times larger to build and move.
-    current: Option<Box<OceanCurrent>>,
+    current: Option<OceanCurrent>,
     dopri: Dopri5,
     shaft_energy: f64,
 }
@@ -191,14 +189,16 @@ impl Simulator {
         })
     }
 
-    /// The part of the simulator an [`Simulator::advance`] changes.
+    /// The part of the simulator an [`Simulator::advance`] changes. Inline: built in the
+    /// caller's frame, not returned through a copy (an FMU takes one before every step).
+    #[inline]
     pub fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
             state: self.state,
             t: self.t,
             grid_index: self.grid_index,
             current_speed: self.current.speed(),
-            current: (self.current.params().sigma > 0.0).then(|| Box::new(self.current.clone())),
+            current: (self.current.params().sigma > 0.0).then(|| self.current.clone()),
             dopri: self.dopri,
             shaft_energy: self.shaft_energy,
         }
@@ -210,7 +210,7 @@ impl Simulator {
         self.t = c.t;
         self.grid_index = c.grid_index;
         match c.current {
-            Some(current) => self.current = *current,
+            Some(current) => self.current = current,
             None => self.current.set_speed(c.current_speed),
         }
         self.dopri = c.dopri;

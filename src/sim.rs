@@ -331,7 +331,10 @@ impl Simulator {
         self.shaft_power_within_limits(state, &c)
     }
 
-    /// [`Simulator::shaft_power_at`] with the held commands already clamped.
+    /// [`Simulator::shaft_power_at`] with the held commands already clamped. Always inline:
+    /// it runs in every internal step, and the compiler's own choice flips with unrelated
+    /// edits to this module (out of line: ~25 instructions more per deep-water step).
+    #[inline(always)]
     fn shaft_power_within_limits(&self, state: &State, c: &Controls) -> f64 {
         let prop = if self.plant.clear_of_surface(state[2]) {
             1.0

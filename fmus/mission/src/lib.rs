@@ -221,7 +221,7 @@ impl MissionRun {
             sum_sq: *sum_sq,
             cross_track_max: *cross_track_max,
             depth_error_max_after_60s: *depth_error_max_after_60s,
-            depth_window: depth_window.clone(),
+            depth_window: *depth_window,
             energy: *energy,
             time_to_complete: *time_to_complete,
             commands: *commands,

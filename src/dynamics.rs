@@ -20,6 +20,9 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
+use regressor::{features, hydrostatic_columns, HydrostaticColumns, Regressor};
+
+mod regressor;
 
 /// Simulation state: position (m, NED), attitude quaternion (w, x, y, z), nu_r (m/s, rad/s).
 pub type State = SVector<f64, 13>;
@@ -116,23 +119,17 @@ pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
 #[serde(try_from = "VehicleParams", into = "VehicleParams")]
 pub struct Plant {
     params: VehicleParams,
-    /// M^-1, from an LU factorisation at construction: a derivative is then one 6x6 product.
+    /// M^-1, from an LU factorisation at construction.
     mass_inverse: Matrix6<f64>,
-    /// Whether M^-1 keeps the longitudinal (u, w, q) and lateral (v, p, r) motions apart:
-    /// every entry between the two is exactly 0, as with y_g = 0 (the paper's vehicle).
-    /// The product then skips the zero products (see [`Plant::solve`]).
-    decoupled: bool,
+    /// M^-1 times the coefficients of the force sums: a deep-water acceleration is the
+    /// features and one dense product.
+    regressor: Regressor,
     /// The hull's stations for the free surface (MODEL.md 12).
     hull: Hull,
     /// CB depth (m) below which nothing can be out of the water; -inf with the surface off.
     surface_clear_depth: f64,
     /// CB depth (m) above which the seabed cannot be touched; +inf without a seabed.
     seabed_clear_depth: f64,
-    /// The hydrostatic weights of the fully submerged hull, worked out once: every deep-water
-    /// derivative needs them and they depend on the parameters only.
-    deep_hydrostatics: Hydrostatics,
-    /// Izz - Iyy, Ixx - Izz, Iyy - Ixx, kg m^2 (the rigid-body moments' factors).
-    inertia_differences: [f64; 3],
 }
 
 /// Weight and buoyancy as the force sums use them: W - B (N) and the moment arms' weights
@@ -154,6 +151,11 @@ impl Hydrostatics {
             yw: p.y_g * w_n - cb[1] * b_n,
             zw: p.z_g * w_n - cb[2] * b_n,
         }
+    }
+
+    /// The fully submerged hull's: buoyancy B at the CB of the parameters.
+    fn deep(p: &VehicleParams) -> Hydrostatics {
+        Hydrostatics::of(p, p.B, [p.x_b, p.y_b, p.z_b])
     }
 }
 
@@ -233,23 +235,14 @@ impl Plant {
         } else {
             f64::INFINITY
         };
-        let deep_hydrostatics =
-            Hydrostatics::of(&params, params.B, [params.x_b, params.y_b, params.z_b]);
-        let inertia_differences = [
-            params.Izz - params.Iyy,
-            params.Ixx - params.Izz,
-            params.Iyy - params.Ixx,
-        ];
-        let decoupled = (0..6).all(|i| (0..6).all(|j| (i + j) % 2 == 0 || inverse[(i, j)] == 0.0));
+        let regressor = Regressor::new(&params, &inverse, &Hydrostatics::deep(&params));
         Ok(Plant {
             params,
             mass_inverse: inverse,
-            decoupled,
+            regressor,
             hull,
             surface_clear_depth,
             seabed_clear_depth,
-            deep_hydrostatics,
-            inertia_differences,
         })
     }
 
@@ -281,7 +274,7 @@ impl Plant {
         // Deep water: the constant factors fold away, so this is the model of MODEL.md 1-8
         // operation for operation.
         let act = self.actuators(c, [1.0; 4], 1.0);
-        self.acceleration_core(nu_r, down, &act, &self.deep_hydrostatics)
+        self.acceleration_core(nu_r, down, &act, self.regressor.deep_hydrostatics())
     }
 
     /// [`Plant::acceleration_unclamped`] with the vehicle partly out of the water
@@ -302,7 +295,8 @@ impl Plant {
         ];
         let b_n = p.B * wet.volume_fraction;
         let act = self.actuators(c, wet.fins, wet.propeller);
-        self.acceleration_core(nu_r, down, &act, &Hydrostatics::of(p, b_n, cb))
+        let hs = hydrostatic_columns(&self.mass_inverse, &Hydrostatics::of(p, b_n, cb));
+        self.acceleration_core(nu_r, down, &act, &hs)
     }
 
     /// The commands' motion-independent share of the force sums with the fin immersions
@@ -342,13 +336,41 @@ impl Plant {
         }
     }
 
-    /// The force sums with the commands' share `act` and the hydrostatic weights `hs`.
+    /// The accelerations for the commands' share `act` and the hydrostatic columns `hs`: the
+    /// force sums of [`Plant::acceleration_reference`] in regressor form.
+    #[inline(always)]
+    fn acceleration_core(
+        &self,
+        nu_r: &Vector6<f64>,
+        down: &Vector3<f64>,
+        act: &Actuators,
+        hs: &HydrostaticColumns,
+    ) -> Vector6<f64> {
+        let (x_prop, k_prop) = self.propeller_share(act, nu_r[0]);
+        let phi = features(nu_r, act, x_prop, k_prop);
+        self.regressor.apply(&phi, down, hs)
+    }
+
+    /// Thrust (N) and torque (N m) of the propeller at surge speed `u` (m/s), immersed.
+    #[inline(always)]
+    fn propeller_share(&self, act: &Actuators, u: f64) -> (f64, f64) {
+        match act.fixed_prop {
+            Some(fixed) => fixed,
+            None => {
+                let (x_prop, k_prop) = self.propeller(act.n_rpm, u);
+                (x_prop * act.prop, k_prop * act.prop)
+            }
+        }
+    }
+
+    /// The force sums with the commands' share `act` and the hydrostatic weights `hs`, term
+    /// by term as the paper writes them, then M^-1: the tests' oracle for the regressor form.
     ///
     /// Named as in Fossen's book: relative velocities u, v, w and rates p, q, r (`par` the
     /// parameter set), the generalised forces X, Y, Z (N) and moments K, M, N (N m).
-    #[inline(always)]
+    #[cfg(test)]
     #[allow(non_snake_case)]
-    fn acceleration_core(
+    fn acceleration_reference(
         &self,
         nu_r: &Vector6<f64>,
         down: &Vector3<f64>,
@@ -360,13 +382,7 @@ impl Plant {
         let m = par.m;
         let (x_g, y_g, z_g) = (par.x_g, par.y_g, par.z_g);
 
-        let (x_prop, k_prop) = match act.fixed_prop {
-            Some(fixed) => fixed,
-            None => {
-                let (x_prop, k_prop) = self.propeller(act.n_rpm, u);
-                (x_prop * act.prop, k_prop * act.prop)
-            }
-        };
+        let (x_prop, k_prop) = self.propeller_share(act, u);
 
         let uu = u * u.abs();
         let (delta_s, delta_r, delta_roll) = (act.delta_s, act.delta_r, act.delta_roll);
@@ -434,7 +450,7 @@ impl Plant {
 
         // Rigid-body velocity terms of MODEL.md 4 (standard Newton-Euler form; the paper's
         // eq. e6dof1 X line has typos), with the acceleration terms in the mass matrix.
-        let [izz_iyy, ixx_izz, iyy_ixx] = self.inertia_differences;
+        let (izz_iyy, ixx_izz, iyy_ixx) = (par.Izz - par.Iyy, par.Ixx - par.Izz, par.Iyy - par.Ixx);
         let rb = Vector6::new(
             m * (-v * r + w * q - x_g * (q * q + r * r) + y_g * p * q + z_g * p * r),
             m * (-w * p + u * r - y_g * (r * r + p * p) + z_g * q * r + x_g * q * p),
@@ -443,31 +459,7 @@ impl Plant {
             ixx_izz * r * p + m * (z_g * (-v * r + w * q) - x_g * (-u * q + v * p)),
             iyy_ixx * p * q + m * (x_g * (-w * p + u * r) - y_g * (-v * r + w * q)),
         );
-        self.solve(&(Vector6::new(X, Y, Z, K, M, N) - rb))
-    }
-
-    /// M^-1 f. Decoupled, each row adds its three non-zero products in the order the full
-    /// product adds them (column by column): a product with an exact 0 of M^-1 is +-0 for a
-    /// finite f, and adding +-0 leaves a non-zero sum's bits as they were, so the result is
-    /// the full product's (up to the sign of an acceleration that is exactly 0) at half the
-    /// multiplications.
-    #[inline(always)]
-    fn solve(&self, f: &Vector6<f64>) -> Vector6<f64> {
-        if !self.decoupled {
-            return self.mass_inverse * f;
-        }
-        let m = &self.mass_inverse;
-        let row = |i: usize, j: usize| {
-            m[(i, j)] * f[j] + m[(i, j + 2)] * f[j + 2] + m[(i, j + 4)] * f[j + 4]
-        };
-        Vector6::new(
-            row(0, 0),
-            row(1, 1),
-            row(2, 0),
-            row(3, 1),
-            row(4, 0),
-            row(5, 1),
-        )
+        self.mass_inverse * (Vector6::new(X, Y, Z, K, M, N) - rb)
     }
 
     /// Propeller thrust along body x (N, as the hull feels it) and torque on the vehicle about
@@ -542,7 +534,7 @@ impl Plant {
         held: &HeldCommands,
     ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
-            return self.acceleration_core(nu_r, down, &held.deep, &self.deep_hydrostatics);
+            return self.acceleration_core(nu_r, down, &held.deep, self.regressor.deep_hydrostatics());
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
@@ -719,33 +711,164 @@ impl From<Plant> for VehicleParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::profile;
 
-    /// The decoupled product gives the full 6x6 product's bits, for forces of mixed signs
-    /// and sizes; with y_g != 0 the plant is coupled and uses the full product.
-    #[test]
-    fn decoupled_solve_is_the_full_product_bit_for_bit() {
-        let plant = Plant::new(VehicleParams::default()).unwrap();
-        assert!(plant.decoupled, "the paper's vehicle (y_g = 0)");
-        let mut f = Vector6::new(12.5, -3.25e-3, 7.0e2, -0.125, 4.4, -9.9e-7);
-        for k in 0..200 {
-            let full = plant.mass_inverse * f;
-            let split = plant.solve(&f);
-            for i in 0..6 {
-                assert_eq!(split[i].to_bits(), full[i].to_bits(), "f {f:?}, row {i}");
-            }
-            // Irrational-ish factors walk f through many magnitudes and both signs.
-            f = Vector6::from_fn(|i, _| {
-                f[(i + 1) % 6] * -1.37 + (f64::from(k) * 0.71 + i as f64).sin()
-            });
+    /// A small deterministic generator (xorshift64*), uniform in [lo, hi).
+    struct Rng(u64);
+
+    impl Rng {
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+            lo + (hi - lo) * (bits as f64 / (1u64 << 53) as f64)
         }
-        let coupled = Plant::new(VehicleParams {
-            y_g: 0.01,
-            ..VehicleParams::default()
-        })
-        .unwrap();
-        assert!(
-            !coupled.decoupled,
-            "y_g couples sway and roll with surge and pitch"
+    }
+
+    /// The plants the comparison covers: the paper's (decoupled, n-only propeller), remus100
+    /// (open-water propeller, fin pair mean, fin roll damping K_up) and a coupled vehicle
+    /// (y_g, y_b != 0) with both of remus100's choices.
+    fn plants() -> Vec<Plant> {
+        let remus = profile::named("remus100").unwrap();
+        let coupled = VehicleParams {
+            y_g: 0.004,
+            y_b: -0.002,
+            ..remus.clone()
+        };
+        [VehicleParams::default(), remus, coupled]
+            .into_iter()
+            .map(|p| Plant::new(p).unwrap())
+            .collect()
+    }
+
+    /// Motion, attitude, commands and immersion of one random sample: surge both ways,
+    /// commands of both signs up to past the limits (the smooth model is unclamped), and
+    /// half of the samples partly out of the water.
+    fn sample(rng: &mut Rng) -> (Vector6<f64>, Vector3<f64>, Controls, Immersion) {
+        let nu = Vector6::from_fn(|i, _| {
+            if i == 0 {
+                rng.uniform(-3.0, 3.0)
+            } else {
+                rng.uniform(-1.0, 1.0)
+            }
+        });
+        let (phi, theta) = (rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5));
+        let down = Vector3::new(
+            -theta.sin(),
+            theta.cos() * phi.sin(),
+            theta.cos() * phi.cos(),
         );
+        let fin = 0.4;
+        let c = Controls {
+            n_rpm: rng.uniform(-2200.0, 2200.0),
+            delta_s1: rng.uniform(-fin, fin),
+            delta_s2: rng.uniform(-fin, fin),
+            delta_r1: rng.uniform(-fin, fin),
+            delta_r2: rng.uniform(-fin, fin),
+        };
+        let wet = if rng.uniform(0.0, 1.0) < 0.5 {
+            Immersion::FULL
+        } else {
+            Immersion {
+                volume_fraction: rng.uniform(0.0, 1.0),
+                cb_shift_m: Vector3::from_fn(|_, _| rng.uniform(-0.05, 0.05)),
+                fins: [(); 4].map(|_| rng.uniform(0.0, 1.0)),
+                propeller: rng.uniform(0.0, 1.0),
+            }
+        };
+        (nu, down, c, wet)
+    }
+
+    /// The largest difference between the regressor form of `plant` (with the regressor
+    /// `regressor` in place of its own) and the term-by-term reference over `n` samples,
+    /// relative to the largest term of the sample's sum (the scale of its rounding).
+    fn worst_relative_difference(plant: &Plant, regressor: &Regressor, n: usize) -> f64 {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let p = plant.params();
+        let mut worst: f64 = 0.0;
+        for _ in 0..n {
+            let (nu, down, c, wet) = sample(&mut rng);
+            let cb = [
+                p.x_b + wet.cb_shift_m[0],
+                p.y_b + wet.cb_shift_m[1],
+                p.z_b + wet.cb_shift_m[2],
+            ];
+            let hs = Hydrostatics::of(p, p.B * wet.volume_fraction, cb);
+            let act = plant.actuators(&c, wet.fins, wet.propeller);
+            let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
+            let columns = hydrostatic_columns(&plant.mass_inverse, &hs);
+            let (x_prop, k_prop) = plant.propeller_share(&act, nu[0]);
+            let phi = features(&nu, &act, x_prop, k_prop);
+            let ours = regressor.apply(&phi, &down, &columns);
+            let terms = phi.iter().chain(down.iter());
+            let scale = plant
+                .regressor
+                .columns(&columns)
+                .zip(terms)
+                .flat_map(|(col, f)| col.map(|a| (a * f).abs()))
+                .fold(0.0, f64::max);
+            worst = worst.max((ours - reference).amax() / scale);
+        }
+        worst
+    }
+
+    #[test]
+    fn regressor_form_is_the_term_by_term_sums() {
+        for plant in plants() {
+            let worst = worst_relative_difference(&plant, &plant.regressor, 2000);
+            assert!(worst < 1e-12, "{worst:e} for {:?}", plant.params());
+        }
+    }
+
+    /// Each non-zero entry of the coefficient table matters: with it dropped, the comparison
+    /// above fails on the plant where it is non-zero (so the test can fail on every term).
+    #[test]
+    fn dropping_any_term_of_the_table_is_caught() {
+        for plant in plants() {
+            let p = plant.params();
+            let table = regressor::coefficients(p);
+            for (k, row) in table.iter().enumerate() {
+                for (j, &c) in row.iter().enumerate() {
+                    if c == 0.0 {
+                        continue;
+                    }
+                    let mut dropped = table;
+                    dropped[k][j] = 0.0;
+                    let mutant =
+                        Regressor::from_table(&dropped, &plant.mass_inverse, &Hydrostatics::deep(p));
+                    let worst = worst_relative_difference(&plant, &mutant, 200);
+                    assert!(worst > 1e-6, "feature {k}, axis {j}: {worst:e}");
+                }
+            }
+        }
+    }
+
+    /// The production paths (deep, immersed, Euler) are the regressor form.
+    #[test]
+    fn every_acceleration_goes_through_the_regressor() {
+        let plant = &plants()[1];
+        let mut rng = Rng(7);
+        for _ in 0..100 {
+            let (nu, down, c, wet) = sample(&mut rng);
+            let act = plant.actuators(&c, [1.0; 4], 1.0);
+            let deep = plant.acceleration_unclamped(&nu, &down, &c);
+            let hs = Hydrostatics::deep(plant.params());
+            let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
+            assert!((deep - reference).amax() <= 1e-9 * reference.amax().max(1.0));
+            let immersed = plant.acceleration_immersed(&nu, &down, &c, &wet);
+            let hs = Hydrostatics::of(
+                plant.params(),
+                plant.params().B * wet.volume_fraction,
+                [
+                    plant.params().x_b + wet.cb_shift_m[0],
+                    plant.params().y_b + wet.cb_shift_m[1],
+                    plant.params().z_b + wet.cb_shift_m[2],
+                ],
+            );
+            let act = plant.actuators(&c, wet.fins, wet.propeller);
+            let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
+            assert!((immersed - reference).amax() <= 1e-9 * reference.amax().max(1.0));
+        }
     }
 }

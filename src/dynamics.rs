@@ -534,7 +534,12 @@ impl Plant {
         held: &HeldCommands,
     ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
-            return self.acceleration_core(nu_r, down, &held.deep, self.regressor.deep_hydrostatics());
+            return self.acceleration_core(
+                nu_r,
+                down,
+                &held.deep,
+                self.regressor.deep_hydrostatics(),
+            );
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
@@ -835,8 +840,11 @@ mod tests {
                     }
                     let mut dropped = table;
                     dropped[k][j] = 0.0;
-                    let mutant =
-                        Regressor::from_table(&dropped, &plant.mass_inverse, &Hydrostatics::deep(p));
+                    let mutant = Regressor::from_table(
+                        &dropped,
+                        &plant.mass_inverse,
+                        &Hydrostatics::deep(p),
+                    );
                     let worst = worst_relative_difference(&plant, &mutant, 200);
                     assert!(worst > 1e-6, "feature {k}, axis {j}: {worst:e}");
                 }

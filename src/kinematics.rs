@@ -61,9 +61,27 @@ pub fn euler_from_quaternion(q: &Vector4<f64>) -> (f64, f64, f64) {
     unit(q).euler_angles()
 }
 
-/// Rotation body -> NED of a quaternion (w, x, y, z), normalised first.
+/// Rotation body -> NED of a quaternion (w, x, y, z) of any non-zero norm: the rotation of
+/// q / |q|, as R = I + s [..] with s = 2 / |q|^2. Normalising first would cost a square root
+/// and four divisions in every derivative; this costs one division.
 pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
-    unit(q).to_rotation_matrix().into_inner()
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let s = 2.0 / q.norm_squared();
+    let (xs, ys, zs) = (x * s, y * s, z * s);
+    let (wx, wy, wz) = (w * xs, w * ys, w * zs);
+    let (xx, xy, xz) = (x * xs, x * ys, x * zs);
+    let (yy, yz, zz) = (y * ys, y * zs, z * zs);
+    Matrix3::new(
+        1.0 - (yy + zz),
+        xy - wz,
+        xz + wy,
+        xy + wz,
+        1.0 - (xx + zz),
+        yz - wx,
+        xz - wy,
+        yz + wx,
+        1.0 - (xx + yy),
+    )
 }
 
 fn unit(q: &Vector4<f64>) -> UnitQuaternion<f64> {

@@ -19,10 +19,10 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1.0)
 }
 
-fn assert_all_close(name: &str, ours: &[f64], before: &[f64]) {
+fn assert_all_close(name: &str, ours: &[f64], before: &[f64], tol: f64) {
     assert_eq!(ours.len(), before.len());
     for (i, (a, b)) in ours.iter().zip(before).enumerate() {
-        assert!(close(*a, *b, 1e-12), "{name}[{i}]: {a:?} now, {b:?} before");
+        assert!(close(*a, *b, tol), "{name}[{i}]: {a:?} now, {b:?} before");
     }
 }
 
@@ -35,7 +35,19 @@ fn run(plant: &Plant, t: &Trim, c: Controls, secs: f64) -> Vec<f64> {
 
 /// Deep-water results of main 6ad7542 (before the profile parameters existed), printed with
 /// `{:?}` by the same calls: the trim, a 30 s 5 deg rudder step, a 10 s mixed stern/astern
-/// run and the first 120 s of the lawnmower. The defaults must reproduce them to 1e-12.
+/// run and the first 120 s of the lawnmower. The defaults must reproduce them to 1e-12
+/// (relative to max(|x|, 1)), the lawnmower's to 1e-9.
+///
+/// Why 1e-9 there: the regressor form of the derivative (issue 13) rounds differently from
+/// the term-by-term sums these numbers came from. Measured (session 6), as max |a - b| /
+/// max(|b|, 1): the regressor form moved the lawnmower's three numbers by at most 6.5e-11
+/// (cross-track RMSE), and main's own code with every derivative multiplied by (1 + 2^-52)
+/// moved them by 8.8e-11: the closed loop amplifies any rounding to ~1e-10, so that is the
+/// noise floor, not an error (RK4 at h = 0.005 instead of 0.01: 3.8e-12 there, 2.3e-6 in the
+/// open-loop runs). The open-loop runs and the trim moved by at most 1.1e-15 and keep 1e-12.
+/// A change of one
+/// parameter by a relative 1e-6 (X_uu) moves the lawnmower by 3.9e-7 and the open-loop runs
+/// by 3.4e-6: orders above both tolerances, so the test still guards the defaults.
 #[test]
 fn paper_profile_is_unchanged() {
     let p = common::default_plant();
@@ -54,6 +66,7 @@ fn paper_profile_is_unchanged() {
             -0.02208413769783458,
             -0.0010498028192279308,
         ],
+        1e-12,
     );
     let mut c = t.controls();
     c.delta_r1 += 5f64.to_radians();
@@ -76,6 +89,7 @@ fn paper_profile_is_unchanged() {
             0.10392894583050323,
             -0.46782845305493376,
         ],
+        1e-12,
     );
     let mut c = t.controls();
     c.delta_s1 += 3f64.to_radians();
@@ -99,6 +113,7 @@ fn paper_profile_is_unchanged() {
             -0.15745651816228193,
             0.14385657849726996,
         ],
+        1e-12,
     );
     let cfg = MissionConfig {
         max_time: 120.0,
@@ -109,6 +124,7 @@ fn paper_profile_is_unchanged() {
         "lawnmower 120 s",
         &[s.cross_track_rmse, s.energy, s.depth_error_max_after_60s],
         &[0.008265788662745351, 1706.551170923277, 0.01078498161523811],
+        1e-9,
     );
 }
 

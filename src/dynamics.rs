@@ -820,7 +820,13 @@ mod tests {
 
     #[test]
     fn regressor_form_is_the_term_by_term_sums() {
-        for plant in plants() {
+        let plants = plants();
+        assert!(plants[0].regressor.decoupled() && plants[1].regressor.decoupled());
+        assert!(
+            !plants[2].regressor.decoupled(),
+            "y_g, y_b couple the motions"
+        );
+        for plant in plants {
             let worst = worst_relative_difference(&plant, &plant.regressor, 2000);
             assert!(worst < 1e-12, "{worst:e} for {:?}", plant.params());
         }

@@ -25,6 +25,43 @@ pub(super) struct Regressor {
     motion: Columns,
     /// The hydrostatic columns of the fully submerged hull.
     deep_hydrostatics: HydrostaticColumns,
+    /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
+    /// longitudinal feature drives a lateral acceleration or the other way round.
+    couples: Option<Couples>,
+}
+
+/// The number of motion features (the first of [`features`]) that drive only u', w', q' when
+/// the plant is decoupled (y_g = y_b = 0, the paper's vehicle: M^-1 and C keep surge, heave
+/// and pitch apart from sway, roll and yaw); the others drive only v', p', r'.
+const LONGITUDINAL: usize = 14;
+const LATERAL: usize = MOTION_FEATURES - LONGITUDINAL;
+
+/// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
+/// l and one lateral feature t per entry: [A_ul, A_wl, A_vt, A_pt, A_ql, A_rt] (the last two
+/// entries without a lateral partner have t's half 0). The product then takes 3 SSE2 pairs
+/// per two features instead of per feature, skipping the exact zeros; a product with an
+/// exact 0 adds +-0, so the sums are the dense product's but for the order of addition.
+#[derive(Debug, Clone, PartialEq)]
+#[repr(C, align(16))]
+struct Couples([[f64; 6]; LONGITUDINAL]);
+
+impl Couples {
+    fn of(a: &[[f64; 6]; MOTION_FEATURES]) -> Option<Couples> {
+        let only = |columns: &[[f64; 6]], zero_rows: [usize; 3]| {
+            columns
+                .iter()
+                .all(|col| zero_rows.iter().all(|&i| col[i] == 0.0))
+        };
+        let (longitudinal, lateral) = a.split_at(LONGITUDINAL);
+        if !(only(longitudinal, [1, 3, 5]) && only(lateral, [0, 2, 4])) {
+            return None;
+        }
+        Some(Couples(std::array::from_fn(|c| {
+            let l = &longitudinal[c];
+            let t = lateral.get(c).copied().unwrap_or([0.0; 6]);
+            [l[0], l[2], t[1], t[3], l[4], t[5]]
+        })))
+    }
 }
 
 /// The columns of A, 16-byte aligned so that SSE2 multiplies take them from memory in pairs.
@@ -48,40 +85,25 @@ pub(super) fn coefficients(par: &VehicleParams) -> [[f64; 6]; MOTION_FEATURES] {
     let p = par;
     [
         //  X                    Y                    Z                    K                 M                      N
+        // Longitudinal features: with y_g = y_b = 0 they drive X, Z, M only.
         // u|u|
         [p.X_uu,                0.0,                 0.0,                 0.0,              0.0,                   0.0],
-        // v|v|
-        [0.0,                   p.Y_vv,              0.0,                 0.0,              0.0,                   p.N_vv],
         // w|w|
         [0.0,                   0.0,                 p.Z_ww,              0.0,              p.M_ww,                0.0],
-        // p|p|
-        [0.0,                   0.0,                 0.0,                 p.K_pp,           0.0,                   0.0],
         // q|q|
         [0.0,                   0.0,                 p.Z_qq,              0.0,              p.M_qq,                0.0],
-        // r|r|
-        [0.0,                   p.Y_rr,              0.0,                 0.0,              0.0,                   p.N_rr],
-        // u v
-        [0.0,                   p.Y_uv,              0.0,                 0.0,              0.0,                   p.N_uv],
         // u w
         [0.0,                   0.0,                 p.Z_uw,              0.0,              p.M_uw,                0.0],
         // u q
         [0.0,                   0.0,                 p.Z_uq + m,          m * y_g,          p.M_uq - m * x_g,      0.0],
-        // u r
-        [0.0,                   p.Y_ur - m,          0.0,                 m * z_g,          0.0,                   p.N_ur - m * x_g],
         // v p
         [0.0,                   0.0,                 p.Z_vp - m,          -m * y_g,         p.M_vp + m * x_g,      0.0],
         // v r
         [p.X_vr + m,            0.0,                 0.0,                 0.0,              m * z_g,               -m * y_g],
-        // w p
-        [0.0,                   p.Y_wp + m,          0.0,                 -m * z_g,         0.0,                   p.N_wp + m * x_g],
         // w q
         [p.X_wq - m,            0.0,                 0.0,                 0.0,              -m * z_g,              m * y_g],
-        // p q
-        [-m * y_g,              p.Y_pq - m * x_g,    0.0,                 0.0,              0.0,                   p.N_pq - iyy_ixx],
         // p r
         [-m * z_g,              0.0,                 p.Z_rp - m * x_g,    0.0,              p.M_rp - ixx_izz,      0.0],
-        // q r
-        [0.0,                   -m * z_g,            -m * y_g,            -izz_iyy,         0.0,                   0.0],
         // p^2
         [0.0,                   m * y_g,             m * z_g,             0.0,              0.0,                   0.0],
         // q^2
@@ -90,6 +112,25 @@ pub(super) fn coefficients(par: &VehicleParams) -> [[f64; 6]; MOTION_FEATURES] {
         [p.X_rr + m * x_g,      m * y_g,             0.0,                 0.0,              0.0,                   0.0],
         // u|u| delta_s (fins: lift ~ u_r|u_r|, MODEL.md 6)
         [0.0,                   0.0,                 p.Z_uuds,            0.0,              p.M_uuds,              0.0],
+        // propeller thrust X_prop (N)
+        [1.0,                   0.0,                 0.0,                 0.0,              0.0,                   0.0],
+        // Lateral features: with y_g = y_b = 0 they drive Y, K, N only.
+        // v|v|
+        [0.0,                   p.Y_vv,              0.0,                 0.0,              0.0,                   p.N_vv],
+        // p|p|
+        [0.0,                   0.0,                 0.0,                 p.K_pp,           0.0,                   0.0],
+        // r|r|
+        [0.0,                   p.Y_rr,              0.0,                 0.0,              0.0,                   p.N_rr],
+        // u v
+        [0.0,                   p.Y_uv,              0.0,                 0.0,              0.0,                   p.N_uv],
+        // u r
+        [0.0,                   p.Y_ur - m,          0.0,                 m * z_g,          0.0,                   p.N_ur - m * x_g],
+        // w p
+        [0.0,                   p.Y_wp + m,          0.0,                 -m * z_g,         0.0,                   p.N_wp + m * x_g],
+        // p q
+        [-m * y_g,              p.Y_pq - m * x_g,    0.0,                 0.0,              0.0,                   p.N_pq - iyy_ixx],
+        // q r
+        [0.0,                   -m * z_g,            -m * y_g,            -izz_iyy,         0.0,                   0.0],
         // u|u| delta_r
         [0.0,                   p.Y_uudr,            0.0,                 0.0,              0.0,                   p.N_uudr],
         // u|u| delta_roll
@@ -97,8 +138,6 @@ pub(super) fn coefficients(par: &VehicleParams) -> [[f64; 6]; MOTION_FEATURES] {
         // u p fin_wet: fin roll damping K_up u_r p, lost with the fins' mean immersion
         // (MODEL.md 12; K_up is 0 in the paper)
         [0.0,                   0.0,                 0.0,                 p.K_up,           0.0,                   0.0],
-        // propeller thrust X_prop (N)
-        [1.0,                   0.0,                 0.0,                 0.0,              0.0,                   0.0],
         // propeller torque K_prop (N m)
         [0.0,                   0.0,                 0.0,                 1.0,              0.0,                   0.0],
     ]
@@ -141,14 +180,22 @@ impl Regressor {
         m_inv: &Matrix6<f64>,
         deep: &Hydrostatics,
     ) -> Self {
+        let motion = times_inverse(m_inv, table);
         Regressor {
-            motion: Columns(times_inverse(m_inv, table)),
+            couples: Couples::of(&motion),
+            motion: Columns(motion),
             deep_hydrostatics: hydrostatic_columns(m_inv, deep),
         }
     }
 
     pub(super) fn deep_hydrostatics(&self) -> &HydrostaticColumns {
         &self.deep_hydrostatics
+    }
+
+    /// Whether the product takes the decoupled path.
+    #[cfg(test)]
+    pub(super) fn decoupled(&self) -> bool {
+        self.couples.is_some()
     }
 
     /// The columns of A, motion features first, for the tests.
@@ -168,6 +215,9 @@ impl Regressor {
         down: &Vector3<f64>,
         hs: &HydrostaticColumns,
     ) -> Vector6<f64> {
+        if let Some(couples) = &self.couples {
+            return apply_decoupled(couples, phi, down, hs);
+        }
         // Three independent partial sums: one chain of 29 dependent additions would set the
         // latency of every RK4 stage. The hydrostatic terms start the chains.
         let m = &self.motion.0;
@@ -183,6 +233,36 @@ impl Regressor {
         add_scaled(&mut b, &m[MOTION_FEATURES - 1], phi[MOTION_FEATURES - 1]);
         Vector6::from_fn(|i, _| (a[i] + b[i]) + c[i])
     }
+}
+
+/// [`Regressor::apply`] for a decoupled plant: accumulators for (u', w'), (v', p') and
+/// (q', r'), started with the hydrostatic terms.
+#[inline(always)]
+fn apply_decoupled(
+    couples: &Couples,
+    phi: &[f64; MOTION_FEATURES],
+    down: &Vector3<f64>,
+    hs: &HydrostaticColumns,
+) -> Vector6<f64> {
+    let mut h = scaled(&hs[0], down[0]);
+    add_scaled(&mut h, &hs[1], down[1]);
+    add_scaled(&mut h, &hs[2], down[2]);
+    let (mut uw, mut vp, mut qr) = ([h[0], h[2]], [h[1], h[3]], [h[4], h[5]]);
+    let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
+    for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {
+        uw[0] += col[0] * fl;
+        uw[1] += col[1] * fl;
+        vp[0] += col[2] * ft;
+        vp[1] += col[3] * ft;
+        qr[0] += col[4] * fl;
+        qr[1] += col[5] * ft;
+    }
+    for (col, &fl) in couples.0[LATERAL..].iter().zip(&longitudinal[LATERAL..]) {
+        uw[0] += col[0] * fl;
+        uw[1] += col[1] * fl;
+        qr[0] += col[4] * fl;
+    }
+    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
 }
 
 #[inline(always)]
@@ -211,30 +291,30 @@ pub(super) fn features(
     let uu = u * u.abs();
     [
         uu,
-        v * v.abs(),
         w * w.abs(),
-        p * p.abs(),
         q * q.abs(),
-        r * r.abs(),
-        u * v,
         u * w,
         u * q,
-        u * r,
         v * p,
         v * r,
-        w * p,
         w * q,
-        p * q,
         p * r,
-        q * r,
         p * p,
         q * q,
         r * r,
         uu * act.delta_s,
+        x_prop,
+        v * v.abs(),
+        p * p.abs(),
+        r * r.abs(),
+        u * v,
+        u * r,
+        w * p,
+        p * q,
+        q * r,
         uu * act.delta_r,
         uu * act.delta_roll,
         u * p * act.fin_wet,
-        x_prop,
         k_prop,
     ]
 }

@@ -40,14 +40,14 @@ fn run(plant: &Plant, t: &Trim, c: Controls, secs: f64) -> Vec<f64> {
 ///
 /// Why 1e-9 there: the regressor form of the derivative (issue 13) rounds differently from
 /// the term-by-term sums these numbers came from. Measured (session 6), as max |a - b| /
-/// max(|b|, 1): the regressor form moved the lawnmower's three numbers by at most 6.5e-11
+/// max(|b|, 1): the regressor form moved the lawnmower's three numbers by at most 2.9e-11
 /// (cross-track RMSE), and main's own code with every derivative multiplied by (1 + 2^-52)
 /// moved them by 8.8e-11: the closed loop amplifies any rounding to ~1e-10, so that is the
 /// noise floor, not an error (RK4 at h = 0.005 instead of 0.01: 3.8e-12 there, 2.3e-6 in the
-/// open-loop runs). The open-loop runs and the trim moved by at most 1.1e-15 and keep 1e-12.
-/// A change of one
-/// parameter by a relative 1e-6 (X_uu) moves the lawnmower by 3.9e-7 and the open-loop runs
-/// by 3.4e-6: orders above both tolerances, so the test still guards the defaults.
+/// open-loop runs). The open-loop runs and the trim moved by at most 8.3e-16 (noise floor
+/// 2.5e-15) and keep 1e-12. A change of one parameter by a relative 1e-6 (X_uu) moves the
+/// lawnmower by 3.9e-7 and the open-loop runs by 3.4e-6: orders above both tolerances, so
+/// the test still guards the defaults.
 #[test]
 fn paper_profile_is_unchanged() {
     let p = common::default_plant();

@@ -253,8 +253,13 @@ fn smc_spread_over_the_variations_is_no_larger_than_the_conventional() {
         );
         spread.push(max - min);
     }
+    // The two spreads agree to ~1e-15 m (the controllers differ in depth, the cross-track
+    // RMSE is the lateral loop's), so rounding decides a plain <=: the regressor form of the
+    // derivative (issue 13) made SMC's 4e-16 m larger. 1e-9 m is ten times the rounding noise
+    // of one run's RMSE (main with every derivative times 1 + 2^-52 moved the 120 s
+    // lawnmower's by 6e-11 m) and 2e-6 of the spread itself (2.06e-3 m).
     assert!(
-        spread[1] <= spread[0],
+        spread[1] <= spread[0] + 1e-9,
         "SMC spread {} > conventional {}",
         spread[1],
         spread[0]

@@ -20,7 +20,7 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{features, hydrostatic_columns, HydrostaticColumns, Regressor};
+use regressor::{features, hydrostatic_acceleration, Regressor};
 
 mod regressor;
 
@@ -274,7 +274,8 @@ impl Plant {
         // Deep water: the constant factors fold away, so this is the model of MODEL.md 1-8
         // operation for operation.
         let act = self.actuators(c, [1.0; 4], 1.0);
-        self.acceleration_core(nu_r, down, &act, self.regressor.deep_hydrostatics())
+        let h = self.regressor.deep_hydrostatic_acceleration(down);
+        self.acceleration_core(nu_r, &act, &h)
     }
 
     /// [`Plant::acceleration_unclamped`] with the vehicle partly out of the water
@@ -295,8 +296,8 @@ impl Plant {
         ];
         let b_n = p.B * wet.volume_fraction;
         let act = self.actuators(c, wet.fins, wet.propeller);
-        let hs = hydrostatic_columns(&self.mass_inverse, &Hydrostatics::of(p, b_n, cb));
-        self.acceleration_core(nu_r, down, &act, &hs)
+        let h = hydrostatic_acceleration(&self.mass_inverse, &Hydrostatics::of(p, b_n, cb), down);
+        self.acceleration_core(nu_r, &act, &h)
     }
 
     /// The commands' motion-independent share of the force sums with the fin immersions
@@ -336,19 +337,18 @@ impl Plant {
         }
     }
 
-    /// The accelerations for the commands' share `act` and the hydrostatic columns `hs`: the
-    /// force sums of [`Plant::acceleration_reference`] in regressor form.
+    /// The accelerations for the commands' share `act` and the hydrostatic accelerations `h`
+    /// (M^-1 tau_hs): the force sums of [`Plant::acceleration_reference`] in regressor form.
     #[inline(always)]
     fn acceleration_core(
         &self,
         nu_r: &Vector6<f64>,
-        down: &Vector3<f64>,
         act: &Actuators,
-        hs: &HydrostaticColumns,
+        h: &[f64; 6],
     ) -> Vector6<f64> {
         let (x_prop, k_prop) = self.propeller_share(act, nu_r[0]);
         let phi = features(nu_r, act, x_prop, k_prop);
-        self.regressor.apply(&phi, down, hs)
+        self.regressor.apply(&phi, h)
     }
 
     /// Thrust (N) and torque (N m) of the propeller at surge speed `u` (m/s), immersed.
@@ -534,12 +534,8 @@ impl Plant {
         held: &HeldCommands,
     ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
-            return self.acceleration_core(
-                nu_r,
-                down,
-                &held.deep,
-                self.regressor.deep_hydrostatics(),
-            );
+            let h = self.regressor.deep_hydrostatic_acceleration(down);
+            return self.acceleration_core(nu_r, &held.deep, &h);
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
@@ -802,16 +798,17 @@ mod tests {
             let hs = Hydrostatics::of(p, p.B * wet.volume_fraction, cb);
             let act = plant.actuators(&c, wet.fins, wet.propeller);
             let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
-            let columns = hydrostatic_columns(&plant.mass_inverse, &hs);
+            let h = hydrostatic_acceleration(&plant.mass_inverse, &hs, &down);
             let (x_prop, k_prop) = plant.propeller_share(&act, nu[0]);
             let phi = features(&nu, &act, x_prop, k_prop);
-            let ours = regressor.apply(&phi, &down, &columns);
-            let terms = phi.iter().chain(down.iter());
+            let ours = regressor.apply(&phi, &h);
             let scale = plant
                 .regressor
-                .columns(&columns)
-                .zip(terms)
+                .columns()
+                .iter()
+                .zip(&phi)
                 .flat_map(|(col, f)| col.map(|a| (a * f).abs()))
+                .chain(h.map(f64::abs))
                 .fold(0.0, f64::max);
             worst = worst.max((ours - reference).amax() / scale);
         }

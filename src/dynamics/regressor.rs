@@ -15,9 +15,10 @@ use crate::params::VehicleParams;
 /// Number of features whose coefficients depend on the parameters only.
 pub(super) const MOTION_FEATURES: usize = 26;
 
-/// The hydrostatic columns M^-1 C_hs for the three components of `down`: constant in deep
-/// water, worked out per call near the surface, where buoyancy and its centre vary.
-pub(super) type HydrostaticColumns = [[f64; 6]; 3];
+/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water. Near
+/// the surface, where buoyancy and its centre vary, M^-1 tau_hs is formed per call instead
+/// ([`hydrostatic_acceleration`]: one 6x6 product, not three).
+type HydrostaticColumns = [[f64; 6]; 3];
 
 /// A = M^-1 C for the motion and command features, one column (6 accelerations) per feature.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,9 +165,23 @@ fn times_inverse<const K: usize>(m_inv: &Matrix6<f64>, c: &[[f64; 6]; K]) -> [[f
     c.map(|row| (m_inv * Vector6::from(row)).into())
 }
 
-/// M^-1 C_hs for the hydrostatic weights `hs`.
-pub(super) fn hydrostatic_columns(m_inv: &Matrix6<f64>, hs: &Hydrostatics) -> HydrostaticColumns {
-    times_inverse(m_inv, &hydrostatic_coefficients(hs))
+/// sum_j c_j down_j for three rows `c` of C or A.
+#[inline(always)]
+fn combine(c: &[[f64; 6]; 3], down: &Vector3<f64>) -> [f64; 6] {
+    let mut h = scaled(&c[0], down[0]);
+    add_scaled(&mut h, &c[1], down[1]);
+    add_scaled(&mut h, &c[2], down[2]);
+    h
+}
+
+/// M^-1 tau_hs for the hydrostatic weights `hs` and the down axis `down` (body axes).
+pub(super) fn hydrostatic_acceleration(
+    m_inv: &Matrix6<f64>,
+    hs: &Hydrostatics,
+    down: &Vector3<f64>,
+) -> [f64; 6] {
+    let tau = combine(&hydrostatic_coefficients(hs), down);
+    (m_inv * Vector6::from(tau)).into()
 }
 
 impl Regressor {
@@ -184,12 +199,14 @@ impl Regressor {
         Regressor {
             couples: Couples::of(&motion),
             motion: Columns(motion),
-            deep_hydrostatics: hydrostatic_columns(m_inv, deep),
+            deep_hydrostatics: times_inverse(m_inv, &hydrostatic_coefficients(deep)),
         }
     }
 
-    pub(super) fn deep_hydrostatics(&self) -> &HydrostaticColumns {
-        &self.deep_hydrostatics
+    /// M^-1 tau_hs of the fully submerged hull for the down axis `down` (body axes).
+    #[inline(always)]
+    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> [f64; 6] {
+        combine(&self.deep_hydrostatics, down)
     }
 
     /// Whether the product takes the decoupled path.
@@ -198,33 +215,26 @@ impl Regressor {
         self.couples.is_some()
     }
 
-    /// The columns of A, motion features first, for the tests.
+    /// The motion columns of A, for the tests.
     #[cfg(test)]
-    pub(super) fn columns<'a>(
-        &'a self,
-        hs: &'a HydrostaticColumns,
-    ) -> impl Iterator<Item = &'a [f64; 6]> {
-        self.motion.0.iter().chain(hs.iter())
+    pub(super) fn columns(&self) -> &[[f64; 6]; MOTION_FEATURES] {
+        &self.motion.0
     }
 
-    /// nu_r' = A phi for the motion features `phi` and the hydrostatic columns `hs`.
+    /// nu_r' = A phi + h for the motion features `phi` and the hydrostatic accelerations `h`.
     #[inline(always)]
-    pub(super) fn apply(
-        &self,
-        phi: &[f64; MOTION_FEATURES],
-        down: &Vector3<f64>,
-        hs: &HydrostaticColumns,
-    ) -> Vector6<f64> {
+    pub(super) fn apply(&self, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
         if let Some(couples) = &self.couples {
-            return apply_decoupled(couples, phi, down, hs);
+            return apply_decoupled(couples, phi, h);
         }
-        // Three independent partial sums: one chain of 29 dependent additions would set the
-        // latency of every RK4 stage. The hydrostatic terms start the chains.
+        // Three independent partial sums: one chain of 27 dependent additions would set the
+        // latency of every RK4 stage.
         let m = &self.motion.0;
-        let mut a = scaled(&hs[0], down[0]);
-        let mut b = scaled(&hs[1], down[1]);
-        let mut c = scaled(&hs[2], down[2]);
-        for k in (0..MOTION_FEATURES - 2).step_by(3) {
+        let mut a = *h;
+        let mut b = scaled(&m[0], phi[0]);
+        let mut c = scaled(&m[1], phi[1]);
+        add_scaled(&mut a, &m[2], phi[2]);
+        for k in (3..MOTION_FEATURES - 2).step_by(3) {
             add_scaled(&mut a, &m[k], phi[k]);
             add_scaled(&mut b, &m[k + 1], phi[k + 1]);
             add_scaled(&mut c, &m[k + 2], phi[k + 2]);
@@ -236,17 +246,9 @@ impl Regressor {
 }
 
 /// [`Regressor::apply`] for a decoupled plant: accumulators for (u', w'), (v', p') and
-/// (q', r'), started with the hydrostatic terms.
+/// (q', r'), started with the hydrostatic terms `h`.
 #[inline(always)]
-fn apply_decoupled(
-    couples: &Couples,
-    phi: &[f64; MOTION_FEATURES],
-    down: &Vector3<f64>,
-    hs: &HydrostaticColumns,
-) -> Vector6<f64> {
-    let mut h = scaled(&hs[0], down[0]);
-    add_scaled(&mut h, &hs[1], down[1]);
-    add_scaled(&mut h, &hs[2], down[2]);
+fn apply_decoupled(couples: &Couples, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
     let (mut uw, mut vp, mut qr) = ([h[0], h[2]], [h[1], h[3]], [h[4], h[5]]);
     let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
     for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {

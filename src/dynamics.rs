@@ -296,7 +296,14 @@ impl Plant {
         ];
         let b_n = p.B * wet.volume_fraction;
         let act = self.actuators(c, wet.fins, wet.propeller);
-        let h = hydrostatic_acceleration(&self.mass_inverse, &Hydrostatics::of(p, b_n, cb), down);
+        let hs = Hydrostatics::of(p, b_n, cb);
+        // With the hull under water (only fins or propeller out), the deep columns: the same
+        // bits as the deep-water model, so the hydrostatics do not step at the fins' waterline.
+        let h = if hs == Hydrostatics::deep(p) {
+            self.regressor.deep_hydrostatic_acceleration(down)
+        } else {
+            hydrostatic_acceleration(&self.mass_inverse, &hs, down)
+        };
         self.acceleration_core(nu_r, &act, &h)
     }
 

@@ -3,7 +3,9 @@
 //! The state's velocities are relative to the water (MODEL.md 1). The order of the
 //! computation follows the physics: relative velocity -> actuator saturation -> propeller ->
 //! fins -> hydrodynamics (paper eqs. `force_equations`, `moment_equations`) -> hydrostatics
-//! (MODEL.md 5) -> rigid-body terms (MODEL.md 4) -> solve with the constant mass matrix.
+//! (MODEL.md 5) -> rigid-body terms (MODEL.md 4) -> solve with the constant mass matrix. In
+//! production the sums and the solve are one product with M^-1 C, formed once per plant
+//! (`regressor`); the term-by-term form above is kept as the tests' oracle.
 //!
 //! Two state layouts share that core:
 //! - [`State`] (13): [x y z | q_w q_x q_y q_z | u_r v_r w_r p q r], attitude as a unit

@@ -1,0 +1,322 @@
+//! The force sums in regressor form: M^-1 tau = A phi, with phi the monomials of the motion,
+//! the attitude and the commands that the sums of [`super`] are linear combinations of, and
+//! A = M^-1 C worked out once per plant. A derivative is then the features and one dense
+//! 6 x K product, instead of the term-by-term sums followed by the 6 x 6 solve.
+//!
+//! The rounding differs from the term-by-term form (the products of M^-1 with the
+//! coefficients are formed once, and the sums are added in another order); the unit tests of
+//! [`super`] compare the two on random states.
+
+use nalgebra::{Matrix6, Vector3, Vector6};
+
+use super::{Actuators, Hydrostatics};
+use crate::params::VehicleParams;
+
+/// Number of features whose coefficients depend on the parameters only.
+pub(super) const MOTION_FEATURES: usize = 26;
+
+/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water. Near
+/// the surface, where buoyancy and its centre vary, M^-1 tau_hs is formed per call instead
+/// ([`hydrostatic_acceleration`]: one 6x6 product, not three).
+type HydrostaticColumns = [[f64; 6]; 3];
+
+/// A = M^-1 C for the motion and command features, one column (6 accelerations) per feature.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Regressor {
+    motion: Columns,
+    /// The hydrostatic columns of the fully submerged hull.
+    deep_hydrostatics: HydrostaticColumns,
+    /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
+    /// longitudinal feature drives a lateral acceleration or the other way round.
+    couples: Option<Couples>,
+}
+
+/// The number of motion features (the first of [`features`]) that drive only u', w', q' when
+/// the plant is decoupled (y_g = y_b = 0, the paper's vehicle: M^-1 and C keep surge, heave
+/// and pitch apart from sway, roll and yaw); the others drive only v', p', r'.
+const LONGITUDINAL: usize = 14;
+const LATERAL: usize = MOTION_FEATURES - LONGITUDINAL;
+
+/// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
+/// l and one lateral feature t per entry: [A_ul, A_wl, A_vt, A_pt, A_ql, A_rt] (the last two
+/// entries without a lateral partner have t's half 0). The product then takes 3 SSE2 pairs
+/// per two features instead of per feature, skipping the exact zeros; a product with an
+/// exact 0 adds +-0, so the sums are the dense product's but for the order of addition.
+#[derive(Debug, Clone, PartialEq)]
+#[repr(C, align(16))]
+struct Couples([[f64; 6]; LONGITUDINAL]);
+
+impl Couples {
+    fn of(a: &[[f64; 6]; MOTION_FEATURES]) -> Option<Couples> {
+        let only = |columns: &[[f64; 6]], zero_rows: [usize; 3]| {
+            columns
+                .iter()
+                .all(|col| zero_rows.iter().all(|&i| col[i] == 0.0))
+        };
+        let (longitudinal, lateral) = a.split_at(LONGITUDINAL);
+        if !(only(longitudinal, [1, 3, 5]) && only(lateral, [0, 2, 4])) {
+            return None;
+        }
+        Some(Couples(std::array::from_fn(|c| {
+            let l = &longitudinal[c];
+            let t = lateral.get(c).copied().unwrap_or([0.0; 6]);
+            [l[0], l[2], t[1], t[3], l[4], t[5]]
+        })))
+    }
+}
+
+/// The columns of A, 16-byte aligned so that SSE2 multiplies take them from memory in pairs.
+#[derive(Debug, Clone, PartialEq)]
+#[repr(C, align(16))]
+struct Columns([[f64; 6]; MOTION_FEATURES]);
+
+/// C: one row per feature of phi (in the order of [`features`]), the coefficient of that
+/// feature in each of the generalised forces X, Y, Z (N) and moments K, M, N (N m).
+///
+/// Hydrodynamics: paper eqs. force_equations, moment_equations (MODEL.md 3: odd cross-flow
+/// terms x|x|, even X_qq q^2 and X_rr r^2), added-mass terms moved left into M. Rigid-body
+/// velocity terms: MODEL.md 4 (standard Newton-Euler form; the paper's eq. e6dof1 X line has
+/// typos), moved to the right-hand side, hence their signs: tau = F - C_RB(nu) nu.
+#[rustfmt::skip]
+#[allow(non_snake_case)]
+pub(super) fn coefficients(par: &VehicleParams) -> [[f64; 6]; MOTION_FEATURES] {
+    let m = par.m;
+    let (x_g, y_g, z_g) = (par.x_g, par.y_g, par.z_g);
+    let (izz_iyy, ixx_izz, iyy_ixx) = (par.Izz - par.Iyy, par.Ixx - par.Izz, par.Iyy - par.Ixx);
+    let p = par;
+    [
+        //  X                    Y                    Z                    K                 M                      N
+        // Longitudinal features: with y_g = y_b = 0 they drive X, Z, M only.
+        // u|u|
+        [p.X_uu,                0.0,                 0.0,                 0.0,              0.0,                   0.0],
+        // w|w|
+        [0.0,                   0.0,                 p.Z_ww,              0.0,              p.M_ww,                0.0],
+        // q|q|
+        [0.0,                   0.0,                 p.Z_qq,              0.0,              p.M_qq,                0.0],
+        // u w
+        [0.0,                   0.0,                 p.Z_uw,              0.0,              p.M_uw,                0.0],
+        // u q
+        [0.0,                   0.0,                 p.Z_uq + m,          m * y_g,          p.M_uq - m * x_g,      0.0],
+        // v p
+        [0.0,                   0.0,                 p.Z_vp - m,          -m * y_g,         p.M_vp + m * x_g,      0.0],
+        // v r
+        [p.X_vr + m,            0.0,                 0.0,                 0.0,              m * z_g,               -m * y_g],
+        // w q
+        [p.X_wq - m,            0.0,                 0.0,                 0.0,              -m * z_g,              m * y_g],
+        // p r
+        [-m * z_g,              0.0,                 p.Z_rp - m * x_g,    0.0,              p.M_rp - ixx_izz,      0.0],
+        // p^2
+        [0.0,                   m * y_g,             m * z_g,             0.0,              0.0,                   0.0],
+        // q^2
+        [p.X_qq + m * x_g,      0.0,                 m * z_g,             0.0,              0.0,                   0.0],
+        // r^2
+        [p.X_rr + m * x_g,      m * y_g,             0.0,                 0.0,              0.0,                   0.0],
+        // u|u| delta_s (fins: lift ~ u_r|u_r|, MODEL.md 6)
+        [0.0,                   0.0,                 p.Z_uuds,            0.0,              p.M_uuds,              0.0],
+        // propeller thrust X_prop (N)
+        [1.0,                   0.0,                 0.0,                 0.0,              0.0,                   0.0],
+        // Lateral features: with y_g = y_b = 0 they drive Y, K, N only.
+        // v|v|
+        [0.0,                   p.Y_vv,              0.0,                 0.0,              0.0,                   p.N_vv],
+        // p|p|
+        [0.0,                   0.0,                 0.0,                 p.K_pp,           0.0,                   0.0],
+        // r|r|
+        [0.0,                   p.Y_rr,              0.0,                 0.0,              0.0,                   p.N_rr],
+        // u v
+        [0.0,                   p.Y_uv,              0.0,                 0.0,              0.0,                   p.N_uv],
+        // u r
+        [0.0,                   p.Y_ur - m,          0.0,                 m * z_g,          0.0,                   p.N_ur - m * x_g],
+        // w p
+        [0.0,                   p.Y_wp + m,          0.0,                 -m * z_g,         0.0,                   p.N_wp + m * x_g],
+        // p q
+        [-m * y_g,              p.Y_pq - m * x_g,    0.0,                 0.0,              0.0,                   p.N_pq - iyy_ixx],
+        // q r
+        [0.0,                   -m * z_g,            -m * y_g,            -izz_iyy,         0.0,                   0.0],
+        // u|u| delta_r
+        [0.0,                   p.Y_uudr,            0.0,                 0.0,              0.0,                   p.N_uudr],
+        // u|u| delta_roll
+        [0.0,                   0.0,                 0.0,                 p.K_uudroll,      0.0,                   0.0],
+        // u p fin_wet: fin roll damping K_up u_r p, lost with the fins' mean immersion
+        // (MODEL.md 12; K_up is 0 in the paper)
+        [0.0,                   0.0,                 0.0,                 p.K_up,           0.0,                   0.0],
+        // propeller torque K_prop (N m)
+        [0.0,                   0.0,                 0.0,                 1.0,              0.0,                   0.0],
+    ]
+}
+
+/// The hydrostatic rows of C (MODEL.md 5, derived from first principles; the paper's eq. ehs
+/// has sign errors in K and N) for the components of `down`, [-sin theta, cos theta sin phi,
+/// cos theta cos phi], with W - B and the moment arms' weights of `hs`.
+#[rustfmt::skip]
+fn hydrostatic_coefficients(hs: &Hydrostatics) -> [[f64; 6]; 3] {
+    let (nw, xw, yw, zw) = (hs.net_weight, hs.xw, hs.yw, hs.zw);
+    [
+        //  X    Y    Z    K    M    N
+        // -sin theta
+        [nw,  0.0, 0.0, 0.0, zw,  -yw],
+        // cos theta sin phi
+        [0.0, nw,  0.0, -zw, 0.0, xw],
+        // cos theta cos phi
+        [0.0, 0.0, nw,  yw,  -xw, 0.0],
+    ]
+}
+
+fn times_inverse<const K: usize>(m_inv: &Matrix6<f64>, c: &[[f64; 6]; K]) -> [[f64; 6]; K] {
+    c.map(|row| (m_inv * Vector6::from(row)).into())
+}
+
+/// sum_j c_j down_j for three rows `c` of C or A.
+#[inline(always)]
+fn combine(c: &[[f64; 6]; 3], down: &Vector3<f64>) -> [f64; 6] {
+    let mut h = scaled(&c[0], down[0]);
+    add_scaled(&mut h, &c[1], down[1]);
+    add_scaled(&mut h, &c[2], down[2]);
+    h
+}
+
+/// M^-1 tau_hs for the hydrostatic weights `hs` and the down axis `down` (body axes).
+pub(super) fn hydrostatic_acceleration(
+    m_inv: &Matrix6<f64>,
+    hs: &Hydrostatics,
+    down: &Vector3<f64>,
+) -> [f64; 6] {
+    let tau = combine(&hydrostatic_coefficients(hs), down);
+    (m_inv * Vector6::from(tau)).into()
+}
+
+impl Regressor {
+    pub(super) fn new(par: &VehicleParams, m_inv: &Matrix6<f64>, deep: &Hydrostatics) -> Self {
+        Regressor::from_table(&coefficients(par), m_inv, deep)
+    }
+
+    /// The regressor of a coefficient table (the tests drop terms from it).
+    pub(super) fn from_table(
+        table: &[[f64; 6]; MOTION_FEATURES],
+        m_inv: &Matrix6<f64>,
+        deep: &Hydrostatics,
+    ) -> Self {
+        let motion = times_inverse(m_inv, table);
+        Regressor {
+            couples: Couples::of(&motion),
+            motion: Columns(motion),
+            deep_hydrostatics: times_inverse(m_inv, &hydrostatic_coefficients(deep)),
+        }
+    }
+
+    /// M^-1 tau_hs of the fully submerged hull for the down axis `down` (body axes).
+    #[inline(always)]
+    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> [f64; 6] {
+        combine(&self.deep_hydrostatics, down)
+    }
+
+    /// Whether the product takes the decoupled path.
+    #[cfg(test)]
+    pub(super) fn decoupled(&self) -> bool {
+        self.couples.is_some()
+    }
+
+    /// The motion columns of A, for the tests.
+    #[cfg(test)]
+    pub(super) fn columns(&self) -> &[[f64; 6]; MOTION_FEATURES] {
+        &self.motion.0
+    }
+
+    /// nu_r' = A phi + h for the motion features `phi` and the hydrostatic accelerations `h`.
+    #[inline(always)]
+    pub(super) fn apply(&self, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
+        if let Some(couples) = &self.couples {
+            return apply_decoupled(couples, phi, h);
+        }
+        // Three independent partial sums: one chain of 27 dependent additions would set the
+        // latency of every RK4 stage.
+        let m = &self.motion.0;
+        let mut a = *h;
+        let mut b = scaled(&m[0], phi[0]);
+        let mut c = scaled(&m[1], phi[1]);
+        add_scaled(&mut a, &m[2], phi[2]);
+        for k in (3..MOTION_FEATURES - 2).step_by(3) {
+            add_scaled(&mut a, &m[k], phi[k]);
+            add_scaled(&mut b, &m[k + 1], phi[k + 1]);
+            add_scaled(&mut c, &m[k + 2], phi[k + 2]);
+        }
+        add_scaled(&mut a, &m[MOTION_FEATURES - 2], phi[MOTION_FEATURES - 2]);
+        add_scaled(&mut b, &m[MOTION_FEATURES - 1], phi[MOTION_FEATURES - 1]);
+        Vector6::from_fn(|i, _| (a[i] + b[i]) + c[i])
+    }
+}
+
+/// [`Regressor::apply`] for a decoupled plant: accumulators for (u', w'), (v', p') and
+/// (q', r'), started with the hydrostatic terms `h`.
+#[inline(always)]
+fn apply_decoupled(couples: &Couples, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
+    let (mut uw, mut vp, mut qr) = ([h[0], h[2]], [h[1], h[3]], [h[4], h[5]]);
+    let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
+    for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {
+        uw[0] += col[0] * fl;
+        uw[1] += col[1] * fl;
+        vp[0] += col[2] * ft;
+        vp[1] += col[3] * ft;
+        qr[0] += col[4] * fl;
+        qr[1] += col[5] * ft;
+    }
+    for (col, &fl) in couples.0[LATERAL..].iter().zip(&longitudinal[LATERAL..]) {
+        uw[0] += col[0] * fl;
+        uw[1] += col[1] * fl;
+        qr[0] += col[4] * fl;
+    }
+    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
+}
+
+#[inline(always)]
+fn scaled(col: &[f64; 6], f: f64) -> [f64; 6] {
+    col.map(|a| a * f)
+}
+
+#[inline(always)]
+fn add_scaled(acc: &mut [f64; 6], col: &[f64; 6], f: f64) {
+    for (s, a) in acc.iter_mut().zip(col) {
+        *s += a * f;
+    }
+}
+
+/// phi: the motion and command monomials of the rows of [`coefficients`], for the relative
+/// velocities `nu_r` (m/s, rad/s), the commands' share `act` and the propeller's thrust and
+/// torque (N, N m).
+#[inline(always)]
+pub(super) fn features(
+    nu_r: &Vector6<f64>,
+    act: &Actuators,
+    x_prop: f64,
+    k_prop: f64,
+) -> [f64; MOTION_FEATURES] {
+    let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+    let uu = u * u.abs();
+    [
+        uu,
+        w * w.abs(),
+        q * q.abs(),
+        u * w,
+        u * q,
+        v * p,
+        v * r,
+        w * q,
+        p * r,
+        p * p,
+        q * q,
+        r * r,
+        uu * act.delta_s,
+        x_prop,
+        v * v.abs(),
+        p * p.abs(),
+        r * r.abs(),
+        u * v,
+        u * r,
+        w * p,
+        p * q,
+        q * r,
+        uu * act.delta_r,
+        uu * act.delta_roll,
+        u * p * act.fin_wet,
+        k_prop,
+    ]
+}

@@ -62,6 +62,7 @@ IR_CASES = [
     ("rk4-held", 1000, 3000, "plant RK4 step, 60 m, commands held (Simulator)"),
     ("advance-deep", 1000, 3000, "Simulator::advance(0.01), 60 m"),
     ("advance-surface", 500, 1500, "Simulator::advance(0.01), from rest with the CB at z = 0"),
+    ("advance-float", 500, 1500, "Simulator::advance(0.01), at rest at the float (default start)"),
     ("autopilot", 1000, 3000, "Autopilot::step (Conventional)"),
     ("mission", 200, 600, "AUVMission control step (5 RK4 + autopilot + guidance)"),
 ]
@@ -191,7 +192,8 @@ def main(argv=None) -> int:
                          ir.get("mission")))
         rows.append(("baseline (mission bench): plant RK4 step", mb, 1.0, "", None))
     for case, label in [("advance-deep", "Simulator::advance(0.01), 60 m"),
-                        ("advance-surface", "Simulator::advance(0.01), from rest at z = 0")]:
+                        ("advance-surface", "Simulator::advance(0.01), from rest at z = 0"),
+                        ("advance-float", "Simulator::advance(0.01), at rest at the float")]:
         if case in ir:
             rows.append((label, None, None, "", ir[case]))
 

@@ -731,19 +731,8 @@ impl From<Plant> for VehicleParams {
 mod tests {
     use super::*;
     use crate::profile;
-
-    /// A small deterministic generator (xorshift64*), uniform in [lo, hi).
-    struct Rng(u64);
-
-    impl Rng {
-        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-            lo + (hi - lo) * (bits as f64 / (1u64 << 53) as f64)
-        }
-    }
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     /// The plants the comparison covers: the paper's (decoupled, n-only propeller), remus100
     /// (open-water propeller, fin pair mean, fin roll damping K_up) and a coupled vehicle
@@ -764,15 +753,15 @@ mod tests {
     /// Motion, attitude, commands and immersion of one random sample: surge both ways,
     /// commands of both signs up to past the limits (the smooth model is unclamped), and
     /// half of the samples partly out of the water.
-    fn sample(rng: &mut Rng) -> (Vector6<f64>, Vector3<f64>, Controls, Immersion) {
+    fn sample(rng: &mut ChaCha8Rng) -> (Vector6<f64>, Vector3<f64>, Controls, Immersion) {
         let nu = Vector6::from_fn(|i, _| {
             if i == 0 {
-                rng.uniform(-3.0, 3.0)
+                rng.gen_range(-3.0..3.0)
             } else {
-                rng.uniform(-1.0, 1.0)
+                rng.gen_range(-1.0..1.0)
             }
         });
-        let (phi, theta) = (rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5));
+        let (phi, theta): (f64, f64) = (rng.gen_range(-3.1..3.1), rng.gen_range(-1.5..1.5));
         let down = Vector3::new(
             -theta.sin(),
             theta.cos() * phi.sin(),
@@ -780,20 +769,20 @@ mod tests {
         );
         let fin = 0.4;
         let c = Controls {
-            n_rpm: rng.uniform(-2200.0, 2200.0),
-            delta_s1: rng.uniform(-fin, fin),
-            delta_s2: rng.uniform(-fin, fin),
-            delta_r1: rng.uniform(-fin, fin),
-            delta_r2: rng.uniform(-fin, fin),
+            n_rpm: rng.gen_range(-2200.0..2200.0),
+            delta_s1: rng.gen_range(-fin..fin),
+            delta_s2: rng.gen_range(-fin..fin),
+            delta_r1: rng.gen_range(-fin..fin),
+            delta_r2: rng.gen_range(-fin..fin),
         };
-        let wet = if rng.uniform(0.0, 1.0) < 0.5 {
+        let wet = if rng.gen_range(0.0..1.0) < 0.5 {
             Immersion::FULL
         } else {
             Immersion {
-                volume_fraction: rng.uniform(0.0, 1.0),
-                cb_shift_m: Vector3::from_fn(|_, _| rng.uniform(-0.05, 0.05)),
-                fins: [(); 4].map(|_| rng.uniform(0.0, 1.0)),
-                propeller: rng.uniform(0.0, 1.0),
+                volume_fraction: rng.gen_range(0.0..1.0),
+                cb_shift_m: Vector3::from_fn(|_, _| rng.gen_range(-0.05..0.05)),
+                fins: [(); 4].map(|_| rng.gen_range(0.0..1.0)),
+                propeller: rng.gen_range(0.0..1.0),
             }
         };
         (nu, down, c, wet)
@@ -803,7 +792,7 @@ mod tests {
     /// `regressor` in place of its own) and the term-by-term reference over `n` samples,
     /// relative to the largest term of the sample's sum (the scale of its rounding).
     fn worst_relative_difference(plant: &Plant, regressor: &Regressor, n: usize) -> f64 {
-        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut rng = ChaCha8Rng::seed_from_u64(0x9E37_79B9_7F4A_7C15);
         let p = plant.params();
         let mut worst: f64 = 0.0;
         for _ in 0..n {
@@ -877,7 +866,7 @@ mod tests {
     #[test]
     fn every_acceleration_goes_through_the_regressor() {
         let plant = &plants()[1];
-        let mut rng = Rng(7);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
         for _ in 0..100 {
             let (nu, down, c, wet) = sample(&mut rng);
             let act = plant.actuators(&c, [1.0; 4], 1.0);

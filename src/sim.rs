@@ -8,14 +8,16 @@
 
 use std::cell::OnceCell;
 
-use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4, Vector6};
+use nalgebra::{Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
 use crate::dynamics::{Controls, Plant, State, NU_START_QUAT};
 use crate::error::ModelError;
 use crate::integrate::{rk4_step, Dopri5, IntegrationError};
-use crate::kinematics::{quaternion_from_euler, rotation_from_quaternion};
+use crate::kinematics::{
+    euler_and_rotation_from_quaternion, quaternion_from_euler, rotation_from_quaternion,
+};
 
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -578,14 +580,8 @@ pub struct Attitude {
 
 impl Attitude {
     pub fn of(state: &State, current_ned: &Vector3<f64>) -> Attitude {
-        // One normalisation and one rotation for both (what euler_from_quaternion and
-        // rotation_from_quaternion each work out): the same numbers, bit for bit.
-        let unit = UnitQuaternion::from_quaternion(Quaternion::new(
-            state[3], state[4], state[5], state[6],
-        ));
-        let rotation = unit.to_rotation_matrix();
-        let (phi, theta, psi) = rotation.euler_angles();
-        let rot = rotation.into_inner();
+        let quat = Vector4::new(state[3], state[4], state[5], state[6]);
+        let ((phi, theta, psi), rot) = euler_and_rotation_from_quaternion(&quat);
         let v_r = Vector3::new(
             state[NU_START_QUAT],
             state[NU_START_QUAT + 1],

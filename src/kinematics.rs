@@ -88,6 +88,7 @@ pub fn rotation_from_quaternion(q: &Vector4<f64>) -> Matrix3<f64> {
 /// normalisation, for readers that need both (the simulator's outputs). The angles are
 /// [`euler_from_quaternion`]'s bit for bit; the rotation is that of the normalised q, which can
 /// differ from [`rotation_from_quaternion`]'s (no normalisation) in the last bits.
+#[inline]
 pub fn euler_and_rotation_from_quaternion(q: &Vector4<f64>) -> ((f64, f64, f64), Matrix3<f64>) {
     let rotation = unit(q).to_rotation_matrix();
     (rotation.euler_angles(), rotation.into_inner())

@@ -8,7 +8,7 @@
 //! sequence on every machine.
 #![allow(non_snake_case)]
 
-use std::cell::OnceCell;
+use std::cell::{Cell, OnceCell};
 
 use nalgebra::Vector3;
 use rand::SeedableRng;
@@ -193,6 +193,22 @@ pub struct OceanCurrent {
     /// rest of a deep-water step's bookkeeping.
     #[serde(skip)]
     direction: DirectionMemo,
+    /// [`OceanCurrent::advance`]'s coefficients for the last step length: a simulator
+    /// advances by its fixed h at every grid step, and the three exponentials of a decaying
+    /// current cost more than the rest of the step's bookkeeping.
+    #[serde(skip)]
+    step: StepMemo,
+}
+
+/// The discretisation of one step length h, s: (h, decay, forced, spread) of
+/// [`OceanCurrent::advance`]. A cache as [`DirectionMemo`].
+#[derive(Debug, Clone, Default)]
+struct StepMemo(Cell<Option<[f64; 4]>>);
+
+impl PartialEq for StepMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A cache of the (fixed) direction, not part of the current's value: equal and serialised
@@ -214,6 +230,7 @@ impl OceanCurrent {
             rng: ChaCha20Rng::seed_from_u64(params.seed),
             params,
             direction: DirectionMemo::default(),
+            step: StepMemo::default(),
         })
     }
 
@@ -239,13 +256,31 @@ impl OceanCurrent {
     /// Advances U_c over `h` seconds with the exact discretisation of MODEL.md 7:
     /// U <- e^{-zeta h} U + (1 - e^{-zeta h}) mu/zeta + sigma sqrt((1 - e^{-2 zeta h})/(2 zeta)) N(0,1).
     pub fn advance(&mut self, h: f64) {
-        let CurrentParams {
-            zeta,
-            mu_mean,
-            sigma,
-            ..
-        } = self.params;
-        let (decay, forced, spread) = if zeta == 0.0 {
+        let (decay, forced, spread) = match self.step.0.get() {
+            Some([memo_h, decay, forced, spread]) if memo_h == h => (decay, forced, spread),
+            _ => {
+                let (decay, forced, spread) = self.params.discretisation(h);
+                self.step.0.set(Some([h, decay, forced, spread]));
+                (decay, forced, spread)
+            }
+        };
+        let sigma = self.params.sigma;
+        let noise = if sigma > 0.0 {
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            sigma * spread * z
+        } else {
+            0.0
+        };
+        self.speed = decay * self.speed + forced + noise;
+    }
+}
+
+impl CurrentParams {
+    /// (decay, forced, spread) of [`OceanCurrent::advance`] over `h` s: e^{-zeta h},
+    /// (1 - e^{-zeta h}) mu/zeta and sqrt((1 - e^{-2 zeta h})/(2 zeta)).
+    fn discretisation(&self, h: f64) -> (f64, f64, f64) {
+        let CurrentParams { zeta, mu_mean, .. } = *self;
+        if zeta == 0.0 {
             (1.0, mu_mean * h, h.sqrt())
         } else {
             let decay = (-zeta * h).exp();
@@ -257,13 +292,6 @@ impl OceanCurrent {
                 one_minus * mu_mean / zeta,
                 (one_minus_2 / (2.0 * zeta)).sqrt(),
             )
-        };
-        let noise = if sigma > 0.0 {
-            let z: f64 = StandardNormal.sample(&mut self.rng);
-            sigma * spread * z
-        } else {
-            0.0
-        };
-        self.speed = decay * self.speed + forced + noise;
+        }
     }
 }

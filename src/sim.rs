@@ -12,7 +12,7 @@ use nalgebra::{Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
-use crate::dynamics::{Controls, Plant, State, NU_START_QUAT};
+use crate::dynamics::{Controls, HeldCommands, Plant, State, NU_START_QUAT};
 use crate::error::ModelError;
 use crate::integrate::{rk4_step, Dopri5, IntegrationError};
 use crate::kinematics::{
@@ -133,6 +133,21 @@ pub struct Simulator {
     /// needed the Euler angles or the rotation.
     #[serde(skip)]
     outputs_memo: OutputsMemo,
+    /// The controls clamped and held ([`Plant::hold`]), worked out on the first step after
+    /// they are set: a master sets them once per control sample (AUVMission: every fifth
+    /// step), and the clamp and the fin and propeller sums cost ~100 instructions a step.
+    #[serde(skip)]
+    held_memo: HeldMemo,
+}
+
+/// A cache of the held commands, not part of the simulator's value (as [`OutputsMemo`]).
+#[derive(Debug, Clone, Default)]
+struct HeldMemo(OnceCell<HeldCommands>);
+
+impl PartialEq for HeldMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A cache of the outputs, not part of the simulator's value: two simulators are equal, and
@@ -188,6 +203,7 @@ impl Simulator {
             current_input_ned: Vector3::zeros(),
             shaft_energy: 0.0,
             outputs_memo: OutputsMemo::default(),
+            held_memo: HeldMemo::default(),
         })
     }
 
@@ -293,6 +309,15 @@ impl Simulator {
     /// Holds these commands from now on (clamped inside the dynamics).
     pub fn set_controls(&mut self, controls: Controls) {
         self.controls = controls;
+        self.held_memo = HeldMemo::default();
+    }
+
+    /// The controls clamped to their limits and held, from the memo.
+    fn held(&self) -> &HeldCommands {
+        self.held_memo.0.get_or_init(|| {
+            let (c, _) = self.controls.clamped(self.plant.params());
+            self.plant.hold(&c)
+        })
     }
 
     /// Sets the externally supplied NED current, m/s (added to the model's own current).
@@ -329,8 +354,7 @@ impl Simulator {
     }
 
     fn shaft_power_at(&self, state: &State) -> f64 {
-        let (c, _) = self.controls.clamped(self.plant.params());
-        self.shaft_power_within_limits(state, &c)
+        self.shaft_power_within_limits(state, self.held().controls())
     }
 
     /// [`Simulator::shaft_power_at`] with the held commands already clamped. Always inline:
@@ -435,9 +459,9 @@ impl Simulator {
         if dt <= 0.0 {
             return Ok(());
         }
+        let held = *self.held();
+        let controls = *held.controls();
         let plant = &self.plant;
-        let (controls, _) = self.controls.clamped(plant.params());
-        let held = plant.hold(&controls);
         let current = self.current_ned();
         let f = |x: &State| plant.derivative_held(x, &held, &current);
         let next = match self.config.method {
@@ -510,8 +534,10 @@ impl Simulator {
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
 pub fn check_state(state: &State) -> Result<(), ModelError> {
     // Every step passes here: the good case in one pass without a branch per component
-    // (the loops below then name the component that failed).
-    let finite = state.iter().fold(true, |ok, v| ok & v.is_finite());
+    // (the loops below then name the component that failed, or find none). The velocities'
+    // range test fails for NaN and infinity as well; position and quaternion are finite if
+    // their sum is (a sum of huge finite values that overflows only takes the slow path).
+    let finite = state.fixed_rows::<NU_START_QUAT>(0).sum().is_finite();
     let in_range = (0..3).fold(true, |ok, i| {
         ok & (state[NU_START_QUAT + i].abs() <= MAX_SPEED_MPS)
             & (state[NU_START_QUAT + 3 + i].abs() <= MAX_RATE_RADPS)
@@ -635,4 +661,37 @@ impl Outputs {
 /// overflows once a component passes 1e154).
 fn norm3(v: &Vector3<f64>) -> f64 {
     v[0].hypot(v[1]).hypot(v[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at_rest() -> State {
+        InitialCondition::default().to_state()
+    }
+
+    #[test]
+    fn check_state_passes_huge_finite_positions_whose_sum_overflows() {
+        let mut s = at_rest();
+        s[0] = f64::MAX;
+        s[1] = f64::MAX;
+        assert!(check_state(&s).is_ok());
+    }
+
+    #[test]
+    fn check_state_names_the_first_bad_component() {
+        let message = |i: usize, v: f64| {
+            let mut s = at_rest();
+            s[i] = v;
+            match check_state(&s) {
+                Err(ModelError::BlowUp(m)) => m,
+                other => panic!("state {i} = {v}: {other:?}"),
+            }
+        };
+        assert_eq!(message(4, f64::NAN), "state quat.x is NaN");
+        assert_eq!(message(2, f64::NEG_INFINITY), "state z is -inf");
+        assert_eq!(message(8, f64::INFINITY), "state v_r is inf");
+        assert!(message(12, -101.0).starts_with("state r = -1.010e2 rad/s exceeds"));
+    }
 }

@@ -266,12 +266,18 @@ impl OceanCurrent {
         };
         let sigma = self.params.sigma;
         let noise = if sigma > 0.0 {
-            let z: f64 = StandardNormal.sample(&mut self.rng);
-            sigma * spread * z
+            sigma * spread * self.standard_normal()
         } else {
             0.0
         };
         self.speed = decay * self.speed + forced + noise;
+    }
+
+    /// The next N(0,1) draw of the stream. Out of line: the sampler's registers otherwise
+    /// cost the deterministic current's step a dozen instructions of saves and restores.
+    #[inline(never)]
+    fn standard_normal(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.rng)
     }
 }
 

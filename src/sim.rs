@@ -142,7 +142,16 @@ pub struct Simulator {
 
 /// A cache of the held commands, not part of the simulator's value (as [`OutputsMemo`]).
 #[derive(Debug, Clone, Default)]
-struct HeldMemo(OnceCell<HeldCommands>);
+struct HeldMemo(OnceCell<Held>);
+
+/// The controls as the steps use them.
+#[derive(Debug, Clone, Copy)]
+struct Held {
+    commands: HeldCommands,
+    /// The shaft power with the propeller submerged, W, if it depends on n only (the
+    /// paper's propeller; None for the open-water curves, MODEL.md 12).
+    submerged_power: Option<f64>,
+}
 
 impl PartialEq for HeldMemo {
     fn eq(&self, _: &Self) -> bool {
@@ -313,10 +322,16 @@ impl Simulator {
     }
 
     /// The controls clamped to their limits and held, from the memo.
-    fn held(&self) -> &HeldCommands {
+    fn held(&self) -> &Held {
         self.held_memo.0.get_or_init(|| {
-            let (c, _) = self.controls.clamped(self.plant.params());
-            self.plant.hold(&c)
+            let plant = &self.plant;
+            let (c, _) = self.controls.clamped(plant.params());
+            Held {
+                commands: plant.hold(&c),
+                // u_r is not used by the paper's propeller.
+                submerged_power: (plant.params().prop_model == 0.0)
+                    .then(|| plant.shaft_power(c.n_rpm, 0.0, 1.0)),
+            }
         })
     }
 
@@ -354,7 +369,7 @@ impl Simulator {
     }
 
     fn shaft_power_at(&self, state: &State) -> f64 {
-        self.shaft_power_within_limits(state, self.held().controls())
+        self.shaft_power_within_limits(state, self.held().commands.controls())
     }
 
     /// [`Simulator::shaft_power_at`] with the held commands already clamped. Always inline:
@@ -459,7 +474,10 @@ impl Simulator {
         if dt <= 0.0 {
             return Ok(());
         }
-        let held = *self.held();
+        let Held {
+            commands: held,
+            submerged_power,
+        } = *self.held();
         let controls = *held.controls();
         let plant = &self.plant;
         let current = self.current_ned();
@@ -489,13 +507,12 @@ impl Simulator {
             ModelError::BlowUp(m) => ModelError::BlowUp(format!("{m} at t = {:.6} s", self.t + dt)),
             other => other,
         })?;
-        // The paper's propeller submerged: the power depends on n only, one evaluation is the
-        // exact integral (and keeps the deep-water step as cheap as before).
-        let constant_power = plant.params().prop_model == 0.0
-            && plant.clear_of_surface(self.state[2])
-            && plant.clear_of_surface(next[2]);
-        self.shaft_energy += if constant_power {
-            self.shaft_power_within_limits(&next, &controls) * dt
+        // The paper's propeller submerged: the power depends on n only, worked out with the
+        // held commands, and its product with dt is the exact integral.
+        let constant_power = submerged_power
+            .filter(|_| plant.clear_of_surface(self.state[2]) && plant.clear_of_surface(next[2]));
+        self.shaft_energy += if let Some(power) = constant_power {
+            power * dt
         } else {
             0.5 * (self.shaft_power_within_limits(&self.state, &controls)
                 + self.shaft_power_within_limits(&next, &controls))

@@ -175,6 +175,19 @@ impl PartialEq for OutputsMemo {
     }
 }
 
+/// [`Simulator::held`] on the fields it needs.
+fn held_of<'a>(memo: &'a HeldMemo, controls: &Controls, plant: &Plant) -> &'a Held {
+    memo.0.get_or_init(|| {
+        let (c, _) = controls.clamped(plant.params());
+        Held {
+            commands: plant.hold(&c),
+            // u_r is not used by the paper's propeller.
+            submerged_power: (plant.params().prop_model == 0.0)
+                .then(|| plant.shaft_power(c.n_rpm, 0.0, 1.0)),
+        }
+    })
+}
+
 /// What [`Simulator::advance`] changes, to undo an advance that failed
 /// ([`Simulator::checkpoint`], [`Simulator::restore`]) without copying the plant.
 #[derive(Debug, Clone)]
@@ -323,16 +336,7 @@ impl Simulator {
 
     /// The controls clamped to their limits and held, from the memo.
     fn held(&self) -> &Held {
-        self.held_memo.0.get_or_init(|| {
-            let plant = &self.plant;
-            let (c, _) = self.controls.clamped(plant.params());
-            Held {
-                commands: plant.hold(&c),
-                // u_r is not used by the paper's propeller.
-                submerged_power: (plant.params().prop_model == 0.0)
-                    .then(|| plant.shaft_power(c.n_rpm, 0.0, 1.0)),
-            }
-        })
+        held_of(&self.held_memo, &self.controls, &self.plant)
     }
 
     /// Sets the externally supplied NED current, m/s (added to the model's own current).
@@ -474,14 +478,16 @@ impl Simulator {
         if dt <= 0.0 {
             return Ok(());
         }
+        let current = self.current_ned();
+        // Borrowed, not copied, field by field: the dopri5 arm borrows its own field mutably.
         let Held {
             commands: held,
             submerged_power,
-        } = *self.held();
+        } = held_of(&self.held_memo, &self.controls, &self.plant);
         let controls = *held.controls();
+        let submerged_power = *submerged_power;
         let plant = &self.plant;
-        let current = self.current_ned();
-        let f = |x: &State| plant.derivative_held(x, &held, &current);
+        let f = |x: &State| plant.derivative_held(x, held, &current);
         let next = match self.config.method {
             Method::Rk4 => rk4_step(f, &self.state, dt),
             Method::Dopri5 => self

@@ -3,6 +3,8 @@
 //! may be out of the water, so the integrators must hold, and a nose-down pitch lifts the
 //! propeller out.
 
+use std::sync::OnceLock;
+
 use nalgebra::Vector3;
 
 use crate::hull::{Hull, PROPELLER_RADIUS_M};
@@ -28,6 +30,13 @@ pub struct SurfaceLimits {
     pub theta_floor: f64,
 }
 
+/// The hull's stations, built once: near the surface every control step asks for the
+/// immersion, and building the 56 stations cost more than the immersion itself.
+fn hull() -> &'static Hull {
+    static HULL: OnceLock<Hull> = OnceLock::new();
+    HULL.get_or_init(Hull::myring)
+}
+
 /// Distance of the propeller disc behind the CB, m (the hull's tail end).
 fn propeller_arm_m() -> f64 {
     crate::hull::myring::LENGTH - crate::hull::myring::CB_FROM_NOSE
@@ -40,7 +49,7 @@ pub fn limits(z: f64, phi: f64, theta: f64) -> Option<SurfaceLimits> {
     }
     let rot = rotation_zyx(phi, theta, 0.0);
     let down = Vector3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)]);
-    let wet = Hull::myring().immersion(z, &down);
+    let wet = hull().immersion(z, &down);
     let sin_floor = (PROPELLER_COVER_M + PROPELLER_RADIUS_M - z) / propeller_arm_m();
     Some(SurfaceLimits {
         hold_integrators: !wet.is_full(),
@@ -56,7 +65,7 @@ pub fn surfaced(z: f64, phi: f64, theta: f64) -> bool {
     }
     let rot = rotation_zyx(phi, theta, 0.0);
     let down = Vector3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)]);
-    Hull::myring().immersion(z, &down).volume_fraction < 1.0
+    hull().immersion(z, &down).volume_fraction < 1.0
 }
 
 #[cfg(test)]

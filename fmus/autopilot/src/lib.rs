@@ -177,52 +177,69 @@ impl AutopilotModel {
         let [u_ref, z_ref, psi_ref, phi_ref] = self.references;
         let guidance = self.settings.guidance;
         let r = self.running()?;
-        // Work on a copy: an error leaves the instance at the communication point.
-        let mut next = r.clone();
-        if !next.started {
-            next.guided.ap.reset_depth_reference(y.position[2]);
-            next.started = true;
+        // An error leaves the instance at the communication point: the step works in place
+        // and puts this copy back if it fails (a copy to work on, moved in on success, cost
+        // a second copy of the whole controller per step).
+        let before = r.clone();
+        let result = step_in_place(r, &y, [u_ref, z_ref, psi_ref, phi_ref], guidance, h);
+        if result.is_err() {
+            *r = before;
         }
-        let (c, track) = match guidance {
-            Guidance::References => {
-                let (_, vel) = horizontal(&y);
-                let refs = References {
-                    z: z_ref,
-                    u: u_ref,
-                    phi: phi_ref,
-                    track: TrackReference {
-                        cross_track: 0.0,
-                        // The ground velocity across the commanded heading.
-                        cross_track_rate: -psi_ref.sin() * vel[0] + psi_ref.cos() * vel[1],
-                        course: psi_ref,
-                        course_rate: 0.0,
-                    },
-                };
-                let c = next.guided.ap.step(&y, &refs, h);
-                (c, refs.track)
-            }
-            Guidance::Lawnmower => match next.guided.command(&y, phi_ref, h) {
-                Ok(s) => {
-                    next.complete = s.complete;
-                    (Ok(s.commands), s.track)
-                }
-                Err(e) => (Err(e), TrackReference::default()),
-            },
-        };
-        let c = c.map_err(|e| ModelError::error(format!("control step: {e}")))?;
-        let all = [c.n_rpm, c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
-        if all.iter().any(|v| !v.is_finite()) {
-            return Err(ModelError::error(
-                "the control law gave a non-finite command: the measurements are outside its range",
-            ));
-        }
-        next.commands = c;
-        next.theta_ref = next.guided.ap.theta_ref();
-        next.psi_cmd = next.guided.ap.psi_ref();
-        next.cross_track = track.cross_track;
-        *r = next;
-        Ok(())
+        result
     }
+}
+
+/// [`AutopilotModel::control_step`] on the running controller `next`, which an error leaves
+/// part-way (the caller restores it).
+fn step_in_place(
+    next: &mut Running,
+    y: &Outputs,
+    [u_ref, z_ref, psi_ref, phi_ref]: [f64; 4],
+    guidance: Guidance,
+    h: f64,
+) -> Result<(), ModelError> {
+    if !next.started {
+        next.guided.ap.reset_depth_reference(y.position[2]);
+        next.started = true;
+    }
+    let (c, track) = match guidance {
+        Guidance::References => {
+            let (_, vel) = horizontal(y);
+            let refs = References {
+                z: z_ref,
+                u: u_ref,
+                phi: phi_ref,
+                track: TrackReference {
+                    cross_track: 0.0,
+                    // The ground velocity across the commanded heading.
+                    cross_track_rate: -psi_ref.sin() * vel[0] + psi_ref.cos() * vel[1],
+                    course: psi_ref,
+                    course_rate: 0.0,
+                },
+            };
+            let c = next.guided.ap.step(y, &refs, h);
+            (c, refs.track)
+        }
+        Guidance::Lawnmower => match next.guided.command(y, phi_ref, h) {
+            Ok(s) => {
+                next.complete = s.complete;
+                (Ok(s.commands), s.track)
+            }
+            Err(e) => (Err(e), TrackReference::default()),
+        },
+    };
+    let c = c.map_err(|e| ModelError::error(format!("control step: {e}")))?;
+    let all = [c.n_rpm, c.delta_s1, c.delta_s2, c.delta_r1, c.delta_r2];
+    if all.iter().any(|v| !v.is_finite()) {
+        return Err(ModelError::error(
+            "the control law gave a non-finite command: the measurements are outside its range",
+        ));
+    }
+    next.commands = c;
+    next.theta_ref = next.guided.ap.theta_ref();
+    next.psi_cmd = next.guided.ap.psi_ref();
+    next.cross_track = track.cross_track;
+    Ok(())
 }
 
 impl Model for AutopilotModel {

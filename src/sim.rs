@@ -12,7 +12,7 @@ use nalgebra::{Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
-use crate::dynamics::{Controls, Plant, State, NU_START_QUAT};
+use crate::dynamics::{Controls, HeldCommands, Plant, State, NU_START_QUAT};
 use crate::error::ModelError;
 use crate::integrate::{rk4_step, Dopri5, IntegrationError};
 use crate::kinematics::{
@@ -133,6 +133,30 @@ pub struct Simulator {
     /// needed the Euler angles or the rotation.
     #[serde(skip)]
     outputs_memo: OutputsMemo,
+    /// The controls clamped and held ([`Plant::hold`]), worked out on the first step after
+    /// they are set: a master sets them once per control sample (AUVMission: every fifth
+    /// step), and the clamp and the fin and propeller sums cost ~100 instructions a step.
+    #[serde(skip)]
+    held_memo: HeldMemo,
+}
+
+/// A cache of the held commands, not part of the simulator's value (as [`OutputsMemo`]).
+#[derive(Debug, Clone, Default)]
+struct HeldMemo(OnceCell<Held>);
+
+/// The controls as the steps use them.
+#[derive(Debug, Clone, Copy)]
+struct Held {
+    commands: HeldCommands,
+    /// The shaft power with the propeller submerged, W, if it depends on n only (the
+    /// paper's propeller; None for the open-water curves, MODEL.md 12).
+    submerged_power: Option<f64>,
+}
+
+impl PartialEq for HeldMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A cache of the outputs, not part of the simulator's value: two simulators are equal, and
@@ -149,6 +173,19 @@ impl PartialEq for OutputsMemo {
     fn eq(&self, _: &Self) -> bool {
         true
     }
+}
+
+/// [`Simulator::held`] on the fields it needs.
+fn held_of<'a>(memo: &'a HeldMemo, controls: &Controls, plant: &Plant) -> &'a Held {
+    memo.0.get_or_init(|| {
+        let (c, _) = controls.clamped(plant.params());
+        Held {
+            commands: plant.hold(&c),
+            // u_r is not used by the paper's propeller.
+            submerged_power: (plant.params().prop_model == 0.0)
+                .then(|| plant.shaft_power(c.n_rpm, 0.0, 1.0)),
+        }
+    })
 }
 
 /// What [`Simulator::advance`] changes, to undo an advance that failed
@@ -188,6 +225,7 @@ impl Simulator {
             current_input_ned: Vector3::zeros(),
             shaft_energy: 0.0,
             outputs_memo: OutputsMemo::default(),
+            held_memo: HeldMemo::default(),
         })
     }
 
@@ -293,6 +331,12 @@ impl Simulator {
     /// Holds these commands from now on (clamped inside the dynamics).
     pub fn set_controls(&mut self, controls: Controls) {
         self.controls = controls;
+        self.held_memo = HeldMemo::default();
+    }
+
+    /// The controls clamped to their limits and held, from the memo.
+    fn held(&self) -> &Held {
+        held_of(&self.held_memo, &self.controls, &self.plant)
     }
 
     /// Sets the externally supplied NED current, m/s (added to the model's own current).
@@ -329,8 +373,7 @@ impl Simulator {
     }
 
     fn shaft_power_at(&self, state: &State) -> f64 {
-        let (c, _) = self.controls.clamped(self.plant.params());
-        self.shaft_power_within_limits(state, &c)
+        self.shaft_power_within_limits(state, self.held().commands.controls())
     }
 
     /// [`Simulator::shaft_power_at`] with the held commands already clamped. Always inline:
@@ -435,11 +478,16 @@ impl Simulator {
         if dt <= 0.0 {
             return Ok(());
         }
-        let plant = &self.plant;
-        let (controls, _) = self.controls.clamped(plant.params());
-        let held = plant.hold(&controls);
         let current = self.current_ned();
-        let f = |x: &State| plant.derivative_held(x, &held, &current);
+        // Borrowed, not copied, field by field: the dopri5 arm borrows its own field mutably.
+        let Held {
+            commands: held,
+            submerged_power,
+        } = held_of(&self.held_memo, &self.controls, &self.plant);
+        let controls = *held.controls();
+        let submerged_power = *submerged_power;
+        let plant = &self.plant;
+        let f = |x: &State| plant.derivative_held(x, held, &current);
         let next = match self.config.method {
             Method::Rk4 => rk4_step(f, &self.state, dt),
             Method::Dopri5 => self
@@ -465,13 +513,12 @@ impl Simulator {
             ModelError::BlowUp(m) => ModelError::BlowUp(format!("{m} at t = {:.6} s", self.t + dt)),
             other => other,
         })?;
-        // The paper's propeller submerged: the power depends on n only, one evaluation is the
-        // exact integral (and keeps the deep-water step as cheap as before).
-        let constant_power = plant.params().prop_model == 0.0
-            && plant.clear_of_surface(self.state[2])
-            && plant.clear_of_surface(next[2]);
-        self.shaft_energy += if constant_power {
-            self.shaft_power_within_limits(&next, &controls) * dt
+        // The paper's propeller submerged: the power depends on n only, worked out with the
+        // held commands, and its product with dt is the exact integral.
+        let constant_power = submerged_power
+            .filter(|_| plant.clear_of_surface(self.state[2]) && plant.clear_of_surface(next[2]));
+        self.shaft_energy += if let Some(power) = constant_power {
+            power * dt
         } else {
             0.5 * (self.shaft_power_within_limits(&self.state, &controls)
                 + self.shaft_power_within_limits(&next, &controls))
@@ -510,8 +557,10 @@ impl Simulator {
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
 pub fn check_state(state: &State) -> Result<(), ModelError> {
     // Every step passes here: the good case in one pass without a branch per component
-    // (the loops below then name the component that failed).
-    let finite = state.iter().fold(true, |ok, v| ok & v.is_finite());
+    // (the loops below then name the component that failed, or find none). The velocities'
+    // range test fails for NaN and infinity as well; position and quaternion are finite if
+    // their sum is (a sum of huge finite values that overflows only takes the slow path).
+    let finite = state.fixed_rows::<NU_START_QUAT>(0).sum().is_finite();
     let in_range = (0..3).fold(true, |ok, i| {
         ok & (state[NU_START_QUAT + i].abs() <= MAX_SPEED_MPS)
             & (state[NU_START_QUAT + 3 + i].abs() <= MAX_RATE_RADPS)
@@ -635,4 +684,37 @@ impl Outputs {
 /// overflows once a component passes 1e154).
 fn norm3(v: &Vector3<f64>) -> f64 {
     v[0].hypot(v[1]).hypot(v[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at_rest() -> State {
+        InitialCondition::default().to_state()
+    }
+
+    #[test]
+    fn check_state_passes_huge_finite_positions_whose_sum_overflows() {
+        let mut s = at_rest();
+        s[0] = f64::MAX;
+        s[1] = f64::MAX;
+        assert!(check_state(&s).is_ok());
+    }
+
+    #[test]
+    fn check_state_names_the_first_bad_component() {
+        let message = |i: usize, v: f64| {
+            let mut s = at_rest();
+            s[i] = v;
+            match check_state(&s) {
+                Err(ModelError::BlowUp(m)) => m,
+                other => panic!("state {i} = {v}: {other:?}"),
+            }
+        };
+        assert_eq!(message(4, f64::NAN), "state quat.x is NaN");
+        assert_eq!(message(2, f64::NEG_INFINITY), "state z is -inf");
+        assert_eq!(message(8, f64::INFINITY), "state v_r is inf");
+        assert!(message(12, -101.0).starts_with("state r = -1.010e2 rad/s exceeds"));
+    }
 }

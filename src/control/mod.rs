@@ -88,6 +88,37 @@ pub const INTEGRAL_BAND_Y: f64 = 5.0;
 /// settled (the depth integrator runs only then), m.
 pub const REFERENCE_SETTLED_M: f64 = 0.05;
 
+/// Below this u_r |u_r| (m^2/s^2, i.e. 0.5 m/s; the floor the feed-forwards divide by) the fins
+/// have less than 6 % of their authority at 4 kn: the fin loops are open, and each loop's
+/// previous-command term is held at its fixed point (see [`memory_fixed_point`]).
+pub const FIN_FLOW_FLOOR: f64 = 0.25;
+
+/// Time constant of the propeller's bumpless transfer from a given speed (the launch's soft
+/// start) to the speed loop, s: the speed loop's designed closed-loop time constant (pole at
+/// 0.5 1/s, docs/autopilot-design.md 5), so the transfer adds no mode faster than the loop's.
+pub const SPEED_TRANSFER_TAU_S: f64 = 2.0;
+
+/// Time constant of the yaw-rate reference filter, s. A path's line-to-arc join steps the
+/// course rate from 0 to V / R (the curvature jumps); the vehicle cannot step its yaw rate, and
+/// the yaw loop's rate term K_dpsi (r - r_ref) and the side-slip feed-forward turned the step
+/// into a one-sample rudder kick three to six times the turn's whole feed-forward K_rff V / R.
+/// 0.5 s is three times the yaw loop's delay margin at 0.05 s and twice the one at 0.1 s
+/// (docs/autopilot-design.md 3), and a quarter of the ~2 s a 25 m turn takes to build up its
+/// yaw rate: the reference the loop gets is one it can follow.
+pub const TURN_RATE_TAU_S: f64 = 0.5;
+
+/// The command v = clamp(c + k v, lo, hi) of a loop whose previous-command term k mu sees its
+/// own output (mu = v): c / (1 - k), clamped; with k >= 1 there is none, and None.
+///
+/// With the loop open (no flow over the fins) the memory gain alone makes a controller pole
+/// at z = k (designed negative: k_ms, k_mr about -0.4), which alternated the command sample by
+/// sample after any step of c, the first sample's included (the stern planes at a launch from
+/// rest went 0.137, 0.074, 0.099, 0.089 rad). Its fixed point is the command the recursion
+/// settles to, reached at once; with flow the loop is closed and the designed recursion runs.
+pub fn memory_fixed_point(c: f64, k: f64, lo: f64, hi: f64) -> Option<f64> {
+    (k < 1.0).then(|| (c / (1.0 - k)).clamp(lo, hi))
+}
+
 /// Every gain and limit of the autopilot (SI units, rad). `Default` is the sampled design at
 /// 0.05 s and 4 kn (docs/autopilot-design.md, checked by the unit tests below); with
 /// `from_sample_time` (the default) the loop gains are recomputed for the sample time the
@@ -300,6 +331,14 @@ pub struct Autopilot {
     k_roll: f64,
     theta_ref: f64,
     psi_ref: f64,
+    /// The course rate the yaw loop follows, rad/s: the path's, filtered ([`TURN_RATE_TAU_S`]).
+    turn_rate: LowPass,
+    /// Bumpless transfer of the propeller (rpm): the last command, whether it was given (an
+    /// override) rather than the speed loop's, and the offset added to the loop's output,
+    /// decaying with [`SPEED_TRANSFER_TAU_S`].
+    n_last: f64,
+    n_given: bool,
+    n_offset: f64,
     /// Commands before the fin clamp of the last step (diagnostics).
     pub unclamped: [f64; 4],
 }
@@ -404,6 +443,10 @@ impl Autopilot {
             k_roll: p.K_uudroll,
             theta_ref: t.theta,
             psi_ref: 0.0,
+            turn_rate: LowPass::new(TURN_RATE_TAU_S),
+            n_last: 0.0,
+            n_given: false,
+            n_offset: 0.0,
             unclamped: [0.0; 4],
         })
     }
@@ -475,6 +518,9 @@ impl Autopilot {
             s.mu_a,
             self.theta_ref,
             self.psi_ref,
+            self.n_last,
+            self.n_offset,
+            self.turn_rate.value().unwrap_or(0.0),
         ];
         if finite.iter().any(|v| !v.is_finite()) {
             return Err("autopilot state is not finite".into());
@@ -567,7 +613,31 @@ impl Autopilot {
         // Speed through water U = |v_r|, as the trim defines it (u_r = U cos alpha cos beta).
         let u = y.nu_r[0];
         let n_loop = self.speed.step(r.u, y.speed, dt)?;
-        let n = n_rpm.unwrap_or(n_loop);
+        let n = match n_rpm {
+            Some(n) => {
+                self.n_given = true;
+                n
+            }
+            None => {
+                // Bumpless transfer (Astrom and Hagglund, PID Controllers, 1995, 3.5: a PD has
+                // no integrator to initialise, so its bias starts at the given command's
+                // distance from the loop's output and decays). MODEL.md 9's speed PD is kept;
+                // handing over from the launch's soft start, at 0.9 of the speed, stepped n by
+                // K_ps 0.1 U = +195 rpm in one sample.
+                if std::mem::take(&mut self.n_given) {
+                    self.n_offset = self.n_last - n_loop;
+                }
+                if self.n_offset != 0.0 {
+                    self.n_offset *= (-dt / SPEED_TRANSFER_TAU_S).exp();
+                    n_loop + self.n_offset
+                } else {
+                    n_loop
+                }
+            }
+        };
+        self.n_last = n.clamp(-g.rpm_limit, g.rpm_limit);
+        // The fins without flow: their loops are open (memory_fixed_point).
+        let no_flow = u * u.abs() < FIN_FLOW_FLOOR;
         let mut st = self.state;
         // Near the surface (None in deep water): no integration while any actuator or part of
         // the hull is in the air (its loop has no authority there), and no nose-down pitch
@@ -628,10 +698,15 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let ds_dev = ds_dev.clamp(
+        let (lo, hi) = (
             -g.fin_limit - self.delta_s_trim,
             g.fin_limit - self.delta_s_trim,
         );
+        let ds_dev = match no_flow {
+            true => memory_fixed_point(ds_dev - g.k_ms * st.mu_s, g.k_ms, lo, hi),
+            false => None,
+        }
+        .unwrap_or_else(|| ds_dev.clamp(lo, hi));
         st.mu_s = ds_dev;
         let ds = self.delta_s_trim + ds_dev;
 
@@ -653,17 +728,20 @@ impl Autopilot {
             g.k_iy,
             ilim / 2.0,
         );
+        // The yaw rate the loop follows: the path's course rate through a first-order filter,
+        // so a line-to-arc join is a reference the vehicle can follow (TURN_RATE_TAU_S).
+        let turn_rate = self.turn_rate.step(tr.course_rate, dt);
         // In a steady turn the heading lies inside the course by the side-slip v / U.
-        let v_ff = self.v_per_r * tr.course_rate;
+        let v_ff = self.v_per_r * turn_rate;
         self.psi_ref = wrap_pi(
             tr.course - outer_y(st.int_y).clamp(-ilim, ilim) - (v_ff / self.u_design).atan(),
         );
         let e_psi = wrap_pi(psi - self.psi_ref);
         let v_e = y.nu_r[1] - self.v_trim - v_ff;
-        let r_err = rr - tr.course_rate;
+        let r_err = rr - turn_rate;
         let dr_dev = g.k_v * v_e
             + g.k_mr * st.mu_r
-            + g.k_rff * tr.course_rate
+            + g.k_rff * turn_rate
             + match self.kind {
                 ControllerKind::Conventional => g.k_ppsi * e_psi + g.k_dpsi * r_err,
                 ControllerKind::Smc => {
@@ -672,11 +750,21 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let dr_dev = dr_dev.clamp(
+        let (lo, hi) = (
             -g.fin_limit - self.delta_r_trim,
             g.fin_limit - self.delta_r_trim,
         );
-        st.mu_r = dr_dev - g.k_rff * tr.course_rate;
+        let dr_dev = match no_flow {
+            // The memory holds the command less the turn feed-forward.
+            true => {
+                let ff = g.k_rff * turn_rate;
+                memory_fixed_point(dr_dev - g.k_mr * st.mu_r - ff, g.k_mr, lo - ff, hi - ff)
+                    .map(|m| m + ff)
+            }
+            false => None,
+        }
+        .unwrap_or_else(|| dr_dev.clamp(lo, hi));
+        st.mu_r = dr_dev - g.k_rff * turn_rate;
         let dr = self.delta_r_trim + dr_dev;
 
         // Roll: the fin command that cancels the propeller torque at the commanded n, plus the
@@ -685,8 +773,20 @@ impl Autopilot {
         let k_prop = crate::params::propeller_polynomial([self.b1, self.b2, self.b3], ns);
         let uu = (u * u.abs()).max(0.25);
         let da_ff = -k_prop / (self.k_roll * uu);
-        let da_dev = (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)
-            .clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
+        let da_lim = 2.0 * g.fin_limit;
+        let da_dev = match no_flow {
+            true => memory_fixed_point(
+                g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p,
+                g.k_ma,
+                -da_lim,
+                da_lim,
+            ),
+            false => None,
+        }
+        .unwrap_or_else(|| {
+            (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)
+                .clamp(-da_lim, da_lim)
+        });
         st.mu_a = da_dev;
         let da = (da_ff + da_dev).clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
         self.state = st;

@@ -77,7 +77,7 @@ pub struct AutopilotModel {
 }
 
 /// Bumped whenever the serialised layout of [`AutopilotModel`] changes.
-const STATE_FORMAT: u32 = 3;
+const STATE_FORMAT: u32 = 4;
 
 const REFERENCE_VRS: [u32; 4] = [vr::U_REF, vr::Z_REF, vr::PSI_REF, vr::PHI_REF];
 

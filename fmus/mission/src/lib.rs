@@ -298,8 +298,8 @@ pub struct MissionModel {
 }
 
 /// Bumped whenever the serialised layout of [`MissionModel`] changes (3: the shaft energy;
-/// 4: the mission profile).
-const STATE_FORMAT: u32 = 4;
+/// 4: the mission profile; 5: the autopilot's turn-rate filter and propeller transfer).
+const STATE_FORMAT: u32 = 5;
 
 impl MissionModel {
     /// An instance at its start values (what fmi2Instantiate makes).

@@ -144,7 +144,7 @@ fn rudders_enter_the_first_turn_without_a_kick() {
                 .iter()
                 .position(|r| r.segment == 1)
                 .expect("the first turn starts");
-            let window = &rows[entry - 20..];
+            let window = &rows[entry - 40..];
             assert!(window.last().unwrap().t > rows[entry].t + 10.0);
             let largest = window
                 .windows(2)

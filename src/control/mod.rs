@@ -98,15 +98,6 @@ pub const FIN_FLOW_FLOOR: f64 = 0.25;
 /// 0.5 1/s, docs/autopilot-design.md 5), so the transfer adds no mode faster than the loop's.
 pub const SPEED_TRANSFER_TAU_S: f64 = 2.0;
 
-/// Time constant of the yaw-rate reference filter, s. A path's line-to-arc join steps the
-/// course rate from 0 to V / R (the curvature jumps); the vehicle cannot step its yaw rate, and
-/// the yaw loop's rate term K_dpsi (r - r_ref) and the side-slip feed-forward turned the step
-/// into a one-sample rudder kick three to six times the turn's whole feed-forward K_rff V / R.
-/// 0.5 s is three times the yaw loop's delay margin at 0.05 s and twice the one at 0.1 s
-/// (docs/autopilot-design.md 3), and a quarter of the ~2 s a 25 m turn takes to build up its
-/// yaw rate: the reference the loop gets is one it can follow.
-pub const TURN_RATE_TAU_S: f64 = 0.5;
-
 /// The command v = clamp(c + k v, lo, hi) of a loop whose previous-command term k mu sees its
 /// own output (mu = v): c / (1 - k), clamped; with k >= 1 there is none, and None.
 ///
@@ -331,8 +322,6 @@ pub struct Autopilot {
     k_roll: f64,
     theta_ref: f64,
     psi_ref: f64,
-    /// The course rate the yaw loop follows, rad/s: the path's, filtered ([`TURN_RATE_TAU_S`]).
-    turn_rate: LowPass,
     /// Bumpless transfer of the propeller (rpm): the last command, whether it was given (an
     /// override) rather than the speed loop's, and the offset added to the loop's output,
     /// decaying with [`SPEED_TRANSFER_TAU_S`].
@@ -443,7 +432,6 @@ impl Autopilot {
             k_roll: p.K_uudroll,
             theta_ref: t.theta,
             psi_ref: 0.0,
-            turn_rate: LowPass::new(TURN_RATE_TAU_S),
             n_last: 0.0,
             n_given: false,
             n_offset: 0.0,
@@ -520,7 +508,6 @@ impl Autopilot {
             self.psi_ref,
             self.n_last,
             self.n_offset,
-            self.turn_rate.value().unwrap_or(0.0),
         ];
         if finite.iter().any(|v| !v.is_finite()) {
             return Err("autopilot state is not finite".into());
@@ -728,20 +715,17 @@ impl Autopilot {
             g.k_iy,
             ilim / 2.0,
         );
-        // The yaw rate the loop follows: the path's course rate through a first-order filter,
-        // so a line-to-arc join is a reference the vehicle can follow (TURN_RATE_TAU_S).
-        let turn_rate = self.turn_rate.step(tr.course_rate, dt);
         // In a steady turn the heading lies inside the course by the side-slip v / U.
-        let v_ff = self.v_per_r * turn_rate;
+        let v_ff = self.v_per_r * tr.course_rate;
         self.psi_ref = wrap_pi(
             tr.course - outer_y(st.int_y).clamp(-ilim, ilim) - (v_ff / self.u_design).atan(),
         );
         let e_psi = wrap_pi(psi - self.psi_ref);
         let v_e = y.nu_r[1] - self.v_trim - v_ff;
-        let r_err = rr - turn_rate;
+        let r_err = rr - tr.course_rate;
         let dr_dev = g.k_v * v_e
             + g.k_mr * st.mu_r
-            + g.k_rff * turn_rate
+            + g.k_rff * tr.course_rate
             + match self.kind {
                 ControllerKind::Conventional => g.k_ppsi * e_psi + g.k_dpsi * r_err,
                 ControllerKind::Smc => {
@@ -757,14 +741,14 @@ impl Autopilot {
         let dr_dev = match no_flow {
             // The memory holds the command less the turn feed-forward.
             true => {
-                let ff = g.k_rff * turn_rate;
+                let ff = g.k_rff * tr.course_rate;
                 memory_fixed_point(dr_dev - g.k_mr * st.mu_r - ff, g.k_mr, lo - ff, hi - ff)
                     .map(|m| m + ff)
             }
             false => None,
         }
         .unwrap_or_else(|| dr_dev.clamp(lo, hi));
-        st.mu_r = dr_dev - g.k_rff * turn_rate;
+        st.mu_r = dr_dev - g.k_rff * tr.course_rate;
         let dr = self.delta_r_trim + dr_dev;
 
         // Roll: the fin command that cancels the propeller torque at the commanded n, plus the

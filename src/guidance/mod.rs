@@ -398,6 +398,53 @@ pub struct TrackReference {
     pub course_rate: f64,
 }
 
+/// Time over which the course rate blends from one segment's to the next's, s (centred on the
+/// join). Where a leg meets an arc the curvature steps from 0 to 1 / R, and so did the course
+/// rate the yaw loop follows: the vehicle cannot step its yaw rate, and the loop's rate term
+/// K_dpsi (r - r_ref) with the side-slip feed-forward turned the step into a one-sample rudder
+/// kick of 1.8 rad per rad/s of the step (0.15 rad at 4 kn on a 25 m turn, six times the turn's
+/// whole feed-forward K_rff V / R, docs/autopilot-design.md 4), followed by an alternation. The
+/// course rate is the path's curvature averaged over the stretch the vehicle covers in this
+/// time around its nearest point (a linear ramp through a join, as a clothoid transition
+/// would give): per sample it changes by (h / T) V / R, so the kick is below K_rff V / R for
+/// T >= 1.8 h / K_rff = 0.3 s at h = 0.05 s; 1 s keeps a factor three. The ramp is centred,
+/// so it adds no lag; flying it rather than the corner moves the track by about
+/// (V T)^2 / (24 R), 7 mm at 4 kn on the 25 m turns.
+pub const COURSE_RATE_BLEND_S: f64 = 1.0;
+
+/// Mean curvature (1/m) of `segs` over the stretch of `length` m centred `along` m into segment
+/// `active`; before the first segment and after the last their own curvature continues.
+fn mean_curvature(segs: &[Segment], active: usize, along: f64, length: f64) -> f64 {
+    let (lo, hi) = (along - length / 2.0, along + length / 2.0);
+    let seg = &segs[active];
+    let mut integral = seg.curvature() * (hi.min(seg.length()) - lo.max(0.0)).max(0.0);
+    // Before the active segment, walking back.
+    let mut rest = (-lo).min(length);
+    let mut k = active;
+    while rest > 0.0 {
+        let (curvature, len) = match k.checked_sub(1) {
+            Some(prev) => (segs[prev].curvature(), segs[prev].length()),
+            None => (segs[0].curvature(), f64::INFINITY),
+        };
+        integral += curvature * rest.min(len);
+        rest -= len;
+        k = k.saturating_sub(1);
+    }
+    // After it, walking on.
+    let mut rest = (hi - seg.length()).min(length);
+    let mut k = active;
+    while rest > 0.0 {
+        let (curvature, len) = match segs.get(k + 1) {
+            Some(next) => (next.curvature(), next.length()),
+            None => (segs[segs.len() - 1].curvature(), f64::INFINITY),
+        };
+        integral += curvature * rest.min(len);
+        rest -= len;
+        k += 1;
+    }
+    integral / length
+}
+
 /// Follows a path: keeps the active segment and projects the vehicle onto it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PathFollower {
@@ -466,11 +513,22 @@ impl PathFollower {
             1.0
         };
         let normal = Vector2::new(-t[1], t[0]);
+        // The course rate through a join is blended (COURSE_RATE_BLEND_S); away from the joins
+        // the mean is the segment's own curvature.
+        let blend = along_speed.abs() * COURSE_RATE_BLEND_S;
+        let seg = &segs[self.active];
+        let curvature = if blend > 0.0
+            && (proj.along < blend / 2.0 || proj.along > seg.length() - blend / 2.0)
+        {
+            mean_curvature(segs, self.active, proj.along, blend)
+        } else {
+            proj.curvature
+        };
         TrackReference {
             cross_track: proj.cross_track,
             cross_track_rate: velocity.dot(&normal),
             course: proj.course,
-            course_rate: proj.curvature * along_speed * scale,
+            course_rate: curvature * along_speed * scale,
         }
     }
 }

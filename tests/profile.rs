@@ -120,10 +120,15 @@ fn paper_profile_is_unchanged() {
         ..MissionConfig::default()
     };
     let s = run_mission(&cfg).unwrap();
+    // Re-baselined for the course-rate blend through the joins (guidance
+    // COURSE_RATE_BLEND_S; the first turn starts at 97 s): before 0.008265788662745351 m,
+    // 1706.551170923277 J, 0.01078498161523811 m, largest fin 0.165 rad (the turn-entry kick);
+    // after 0.0086654 m, 1706.538 J, 0.0108689 m, largest fin 0.045 rad. The whole survey's
+    // RMSE moved from 0.0105 to 0.0106 m (tests/closed_loop.rs; the paper's is 0.504).
     assert_all_close(
         "lawnmower 120 s",
         &[s.cross_track_rmse, s.energy, s.depth_error_max_after_60s],
-        &[0.008265788662745351, 1706.551170923277, 0.01078498161523811],
+        &[0.008665438326712117, 1706.5381556448372, 0.010868908884788198],
         1e-9,
     );
 }

@@ -197,3 +197,68 @@ def test_libcosim_sets_the_plant_integrator(ssp):
     for n, tol in INTEGRATOR_TOLERANCE.items():
         assert diffs[n] <= tol, (n, diffs)
     assert max(diffs.values()) > 1e-12, "integrator = 2 made no difference: not applied"
+
+
+# The actuator signals at the three instants where transients were seen (session 7): the first
+# samples of the launch from rest, the propeller's hand-over from the soft start to the speed
+# loop (~20 s), the first turn's entry (~111 s). The bounds are tests/actuator_transients.rs's.
+TRANSIENT_FINS = ["delta_s1", "delta_s2", "delta_r1", "delta_r2"]
+# At rest the measurements barely move, so a fin reversing by more than this between
+# consecutive samples is the controller's own dynamics (before: 0.06 rad, in fmpy 0.49).
+REST_REVERSAL_RAD = 2e-3
+
+
+def _transient_run(master, ssp, h):
+    fields = ["n_prop", *TRANSIENT_FINS]
+    if master == "fmpy":
+        r = simulate_ssp(str(ssp), stop_time=120.0, step_size=h)
+        return r["time"], {n: r[f"autopilot.{n}"] for n in fields}
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(h * 1e9)))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    index = ex.slave_index_from_instance_name("autopilot")
+    refs = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
+    rows = []
+    for _ in range(int(round(120.0 / h))):
+        assert ex.step(1)
+        rows.append(obs.last_real_values(index, [refs[n] for n in fields]))
+    rows = np.asarray(rows)
+    t = h * np.arange(len(rows))  # the outputs after the step from t
+    return t, {n: rows[:, i] for i, n in enumerate(fields)}
+
+
+@pytest.mark.parametrize("h", [0.05, 0.1])
+@pytest.mark.parametrize("master", ["fmpy", "libcosim"])
+def test_actuator_signals_have_no_transients(ssp, models, master, h):
+    t, s = _transient_run(master, ssp, h)
+    # fmpy's simulate_ssp starts every connector at 0.0 (not at the plant's outputs, nor at the
+    # start values): its autopilot's first step sees z = 0, the centre of buoyancy at the
+    # waterline (the plant floats 0.087 m deeper), and commands for that state. From its
+    # second sample on it sees the plant; libcosim hands over the plant's outputs from the start.
+    first = 1 if master == "fmpy" else 0
+    # 1. Launch from rest: no fin alternates.
+    rest = np.flatnonzero(t < 3.0)[first:]
+    for name in TRANSIENT_FINS:
+        d = np.diff(s[name][rest])
+        reversal = (d[:-1] * d[1:] < 0) & (np.minimum(np.abs(d[:-1]), np.abs(d[1:])) > REST_REVERSAL_RAD)
+        assert not reversal.any(), (name, d[:6])
+    # 2. The propeller never moves faster than the soft start's own ramp (10 s to n_trim).
+    dn = np.abs(np.diff(s["n_prop"]))
+    ramp = dn[t[1:] < 10.0].max()
+    assert ramp > 0.0
+    late = t[1:] >= 10.0
+    assert dn[late].max() <= ramp * (1 + 1e-9), (dn[late].max(), ramp, t[1:][late][np.argmax(dn[late])])
+    # 3. The first turn: no rudder moves by more than the turn's whole feed-forward K_rff V / R
+    # in one sample (before: 0.15 rad at 0.05 s, six times it).
+    ap = models["autopilot"]
+    k_rff = float(ap["gains.k_rff"].start)
+    turn = k_rff * float(ap["lawnmower.speed"].start) / (float(ap["lawnmower.spacing"].start) / 2)
+    window = (t[1:] > 90.0)
+    for name in ["delta_r1", "delta_r2"]:
+        d = np.abs(np.diff(s[name]))[window]
+        print(f"{master} h={h} {name}: largest step in the turn {d.max():.4f} rad (bound {turn:.4f})")
+        assert d.max() <= turn, (name, d.max(), turn)
+    print(f"{master} h={h}: largest n step after 10 s {dn[late].max():.2f} rpm (ramp {ramp:.2f})")

@@ -5,9 +5,7 @@
 //! delay), at the designed and the largest sample time.
 
 use auv_fmu::control::Gains;
-use auv_fmu::mission::{
-    start, ClosedLoop, Coupling, MissionConfig, Phase, Profile, LAUNCH_RAMP_S,
-};
+use auv_fmu::mission::{start, ClosedLoop, Coupling, MissionConfig, Phase, Profile, LAUNCH_RAMP_S};
 use auv_fmu::Controls;
 
 const COUPLINGS: [Coupling; 2] = [Coupling::Direct, Coupling::Delayed];

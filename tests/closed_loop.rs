@@ -17,7 +17,7 @@ const PAPER_NOMINAL_CONVENTIONAL: f64 = 0.504;
 const PAPER_NOMINAL_SMC: f64 = 1.614;
 const PAPER_COMBINED_CONVENTIONAL: f64 = 3.694;
 const PAPER_COMBINED_SMC: f64 = 1.632;
-/// Regression bounds of this design (achieved ~0.0105 m nominal, ~0.092 m combined).
+/// Regression bounds of this design (achieved ~0.0106 m nominal, ~0.092 m combined).
 const DESIGN_NOMINAL_BOUND: f64 = 0.06;
 const DESIGN_COMBINED_BOUND: f64 = 0.2;
 /// MODEL.md 10: the survey takes 6 x 200 m + 5 semicircles of 25 m at 4 kn, ~774 s.

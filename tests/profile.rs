@@ -128,7 +128,11 @@ fn paper_profile_is_unchanged() {
     assert_all_close(
         "lawnmower 120 s",
         &[s.cross_track_rmse, s.energy, s.depth_error_max_after_60s],
-        &[0.008665438326712117, 1706.5381556448372, 0.010868908884788198],
+        &[
+            0.008665438326712117,
+            1706.5381556448372,
+            0.010868908884788198,
+        ],
         1e-9,
     );
 }

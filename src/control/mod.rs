@@ -19,7 +19,8 @@
 //!   to the intercept limit;
 //! - yaw: delta_r = delta_r,trim + K_rff r_ref + K_ppsi (psi - psi_ref) + K_dpsi (r - r_ref)
 //!   + K_v v_e + K_mr mu_r, v_e = v_r - v_r,trim the sway through the water (N_uudr < 0);
-//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water;
+//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water (after a
+//!   given n, e.g. the launch's soft start, plus a decaying bias: bumpless transfer);
 //! - roll: delta_a = delta_a,ff + K_pphi (phi_ref - phi) - K_dphi p + K_ma mu_a
 //!   (K_uudroll > 0), mixed by kappa (paper eq. `erollcontrol`).
 //!

@@ -399,7 +399,8 @@ pub struct TrackReference {
 }
 
 /// Time over which the course rate blends from one segment's to the next's, s (centred on the
-/// join). Where a leg meets an arc the curvature steps from 0 to 1 / R, and so did the course
+/// join); MODEL.md 10 feeds the arc's course rate forward, which near a join is this blend of
+/// the two segments' rates. Where a leg meets an arc the curvature steps from 0 to 1 / R, and so did the course
 /// rate the yaw loop follows: the vehicle cannot step its yaw rate, and the loop's rate term
 /// K_dpsi (r - r_ref) with the side-slip feed-forward turned the step into a one-sample rudder
 /// kick of 1.8 rad per rad/s of the step (0.15 rad at 4 kn on a 25 m turn, six times the turn's

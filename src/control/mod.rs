@@ -690,11 +690,10 @@ impl Autopilot {
             -g.fin_limit - self.delta_s_trim,
             g.fin_limit - self.delta_s_trim,
         );
-        let ds_dev = match no_flow {
-            true => memory_fixed_point(ds_dev - g.k_ms * st.mu_s, g.k_ms, lo, hi),
-            false => None,
-        }
-        .unwrap_or_else(|| ds_dev.clamp(lo, hi));
+        let ds_dev = no_flow
+            .then(|| memory_fixed_point(ds_dev - g.k_ms * st.mu_s, g.k_ms, lo, hi))
+            .flatten()
+            .unwrap_or_else(|| ds_dev.clamp(lo, hi));
         st.mu_s = ds_dev;
         let ds = self.delta_s_trim + ds_dev;
 
@@ -739,16 +738,12 @@ impl Autopilot {
             -g.fin_limit - self.delta_r_trim,
             g.fin_limit - self.delta_r_trim,
         );
-        let dr_dev = match no_flow {
-            // The memory holds the command less the turn feed-forward.
-            true => {
-                let ff = g.k_rff * tr.course_rate;
-                memory_fixed_point(dr_dev - g.k_mr * st.mu_r - ff, g.k_mr, lo - ff, hi - ff)
-                    .map(|m| m + ff)
-            }
-            false => None,
-        }
-        .unwrap_or_else(|| dr_dev.clamp(lo, hi));
+        // Without flow: the memory holds the command less the turn feed-forward.
+        let ff = g.k_rff * tr.course_rate;
+        let dr_dev = no_flow
+            .then(|| memory_fixed_point(dr_dev - g.k_mr * st.mu_r - ff, g.k_mr, lo - ff, hi - ff))
+            .flatten()
+            .map_or_else(|| dr_dev.clamp(lo, hi), |m| m + ff);
         st.mu_r = dr_dev - g.k_rff * tr.course_rate;
         let dr = self.delta_r_trim + dr_dev;
 
@@ -759,19 +754,11 @@ impl Autopilot {
         let uu = (u * u.abs()).max(0.25);
         let da_ff = -k_prop / (self.k_roll * uu);
         let da_lim = 2.0 * g.fin_limit;
-        let da_dev = match no_flow {
-            true => memory_fixed_point(
-                g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p,
-                g.k_ma,
-                -da_lim,
-                da_lim,
-            ),
-            false => None,
-        }
-        .unwrap_or_else(|| {
-            (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)
-                .clamp(-da_lim, da_lim)
-        });
+        let da_law = g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p;
+        let da_dev = no_flow
+            .then(|| memory_fixed_point(da_law, g.k_ma, -da_lim, da_lim))
+            .flatten()
+            .unwrap_or_else(|| (da_law + g.k_ma * st.mu_a).clamp(-da_lim, da_lim));
         st.mu_a = da_dev;
         let da = (da_ff + da_dev).clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
         self.state = st;

@@ -19,7 +19,8 @@
 //!   to the intercept limit;
 //! - yaw: delta_r = delta_r,trim + K_rff r_ref + K_ppsi (psi - psi_ref) + K_dpsi (r - r_ref)
 //!   + K_v v_e + K_mr mu_r, v_e = v_r - v_r,trim the sway through the water (N_uudr < 0);
-//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water;
+//! - speed: n = n_trim(u_ref) + K_ps e_u + K_ds e_u', e_u = U_ref - U through water (after a
+//!   given n, e.g. the launch's soft start, plus a decaying bias: bumpless transfer);
 //! - roll: delta_a = delta_a,ff + K_pphi (phi_ref - phi) - K_dphi p + K_ma mu_a
 //!   (K_uudroll > 0), mixed by kappa (paper eq. `erollcontrol`).
 //!
@@ -87,6 +88,28 @@ pub const INTEGRAL_BAND_Y: f64 = 5.0;
 /// Distance of the filtered depth reference from the commanded one below which it counts as
 /// settled (the depth integrator runs only then), m.
 pub const REFERENCE_SETTLED_M: f64 = 0.05;
+
+/// Below this u_r |u_r| (m^2/s^2, i.e. 0.5 m/s; the floor the feed-forwards divide by) the fins
+/// have less than 6 % of their authority at 4 kn: the fin loops are open, and each loop's
+/// previous-command term is held at its fixed point (see [`memory_fixed_point`]).
+pub const FIN_FLOW_FLOOR: f64 = 0.25;
+
+/// Time constant of the propeller's bumpless transfer from a given speed (the launch's soft
+/// start) to the speed loop, s: the speed loop's designed closed-loop time constant (pole at
+/// 0.5 1/s, docs/autopilot-design.md 5), so the transfer adds no mode faster than the loop's.
+pub const SPEED_TRANSFER_TAU_S: f64 = 2.0;
+
+/// The command v = clamp(c + k v, lo, hi) of a loop whose previous-command term k mu sees its
+/// own output (mu = v): c / (1 - k), clamped; with k >= 1 there is none, and None.
+///
+/// With the loop open (no flow over the fins) the memory gain alone makes a controller pole
+/// at z = k (designed negative: k_ms, k_mr about -0.4), which alternated the command sample by
+/// sample after any step of c, the first sample's included (the stern planes at a launch from
+/// rest went 0.137, 0.074, 0.099, 0.089 rad). Its fixed point is the command the recursion
+/// settles to, reached at once; with flow the loop is closed and the designed recursion runs.
+pub fn memory_fixed_point(c: f64, k: f64, lo: f64, hi: f64) -> Option<f64> {
+    (k < 1.0).then(|| (c / (1.0 - k)).clamp(lo, hi))
+}
 
 /// Every gain and limit of the autopilot (SI units, rad). `Default` is the sampled design at
 /// 0.05 s and 4 kn (docs/autopilot-design.md, checked by the unit tests below); with
@@ -300,6 +323,12 @@ pub struct Autopilot {
     k_roll: f64,
     theta_ref: f64,
     psi_ref: f64,
+    /// Bumpless transfer of the propeller (rpm): the last command, whether it was given (an
+    /// override) rather than the speed loop's, and the offset added to the loop's output,
+    /// decaying with [`SPEED_TRANSFER_TAU_S`].
+    n_last: f64,
+    n_given: bool,
+    n_offset: f64,
     /// Commands before the fin clamp of the last step (diagnostics).
     pub unclamped: [f64; 4],
 }
@@ -404,6 +433,9 @@ impl Autopilot {
             k_roll: p.K_uudroll,
             theta_ref: t.theta,
             psi_ref: 0.0,
+            n_last: 0.0,
+            n_given: false,
+            n_offset: 0.0,
             unclamped: [0.0; 4],
         })
     }
@@ -475,6 +507,8 @@ impl Autopilot {
             s.mu_a,
             self.theta_ref,
             self.psi_ref,
+            self.n_last,
+            self.n_offset,
         ];
         if finite.iter().any(|v| !v.is_finite()) {
             return Err("autopilot state is not finite".into());
@@ -567,7 +601,31 @@ impl Autopilot {
         // Speed through water U = |v_r|, as the trim defines it (u_r = U cos alpha cos beta).
         let u = y.nu_r[0];
         let n_loop = self.speed.step(r.u, y.speed, dt)?;
-        let n = n_rpm.unwrap_or(n_loop);
+        let n = match n_rpm {
+            Some(n) => {
+                self.n_given = true;
+                n
+            }
+            None => {
+                // Bumpless transfer (Astrom and Hagglund, PID Controllers, 1995, 3.5: a PD has
+                // no integrator to initialise, so its bias starts at the given command's
+                // distance from the loop's output and decays). MODEL.md 9's speed PD is kept;
+                // handing over from the launch's soft start, at 0.9 of the speed, stepped n by
+                // K_ps 0.1 U = +195 rpm in one sample.
+                if std::mem::take(&mut self.n_given) {
+                    self.n_offset = self.n_last - n_loop;
+                }
+                if self.n_offset != 0.0 {
+                    self.n_offset *= (-dt / SPEED_TRANSFER_TAU_S).exp();
+                    n_loop + self.n_offset
+                } else {
+                    n_loop
+                }
+            }
+        };
+        self.n_last = n.clamp(-g.rpm_limit, g.rpm_limit);
+        // The fins without flow: their loops are open (memory_fixed_point).
+        let no_flow = u * u.abs() < FIN_FLOW_FLOOR;
         let mut st = self.state;
         // Near the surface (None in deep water): no integration while any actuator or part of
         // the hull is in the air (its loop has no authority there), and no nose-down pitch
@@ -628,10 +686,14 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let ds_dev = ds_dev.clamp(
+        let (lo, hi) = (
             -g.fin_limit - self.delta_s_trim,
             g.fin_limit - self.delta_s_trim,
         );
+        let ds_dev = no_flow
+            .then(|| memory_fixed_point(ds_dev - g.k_ms * st.mu_s, g.k_ms, lo, hi))
+            .flatten()
+            .unwrap_or_else(|| ds_dev.clamp(lo, hi));
         st.mu_s = ds_dev;
         let ds = self.delta_s_trim + ds_dev;
 
@@ -672,10 +734,16 @@ impl Autopilot {
                     s.gamma3 * sat_phi(surface, s.phi)
                 }
             };
-        let dr_dev = dr_dev.clamp(
+        let (lo, hi) = (
             -g.fin_limit - self.delta_r_trim,
             g.fin_limit - self.delta_r_trim,
         );
+        // Without flow: the memory holds the command less the turn feed-forward.
+        let ff = g.k_rff * tr.course_rate;
+        let dr_dev = no_flow
+            .then(|| memory_fixed_point(dr_dev - g.k_mr * st.mu_r - ff, g.k_mr, lo - ff, hi - ff))
+            .flatten()
+            .map_or_else(|| dr_dev.clamp(lo, hi), |m| m + ff);
         st.mu_r = dr_dev - g.k_rff * tr.course_rate;
         let dr = self.delta_r_trim + dr_dev;
 
@@ -685,8 +753,12 @@ impl Autopilot {
         let k_prop = crate::params::propeller_polynomial([self.b1, self.b2, self.b3], ns);
         let uu = (u * u.abs()).max(0.25);
         let da_ff = -k_prop / (self.k_roll * uu);
-        let da_dev = (g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p + g.k_ma * st.mu_a)
-            .clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
+        let da_lim = 2.0 * g.fin_limit;
+        let da_law = g.k_pphi * wrap_pi(r.phi - phi) - g.k_dphi * p;
+        let da_dev = no_flow
+            .then(|| memory_fixed_point(da_law, g.k_ma, -da_lim, da_lim))
+            .flatten()
+            .unwrap_or_else(|| (da_law + g.k_ma * st.mu_a).clamp(-da_lim, da_lim));
         st.mu_a = da_dev;
         let da = (da_ff + da_dev).clamp(-2.0 * g.fin_limit, 2.0 * g.fin_limit);
         self.state = st;

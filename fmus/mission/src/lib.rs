@@ -298,7 +298,7 @@ pub struct MissionModel {
 }
 
 /// Bumped whenever the serialised layout of [`MissionModel`] changes (3: the shaft energy;
-/// 4: the mission profile; 5: the autopilot's turn-rate filter and propeller transfer).
+/// 4: the mission profile; 5: the autopilot's bumpless propeller transfer).
 const STATE_FORMAT: u32 = 5;
 
 impl MissionModel {

@@ -9,6 +9,10 @@
 //! - `rk4`: one bare RK4 step of 0.01 s of the plant, deep (60 m), commands clamped once;
 //! - `rk4-held`: the same with the commands' forces worked out once per step
 //!   ([`Plant::hold`], what `Simulator` does);
+//! - `derivative`: one [`Plant::derivative`] at 60 m (clamp, hold and the derivative: the
+//!   criterion `plant derivative`);
+//! - `derivative-held`: one [`Plant::derivative_held`] at 60 m, the commands held once
+//!   outside the loop (one RK4 stage);
 //! - `baseline`: the bare linear 13-state RK4 step of the plant benchmark;
 //! - `advance-deep`: `Simulator::advance(0.01)` at 60 m (the FMU's do_step physics);
 //! - `advance-surface`: `Simulator::advance(0.01)` from rest with the CB at z = 0 (awash, no
@@ -84,6 +88,26 @@ fn main() {
                 ));
             }
             black_box(x);
+        }
+        "derivative" => {
+            for _ in 0..n {
+                black_box(plant.derivative(
+                    black_box(&deep),
+                    black_box(&controls),
+                    black_box(&current),
+                ));
+            }
+        }
+        "derivative-held" => {
+            let (within, _) = controls.clamped(plant.params());
+            let held = plant.hold(&within);
+            for _ in 0..n {
+                black_box(plant.derivative_held(
+                    black_box(&deep),
+                    black_box(&held),
+                    black_box(&current),
+                ));
+            }
         }
         "baseline" => {
             let a = SMatrix::<f64, 13, 13>::from_fn(|i, j| {

@@ -58,6 +58,8 @@ COLLECTED = re.compile(r"Collected : (\d+)")
 # examples/step_cost.rs cases: (case, the two step counts, what one step is).
 IR_CASES = [
     ("baseline", 1000, 3000, "bare RK4 step, linear 13-state"),
+    ("derivative", 1000, 3000, "Plant::derivative, 60 m (clamp, hold, derivative)"),
+    ("derivative-held", 1000, 3000, "Plant::derivative_held, 60 m (one RK4 stage)"),
     ("rk4", 1000, 3000, "plant RK4 step, 60 m, commands clamped once per step"),
     ("rk4-held", 1000, 3000, "plant RK4 step, 60 m, commands held (Simulator)"),
     ("advance-deep", 1000, 3000, "Simulator::advance(0.01), 60 m"),

@@ -22,7 +22,7 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{features, hydrostatic_acceleration, Regressor};
+use regressor::{features, hydrostatic_acceleration, Folded, Regressor};
 
 mod regressor;
 
@@ -180,11 +180,15 @@ struct Actuators {
 
 /// Commands inside the limits, with their deep-water forces worked out once
 /// ([`Plant::hold`]): what an integrator passes to [`Plant::derivative_held`] in every stage
-/// of a step, instead of working the propeller and fin sums out four times.
+/// of a step, instead of working the propeller and fin sums out four times. The fin products
+/// u|u| delta are folded into one per-step column of u|u|, a fixed propeller into a constant
+/// acceleration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeldCommands {
     controls: Controls,
     deep: Actuators,
+    /// `deep` folded into the regressor's columns.
+    folded: Folded,
 }
 
 impl HeldCommands {
@@ -339,10 +343,13 @@ impl Plant {
     }
 
     /// Commands inside the limits held over a step, their deep-water forces worked out once.
+    #[inline]
     pub fn hold(&self, within_limits: &Controls) -> HeldCommands {
+        let deep = self.actuators(within_limits, [1.0; 4], 1.0);
         HeldCommands {
             controls: *within_limits,
-            deep: self.actuators(within_limits, [1.0; 4], 1.0),
+            deep,
+            folded: self.regressor.fold(&deep),
         }
     }
 
@@ -355,13 +362,35 @@ impl Plant {
         act: &Actuators,
         h: &[f64; 6],
     ) -> Vector6<f64> {
-        let (x_prop, k_prop) = self.propeller_share(act, nu_r[0]);
-        let phi = features(nu_r, act, x_prop, k_prop);
-        self.regressor.apply(&phi, h)
+        self.acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
     }
 
-    /// Thrust (N) and torque (N m) of the propeller at surge speed `u` (m/s), immersed.
+    /// [`Plant::acceleration_core`] with the commands `act` already folded into `folded`.
     #[inline(always)]
+    fn acceleration_folded(
+        &self,
+        nu_r: &Vector6<f64>,
+        act: &Actuators,
+        folded: &Folded,
+        h: &[f64; 6],
+    ) -> Vector6<f64> {
+        let (phi, uu) = features(nu_r, act.fin_wet);
+        // A fixed propeller is in `folded`; one that depends on the surge speed is not. Two
+        // copies of the product: with one, the branch inside it cost the paper's plant ~30
+        // instructions per call in spills.
+        match act.fixed_prop {
+            Some(_) => self.regressor.apply(folded, uu, &phi, None, h),
+            None => {
+                let (x_prop, k_prop) = self.propeller(act.n_rpm, nu_r[0]);
+                let prop = (x_prop * act.prop, k_prop * act.prop);
+                self.regressor.apply(folded, uu, &phi, Some(prop), h)
+            }
+        }
+    }
+
+    /// Thrust (N) and torque (N m) of the propeller at surge speed `u` (m/s), immersed: the
+    /// oracle's (the regressor form takes a fixed propeller from its folded columns).
+    #[cfg(test)]
     fn propeller_share(&self, act: &Actuators, u: f64) -> (f64, f64) {
         match act.fixed_prop {
             Some(fixed) => fixed,
@@ -544,7 +573,7 @@ impl Plant {
     ) -> Vector6<f64> {
         if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
             let h = self.regressor.deep_hydrostatic_acceleration(down);
-            return self.acceleration_core(nu_r, &held.deep, &h);
+            return self.acceleration_folded(nu_r, &held.deep, &held.folded, &h);
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
@@ -658,12 +687,24 @@ impl Plant {
         controls: &Controls,
         current_ned: &Vector3<f64>,
     ) -> State {
-        self.derivative_held(state, &self.hold(controls), current_ned)
+        // The core inlined with the hold: the folded columns stay in registers instead of
+        // going through a HeldCommands in memory.
+        self.derivative_core(state, &self.hold(controls), current_ned)
     }
 
     /// [`Plant::derivative_within_limits`] for commands held over a step ([`Plant::hold`]):
     /// what an integrator calls in each stage. The same numbers bit for bit.
     pub fn derivative_held(
+        &self,
+        state: &State,
+        held: &HeldCommands,
+        current_ned: &Vector3<f64>,
+    ) -> State {
+        self.derivative_core(state, held, current_ned)
+    }
+
+    #[inline(always)]
+    fn derivative_core(
         &self,
         state: &State,
         held: &HeldCommands,
@@ -734,20 +775,27 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// The plants the comparison covers: the paper's (decoupled, n-only propeller), remus100
-    /// (open-water propeller, fin pair mean, fin roll damping K_up) and a coupled vehicle
-    /// (y_g, y_b != 0) with both of remus100's choices.
+    /// The plants the comparison covers: the paper's (decoupled, n-only propeller folded as a
+    /// constant), remus100 (open-water propeller, which depends on the surge speed, fin pair
+    /// mean, fin roll damping K_up) and coupled vehicles (y_g, y_b != 0) with remus100's
+    /// choices and with the paper's.
     fn plants() -> Vec<Plant> {
         let remus = profile::named("remus100").unwrap();
-        let coupled = VehicleParams {
+        let coupled = |p: &VehicleParams| VehicleParams {
             y_g: 0.004,
             y_b: -0.002,
-            ..remus.clone()
+            ..p.clone()
         };
-        [VehicleParams::default(), remus, coupled]
-            .into_iter()
-            .map(|p| Plant::new(p).unwrap())
-            .collect()
+        let paper = VehicleParams::default();
+        [
+            paper.clone(),
+            remus.clone(),
+            coupled(&remus),
+            coupled(&paper),
+        ]
+        .into_iter()
+        .map(|p| Plant::new(p).unwrap())
+        .collect()
     }
 
     /// Motion, attitude, commands and immersion of one random sample: surge both ways,
@@ -794,6 +842,7 @@ mod tests {
     fn worst_relative_difference(plant: &Plant, regressor: &Regressor, n: usize) -> f64 {
         let mut rng = ChaCha8Rng::seed_from_u64(0x9E37_79B9_7F4A_7C15);
         let p = plant.params();
+        let columns = regressor::times_inverse(&plant.mass_inverse, &regressor::coefficients(p));
         let mut worst: f64 = 0.0;
         for _ in 0..n {
             let (nu, down, c, wet) = sample(&mut rng);
@@ -807,13 +856,14 @@ mod tests {
             let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
             let h = hydrostatic_acceleration(&plant.mass_inverse, &hs, &down);
             let (x_prop, k_prop) = plant.propeller_share(&act, nu[0]);
-            let phi = features(&nu, &act, x_prop, k_prop);
-            let ours = regressor.apply(&phi, &h);
-            let scale = plant
-                .regressor
-                .columns()
+            // The commands held as over a step: folded once, the motion's features per call.
+            let folded = regressor.fold(&act);
+            let (phi, uu) = features(&nu, act.fin_wet);
+            let prop = act.fixed_prop.is_none().then_some((x_prop, k_prop));
+            let ours = regressor.apply(&folded, uu, &phi, prop, &h);
+            let scale = columns
                 .iter()
-                .zip(&phi)
+                .zip(&regressor::monomials(&nu, &act, x_prop, k_prop))
                 .flat_map(|(col, f)| col.map(|a| (a * f).abs()))
                 .chain(h.map(f64::abs))
                 .fold(0.0, f64::max);
@@ -827,9 +877,11 @@ mod tests {
         let plants = plants();
         assert!(plants[0].regressor.decoupled() && plants[1].regressor.decoupled());
         assert!(
-            !plants[2].regressor.decoupled(),
+            !plants[2].regressor.decoupled() && !plants[3].regressor.decoupled(),
             "y_g, y_b couple the motions"
         );
+        assert!(plants[0].params().prop_model == 0.0 && plants[3].params().prop_model == 0.0);
+        assert!(plants[1].params().prop_model != 0.0 && plants[2].params().prop_model != 0.0);
         for plant in plants {
             let worst = worst_relative_difference(&plant, &plant.regressor, 2000);
             assert!(worst < 1e-12, "{worst:e} for {:?}", plant.params());

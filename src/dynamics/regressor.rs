@@ -12,18 +12,39 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use super::{Actuators, Hydrostatics};
 use crate::params::VehicleParams;
 
-/// Number of features whose coefficients depend on the parameters only.
+/// Number of rows of the coefficient table: the monomials whose coefficients depend on the
+/// parameters only.
 pub(super) const MOTION_FEATURES: usize = 26;
+
+/// Number of features of [`features`]: the monomials of the motion alone (the rows of the
+/// table but u|u|, the three u|u| fin products and the propeller's thrust and torque, which
+/// the held commands fold into per-step columns, [`Regressor::fold`]).
+pub(super) const FREE_FEATURES: usize = 20;
+
+/// The rows of the coefficient table that [`features`] multiply, in its order.
+const FREE_ROWS: [usize; FREE_FEATURES] = [
+    1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 14, 15, 16, 17, 18, 19, 20, 21, 24,
+];
+/// The rows of u|u|, u|u| delta_s, the thrust, u|u| delta_r, u|u| delta_roll, the torque.
+const UU: usize = 0;
+const UU_DS: usize = 12;
+const THRUST: usize = 13;
+const UU_DR: usize = 22;
+const UU_DROLL: usize = 23;
+const TORQUE: usize = 25;
 
 /// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water. Near
 /// the surface, where buoyancy and its centre vary, M^-1 tau_hs is formed per call instead
 /// ([`hydrostatic_acceleration`]: one 6x6 product, not three).
 type HydrostaticColumns = [[f64; 6]; 3];
 
-/// A = M^-1 C for the motion and command features, one column (6 accelerations) per feature.
+/// A = M^-1 C, one column (6 accelerations) per feature.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Regressor {
+    /// The columns of [`features`].
     motion: Columns,
+    /// The columns the commands fold into, in the product's layout ([`Regressor::layout`]).
+    commands: CommandColumns,
     /// The hydrostatic columns of the fully submerged hull.
     deep_hydrostatics: HydrostaticColumns,
     /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
@@ -31,11 +52,36 @@ pub(super) struct Regressor {
     couples: Option<Couples>,
 }
 
-/// The number of motion features (the first of [`features`]) that drive only u', w', q' when
+/// The columns of the command monomials: u|u| and its fin products, thrust and torque.
+#[derive(Debug, Clone, PartialEq)]
+struct CommandColumns {
+    uu: [f64; 6],
+    uu_ds: [f64; 6],
+    uu_dr: [f64; 6],
+    uu_droll: [f64; 6],
+    thrust: [f64; 6],
+    torque: [f64; 6],
+}
+
+/// The commands' share of the product, fixed over a step: the column of u|u| with the fin
+/// deflections folded in (A_uu + delta_s A_uuds + delta_r A_uudr + delta_roll A_uudroll) and
+/// the fixed propeller's constant acceleration (X_prop A_X + K_prop A_K; 0 for a propeller
+/// whose forces depend on the motion), both in the product's layout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Folded {
+    uu: [f64; 6],
+    start: [f64; 6],
+}
+
+/// The number of free features (the first of [`features`]) that drive only u', w', q' when
 /// the plant is decoupled (y_g = y_b = 0, the paper's vehicle: M^-1 and C keep surge, heave
 /// and pitch apart from sway, roll and yaw); the others drive only v', p', r'.
-const LONGITUDINAL: usize = 14;
-const LATERAL: usize = MOTION_FEATURES - LONGITUDINAL;
+const LONGITUDINAL: usize = 11;
+const LATERAL: usize = FREE_FEATURES - LONGITUDINAL;
+
+/// The order of the accelerations in a decoupled plant's product: (u', w'), (v', p'),
+/// (q', r') pairs, so that a longitudinal and a lateral feature fill three SSE2 pairs.
+const DECOUPLED_LAYOUT: [usize; 6] = [0, 2, 1, 3, 4, 5];
 
 /// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
 /// l and one lateral feature t per entry: [A_ul, A_wl, A_vt, A_pt, A_ql, A_rt] (the last two
@@ -47,7 +93,7 @@ const LATERAL: usize = MOTION_FEATURES - LONGITUDINAL;
 struct Couples([[f64; 6]; LONGITUDINAL]);
 
 impl Couples {
-    fn of(a: &[[f64; 6]; MOTION_FEATURES]) -> Option<Couples> {
+    fn of(a: &[[f64; 6]; FREE_FEATURES]) -> Option<Couples> {
         let only = |columns: &[[f64; 6]], zero_rows: [usize; 3]| {
             columns
                 .iter()
@@ -68,7 +114,7 @@ impl Couples {
 /// The columns of A, 16-byte aligned so that SSE2 multiplies take them from memory in pairs.
 #[derive(Debug, Clone, PartialEq)]
 #[repr(C, align(16))]
-struct Columns([[f64; 6]; MOTION_FEATURES]);
+struct Columns([[f64; 6]; FREE_FEATURES]);
 
 /// C: one row per feature of phi (in the order of [`features`]), the coefficient of that
 /// feature in each of the generalised forces X, Y, Z (N) and moments K, M, N (N m).
@@ -161,7 +207,10 @@ fn hydrostatic_coefficients(hs: &Hydrostatics) -> [[f64; 6]; 3] {
     ]
 }
 
-fn times_inverse<const K: usize>(m_inv: &Matrix6<f64>, c: &[[f64; 6]; K]) -> [[f64; 6]; K] {
+pub(super) fn times_inverse<const K: usize>(
+    m_inv: &Matrix6<f64>,
+    c: &[[f64; 6]; K],
+) -> [[f64; 6]; K] {
     c.map(|row| (m_inv * Vector6::from(row)).into())
 }
 
@@ -195,10 +244,34 @@ impl Regressor {
         m_inv: &Matrix6<f64>,
         deep: &Hydrostatics,
     ) -> Self {
-        let motion = times_inverse(m_inv, table);
+        let a = times_inverse(m_inv, table);
+        let motion = FREE_ROWS.map(|k| a[k]);
+        let drives_only =
+            |k: usize, zero_rows: [usize; 3]| zero_rows.iter().all(|&i| a[k][i] == 0.0);
+        let commands_decoupled = [UU, UU_DS, THRUST]
+            .iter()
+            .all(|&k| drives_only(k, [1, 3, 5]))
+            && [UU_DR, UU_DROLL, TORQUE]
+                .iter()
+                .all(|&k| drives_only(k, [0, 2, 4]));
+        let couples = Couples::of(&motion).filter(|_| commands_decoupled);
+        let layout = if couples.is_some() {
+            DECOUPLED_LAYOUT
+        } else {
+            [0, 1, 2, 3, 4, 5]
+        };
+        let column = |k: usize| layout.map(|i| a[k][i]);
         Regressor {
-            couples: Couples::of(&motion),
+            couples,
             motion: Columns(motion),
+            commands: CommandColumns {
+                uu: column(UU),
+                uu_ds: column(UU_DS),
+                uu_dr: column(UU_DR),
+                uu_droll: column(UU_DROLL),
+                thrust: column(THRUST),
+                torque: column(TORQUE),
+            },
             deep_hydrostatics: times_inverse(m_inv, &hydrostatic_coefficients(deep)),
         }
     }
@@ -215,41 +288,102 @@ impl Regressor {
         self.couples.is_some()
     }
 
-    /// The motion columns of A, for the tests.
-    #[cfg(test)]
-    pub(super) fn columns(&self) -> &[[f64; 6]; MOTION_FEATURES] {
-        &self.motion.0
+    /// The commands' share `act` folded into the columns of u|u| and a constant, once per
+    /// step: a handful of column scalings (for a decoupled plant only the halves that are not
+    /// exactly 0).
+    #[inline(always)]
+    pub(super) fn fold(&self, act: &Actuators) -> Folded {
+        let c = &self.commands;
+        let (ds, dr, droll) = (act.delta_s, act.delta_r, act.delta_roll);
+        if self.couples.is_some() {
+            // Layout (u', w', v', p', q', r'): u|u|, u|u| delta_s and the thrust drive the
+            // longitudinal entries 0, 1, 4, the others the lateral 2, 3, 5; the zeros left out
+            // would add +-0.
+            let lon = |a: &[f64; 6], i: usize| c.uu[i] + ds * a[i];
+            let lat = |a: &[f64; 6], i: usize| dr * a[i] + droll * c.uu_droll[i];
+            let uu = [
+                lon(&c.uu_ds, 0),
+                lon(&c.uu_ds, 1),
+                lat(&c.uu_dr, 2),
+                lat(&c.uu_dr, 3),
+                lon(&c.uu_ds, 4),
+                lat(&c.uu_dr, 5),
+            ];
+            let start = match act.fixed_prop {
+                Some((x, k)) => {
+                    let (t, q) = (&c.thrust, &c.torque);
+                    [x * t[0], x * t[1], k * q[2], k * q[3], x * t[4], k * q[5]]
+                }
+                None => [0.0; 6],
+            };
+            return Folded { uu, start };
+        }
+        let mut uu = c.uu;
+        add_scaled(&mut uu, &c.uu_ds, ds);
+        add_scaled(&mut uu, &c.uu_dr, dr);
+        add_scaled(&mut uu, &c.uu_droll, droll);
+        let start = match act.fixed_prop {
+            Some((x_prop, k_prop)) => {
+                let mut start = scaled(&c.thrust, x_prop);
+                add_scaled(&mut start, &c.torque, k_prop);
+                start
+            }
+            None => [0.0; 6],
+        };
+        Folded { uu, start }
     }
 
-    /// nu_r' = A phi + h for the motion features `phi` and the hydrostatic accelerations `h`.
+    /// nu_r' = A phi + h for the free features `phi`, u|u| `uu` (m^2/s^2) with the commands
+    /// `folded`, the thrust and torque `prop` (N, N m) of a propeller that depends on the
+    /// motion (`None` if [`Regressor::fold`] took it as a constant) and the hydrostatic
+    /// accelerations `h`.
     #[inline(always)]
-    pub(super) fn apply(&self, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
-        if let Some(couples) = &self.couples {
-            return apply_decoupled(couples, phi, h);
+    pub(super) fn apply(
+        &self,
+        folded: &Folded,
+        uu: f64,
+        phi: &[f64; FREE_FEATURES],
+        prop: Option<(f64, f64)>,
+        h: &[f64; 6],
+    ) -> Vector6<f64> {
+        // The commands' share first, in the product's layout: it does not wait for the state.
+        let mut a = folded.start;
+        add_scaled(&mut a, &folded.uu, uu);
+        if let Some((x_prop, k_prop)) = prop {
+            add_scaled(&mut a, &self.commands.thrust, x_prop);
+            add_scaled(&mut a, &self.commands.torque, k_prop);
         }
-        // Three independent partial sums: one chain of 27 dependent additions would set the
+        if let Some(couples) = &self.couples {
+            return apply_decoupled(couples, a, phi, h);
+        }
+        // Three independent partial sums: one chain of 22 dependent additions would set the
         // latency of every RK4 stage.
         let m = &self.motion.0;
-        let mut a = *h;
         let mut b = scaled(&m[0], phi[0]);
         let mut c = scaled(&m[1], phi[1]);
-        add_scaled(&mut a, &m[2], phi[2]);
-        for k in (3..MOTION_FEATURES - 2).step_by(3) {
+        for k in (2..FREE_FEATURES).step_by(3) {
             add_scaled(&mut a, &m[k], phi[k]);
             add_scaled(&mut b, &m[k + 1], phi[k + 1]);
             add_scaled(&mut c, &m[k + 2], phi[k + 2]);
         }
-        add_scaled(&mut a, &m[MOTION_FEATURES - 2], phi[MOTION_FEATURES - 2]);
-        add_scaled(&mut b, &m[MOTION_FEATURES - 1], phi[MOTION_FEATURES - 1]);
-        Vector6::from_fn(|i, _| (a[i] + b[i]) + c[i])
+        Vector6::from_fn(|i, _| ((a[i] + b[i]) + c[i]) + h[i])
     }
 }
 
-/// [`Regressor::apply`] for a decoupled plant: accumulators for (u', w'), (v', p') and
-/// (q', r'), started with the hydrostatic terms `h`.
+/// [`Regressor::apply`] for a decoupled plant: `a` the commands' share in the layout (u', w',
+/// v', p', q', r'), then pairs for (u', w'), (v', p') and (q', r').
 #[inline(always)]
-fn apply_decoupled(couples: &Couples, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
-    let (mut uw, mut vp, mut qr) = ([h[0], h[2]], [h[1], h[3]], [h[4], h[5]]);
+fn apply_decoupled(
+    couples: &Couples,
+    a: [f64; 6],
+    phi: &[f64; FREE_FEATURES],
+    h: &[f64; 6],
+) -> Vector6<f64> {
+    let (mut uw, mut vp, mut qr) = (
+        [a[0] + h[0], a[1] + h[2]],
+        [a[2] + h[1], a[3] + h[3]],
+        [a[4] + h[4], a[5] + h[5]],
+    );
     let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
     for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {
         uw[0] += col[0] * fl;
@@ -279,20 +413,13 @@ fn add_scaled(acc: &mut [f64; 6], col: &[f64; 6], f: f64) {
     }
 }
 
-/// phi: the motion and command monomials of the rows of [`coefficients`], for the relative
-/// velocities `nu_r` (m/s, rad/s), the commands' share `act` and the propeller's thrust and
-/// torque (N, N m).
+/// The free features for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
+/// immersion `fin_wet`, with u|u| (m^2/s^2): the monomials of the rows [`FREE_ROWS`] of
+/// [`coefficients`], and u|u| for the commands' folded column.
 #[inline(always)]
-pub(super) fn features(
-    nu_r: &Vector6<f64>,
-    act: &Actuators,
-    x_prop: f64,
-    k_prop: f64,
-) -> [f64; MOTION_FEATURES] {
+pub(super) fn features(nu_r: &Vector6<f64>, fin_wet: f64) -> ([f64; FREE_FEATURES], f64) {
     let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
-    let uu = u * u.abs();
-    [
-        uu,
+    let phi = [
         w * w.abs(),
         q * q.abs(),
         u * w,
@@ -304,8 +431,6 @@ pub(super) fn features(
         p * p,
         q * q,
         r * r,
-        uu * act.delta_s,
-        x_prop,
         v * v.abs(),
         p * p.abs(),
         r * r.abs(),
@@ -314,9 +439,31 @@ pub(super) fn features(
         w * p,
         p * q,
         q * r,
-        uu * act.delta_r,
-        uu * act.delta_roll,
-        u * p * act.fin_wet,
-        k_prop,
-    ]
+        u * p * fin_wet,
+    ];
+    (phi, u * u.abs())
+}
+
+/// All the monomials of the rows of [`coefficients`], commands included, for the relative
+/// velocities `nu_r`, the commands' share `act` and the propeller's thrust and torque (N,
+/// N m): the tests' scale of the rounding.
+#[cfg(test)]
+pub(super) fn monomials(
+    nu_r: &Vector6<f64>,
+    act: &Actuators,
+    x_prop: f64,
+    k_prop: f64,
+) -> [f64; MOTION_FEATURES] {
+    let (phi, uu) = features(nu_r, act.fin_wet);
+    let mut all = [0.0; MOTION_FEATURES];
+    for (&k, &f) in FREE_ROWS.iter().zip(&phi) {
+        all[k] = f;
+    }
+    all[UU] = uu;
+    all[UU_DS] = uu * act.delta_s;
+    all[THRUST] = x_prop;
+    all[UU_DR] = uu * act.delta_r;
+    all[UU_DROLL] = uu * act.delta_roll;
+    all[TORQUE] = k_prop;
+    all
 }

@@ -22,7 +22,7 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{features, hydrostatic_acceleration, Folded, Regressor};
+use regressor::{hydrostatic_acceleration, Folded, Regressor};
 
 mod regressor;
 
@@ -374,16 +374,16 @@ impl Plant {
         folded: &Folded,
         h: &[f64; 6],
     ) -> Vector6<f64> {
-        let (phi, uu) = features(nu_r, act.fin_wet);
         // A fixed propeller is in `folded`; one that depends on the surge speed is not. Two
         // copies of the product: with one, the branch inside it cost the paper's plant ~30
         // instructions per call in spills.
         match act.fixed_prop {
-            Some(_) => self.regressor.apply(folded, uu, &phi, None, h),
+            Some(_) => self.regressor.apply(folded, nu_r, act.fin_wet, None, h),
             None => {
                 let (x_prop, k_prop) = self.propeller(act.n_rpm, nu_r[0]);
                 let prop = (x_prop * act.prop, k_prop * act.prop);
-                self.regressor.apply(folded, uu, &phi, Some(prop), h)
+                self.regressor
+                    .apply(folded, nu_r, act.fin_wet, Some(prop), h)
             }
         }
     }
@@ -858,9 +858,8 @@ mod tests {
             let (x_prop, k_prop) = plant.propeller_share(&act, nu[0]);
             // The commands held as over a step: folded once, the motion's features per call.
             let folded = regressor.fold(&act);
-            let (phi, uu) = features(&nu, act.fin_wet);
             let prop = act.fixed_prop.is_none().then_some((x_prop, k_prop));
-            let ours = regressor.apply(&folded, uu, &phi, prop, &h);
+            let ours = regressor.apply(&folded, &nu, act.fin_wet, prop, &h);
             let scale = columns
                 .iter()
                 .zip(&regressor::monomials(&nu, &act, x_prop, k_prop))

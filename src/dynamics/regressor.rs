@@ -8,6 +8,7 @@
 //! [`super`] compare the two on random states.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
+use wide::f64x2;
 
 use super::{Actuators, Hydrostatics};
 use crate::params::VehicleParams;
@@ -21,9 +22,11 @@ pub(super) const MOTION_FEATURES: usize = 26;
 /// the held commands fold into per-step columns, [`Regressor::fold`]).
 pub(super) const FREE_FEATURES: usize = 20;
 
-/// The rows of the coefficient table that [`features`] multiply, in its order.
+/// The rows of the coefficient table that [`features`] multiply, in its order: 11
+/// longitudinal, then 9 lateral ones, the lateral feature c beside the longitudinal feature c
+/// so that the two come as one pair ([`apply_decoupled`]).
 const FREE_ROWS: [usize; FREE_FEATURES] = [
-    1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 14, 15, 16, 17, 18, 19, 20, 21, 24,
+    1, 2, 4, 3, 7, 5, 6, 8, 9, 10, 11, 14, 15, 17, 18, 19, 16, 20, 21, 24,
 ];
 /// The rows of u|u|, u|u| delta_s, the thrust, u|u| delta_r, u|u| delta_roll, the torque.
 const UU: usize = 0;
@@ -84,13 +87,13 @@ const LATERAL: usize = FREE_FEATURES - LONGITUDINAL;
 const DECOUPLED_LAYOUT: [usize; 6] = [0, 2, 1, 3, 4, 5];
 
 /// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
-/// l and one lateral feature t per entry: [A_ul, A_wl, A_vt, A_pt, A_ql, A_rt] (the last two
-/// entries without a lateral partner have t's half 0). The product then takes 3 SSE2 pairs
-/// per two features instead of per feature, skipping the exact zeros; a product with an
-/// exact 0 adds +-0, so the sums are the dense product's but for the order of addition.
+/// l and one lateral feature t per entry, as SSE2 pairs: [A_ul, A_wl], [A_vt, A_pt],
+/// [A_ql, A_rt] (the last two entries without a lateral partner have t's halves 0). The
+/// product then takes 3 pairs per two features instead of per feature, skipping the exact
+/// zeros; a product with an exact 0 adds +-0, so the sums are the dense product's but for
+/// the order of addition.
 #[derive(Debug, Clone, PartialEq)]
-#[repr(C, align(16))]
-struct Couples([[f64; 6]; LONGITUDINAL]);
+struct Couples([[f64x2; 3]; LONGITUDINAL]);
 
 impl Couples {
     fn of(a: &[[f64; 6]; FREE_FEATURES]) -> Option<Couples> {
@@ -106,7 +109,11 @@ impl Couples {
         Some(Couples(std::array::from_fn(|c| {
             let l = &longitudinal[c];
             let t = lateral.get(c).copied().unwrap_or([0.0; 6]);
-            [l[0], l[2], t[1], t[3], l[4], t[5]]
+            [
+                f64x2::new([l[0], l[2]]),
+                f64x2::new([t[1], t[3]]),
+                f64x2::new([l[4], t[5]]),
+            ]
         })))
     }
 }
@@ -333,19 +340,20 @@ impl Regressor {
         Folded { uu, start }
     }
 
-    /// nu_r' = A phi + h for the free features `phi`, u|u| `uu` (m^2/s^2) with the commands
-    /// `folded`, the thrust and torque `prop` (N, N m) of a propeller that depends on the
-    /// motion (`None` if [`Regressor::fold`] took it as a constant) and the hydrostatic
-    /// accelerations `h`.
+    /// nu_r' = A phi + h for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
+    /// immersion `fin_wet` (the features of [`features`]) with the commands `folded`, the
+    /// thrust and torque `prop` (N, N m) of a propeller that depends on the motion (`None` if
+    /// [`Regressor::fold`] took it as a constant) and the hydrostatic accelerations `h`.
     #[inline(always)]
     pub(super) fn apply(
         &self,
         folded: &Folded,
-        uu: f64,
-        phi: &[f64; FREE_FEATURES],
+        nu_r: &Vector6<f64>,
+        fin_wet: f64,
         prop: Option<(f64, f64)>,
         h: &[f64; 6],
     ) -> Vector6<f64> {
+        let uu = nu_r[0] * nu_r[0].abs();
         // The commands' share first, in the product's layout: it does not wait for the state.
         let mut a = folded.start;
         add_scaled(&mut a, &folded.uu, uu);
@@ -354,8 +362,9 @@ impl Regressor {
             add_scaled(&mut a, &self.commands.torque, k_prop);
         }
         if let Some(couples) = &self.couples {
-            return apply_decoupled(couples, a, phi, h);
+            return apply_decoupled(couples, a, nu_r, fin_wet, h);
         }
+        let phi = features(nu_r, fin_wet);
         // Three independent partial sums: one chain of 22 dependent additions would set the
         // latency of every RK4 stage.
         let m = &self.motion.0;
@@ -371,34 +380,51 @@ impl Regressor {
 }
 
 /// [`Regressor::apply`] for a decoupled plant: `a` the commands' share in the layout (u', w',
-/// v', p', q', r'), then pairs for (u', w'), (v', p') and (q', r').
+/// v', p', q', r'), then the features as pairs (longitudinal c, lateral c), each adding to
+/// the pairs (u', w'), (v', p') and (q', r'); the hydrostatic terms `h` last, as they wait
+/// for the rotation. The pairs' products are [`features`]' bit for bit.
 #[inline(always)]
 fn apply_decoupled(
     couples: &Couples,
     a: [f64; 6],
-    phi: &[f64; FREE_FEATURES],
+    nu_r: &Vector6<f64>,
+    fin_wet: f64,
     h: &[f64; 6],
 ) -> Vector6<f64> {
-    let (mut uw, mut vp, mut qr) = (
-        [a[0] + h[0], a[1] + h[2]],
-        [a[2] + h[1], a[3] + h[3]],
-        [a[4] + h[4], a[5] + h[5]],
-    );
-    let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
-    for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {
-        uw[0] += col[0] * fl;
-        uw[1] += col[1] * fl;
-        vp[0] += col[2] * ft;
-        vp[1] += col[3] * ft;
-        qr[0] += col[4] * fl;
-        qr[1] += col[5] * ft;
+    let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+    let pair = |x: f64, y: f64| f64x2::new([x, y]);
+    let (wv, qp) = (pair(w, v), pair(q, p));
+    let paired: [f64x2; LATERAL] = [
+        wv * wv.abs(),
+        qp * qp.abs(),
+        pair(q, v) * u,
+        pair(w, r) * u,
+        pair(q, p) * w,
+        pair(v, r) * pair(p, r.abs()),
+        pair(v, p) * pair(r, q),
+        pair(p, q) * r,
+        pair(p, u * fin_wet) * p,
+    ];
+    let (mut uw, mut vp, mut qr) = (pair(a[0], a[1]), pair(a[2], a[3]), pair(a[4], a[5]));
+    for (col, &f) in couples.0.iter().zip(&paired) {
+        let [fl, ft] = f.to_array();
+        uw += col[0] * fl;
+        vp += col[1] * ft;
+        qr += col[2] * f;
     }
-    for (col, &fl) in couples.0[LATERAL..].iter().zip(&longitudinal[LATERAL..]) {
-        uw[0] += col[0] * fl;
-        uw[1] += col[1] * fl;
-        qr[0] += col[4] * fl;
+    for (col, fl) in couples.0[LATERAL..].iter().zip([q * q, r * r]) {
+        uw += col[0] * fl;
+        qr += col[2] * fl;
     }
-    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
+    let (uw, vp, qr) = (uw.to_array(), vp.to_array(), qr.to_array());
+    Vector6::new(
+        uw[0] + h[0],
+        vp[0] + h[1],
+        uw[1] + h[2],
+        vp[1] + h[3],
+        qr[0] + h[4],
+        qr[1] + h[5],
+    )
 }
 
 #[inline(always)]
@@ -414,34 +440,33 @@ fn add_scaled(acc: &mut [f64; 6], col: &[f64; 6], f: f64) {
 }
 
 /// The free features for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
-/// immersion `fin_wet`, with u|u| (m^2/s^2): the monomials of the rows [`FREE_ROWS`] of
-/// [`coefficients`], and u|u| for the commands' folded column.
+/// immersion `fin_wet`: the monomials of the rows [`FREE_ROWS`] of [`coefficients`], written
+/// as [`apply_decoupled`]'s pairs compute them.
 #[inline(always)]
-pub(super) fn features(nu_r: &Vector6<f64>, fin_wet: f64) -> ([f64; FREE_FEATURES], f64) {
+pub(super) fn features(nu_r: &Vector6<f64>, fin_wet: f64) -> [f64; FREE_FEATURES] {
     let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
-    let phi = [
+    [
         w * w.abs(),
         q * q.abs(),
-        u * w,
-        u * q,
+        q * u,
+        w * u,
+        q * w,
         v * p,
         v * r,
-        w * q,
         p * r,
         p * p,
         q * q,
         r * r,
         v * v.abs(),
         p * p.abs(),
+        v * u,
+        r * u,
+        p * w,
         r * r.abs(),
-        u * v,
-        u * r,
-        w * p,
         p * q,
         q * r,
-        u * p * fin_wet,
-    ];
-    (phi, u * u.abs())
+        (u * fin_wet) * p,
+    ]
 }
 
 /// All the monomials of the rows of [`coefficients`], commands included, for the relative
@@ -454,7 +479,8 @@ pub(super) fn monomials(
     x_prop: f64,
     k_prop: f64,
 ) -> [f64; MOTION_FEATURES] {
-    let (phi, uu) = features(nu_r, act.fin_wet);
+    let phi = features(nu_r, act.fin_wet);
+    let uu = nu_r[0] * nu_r[0].abs();
     let mut all = [0.0; MOTION_FEATURES];
     for (&k, &f) in FREE_ROWS.iter().zip(&phi) {
         all[k] = f;

@@ -4,6 +4,7 @@
 //! zyx rotation (the paper's T_B^G) and T the Euler-rate matrix (the paper's A_B^G).
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
+use wide::f64x2;
 
 /// Fossen's Rzyx(phi, theta, psi): body to NED (paper's T_B^G). Angles in rad.
 pub fn rotation_zyx(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
@@ -103,14 +104,57 @@ fn unit(q: &Vector4<f64>) -> UnitQuaternion<f64> {
 pub const QUATERNION_NORM_GAIN: f64 = 1.0;
 
 /// q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q, omega = body rates [p q r] in rad/s.
+///
+/// Worked out as two pairs, (w', x') and (y', z'), with the halved rates: halving is exact,
+/// and each lane adds its three products in the order of the written-out sums, so the result
+/// is theirs bit for bit (the tests compare) in 14 pair operations instead of 32 scalar ones.
+#[inline]
 pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let (p, qr, r) = (omega[0], omega[1], omega[2]);
+    let (p, qr, r) = (0.5 * omega[0], 0.5 * omega[1], 0.5 * omega[2]);
+    let pair = |a: f64, b: f64| f64x2::new([a, b]);
     let correction = QUATERNION_NORM_GAIN * (1.0 - q.norm_squared());
-    Vector4::new(
-        0.5 * (-x * p - y * qr - z * r) + correction * w,
-        0.5 * (w * p + y * r - z * qr) + correction * x,
-        0.5 * (w * qr + z * p - x * r) + correction * y,
-        0.5 * (w * r + x * qr - y * p) + correction * z,
-    )
+    // w' = -x p - y q - z r, x' = w p + y r - z q (halved rates), then + k (1 - |q|^2) q.
+    let wx = pair(x, w) * pair(-p, p) + pair(y, y) * pair(-qr, r) + pair(z, z) * pair(-r, -qr);
+    // y' = w q + z p - x r, z' = w r + x q - y p.
+    let yz = pair(w, w) * pair(qr, r) + pair(z, x) * pair(p, qr) + pair(x, y) * pair(-r, -p);
+    let [dw, dx] = (wx + pair(w, x) * correction).to_array();
+    let [dy, dz] = (yz + pair(y, z) * correction).to_array();
+    Vector4::new(dw, dx, dy, dz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The written-out sums of q' = 1/2 q (x) (0, omega) + k (1 - |q|^2) q.
+    fn quaternion_rate_written_out(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
+        let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+        let (p, qr, r) = (omega[0], omega[1], omega[2]);
+        let correction = QUATERNION_NORM_GAIN * (1.0 - q.norm_squared());
+        Vector4::new(
+            0.5 * (-x * p - y * qr - z * r) + correction * w,
+            0.5 * (w * p + y * r - z * qr) + correction * x,
+            0.5 * (w * qr + z * p - x * r) + correction * y,
+            0.5 * (w * r + x * qr - y * p) + correction * z,
+        )
+    }
+
+    #[test]
+    fn paired_quaternion_rate_is_the_written_out_sums_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        for _ in 0..10_000 {
+            let q = Vector4::from_fn(|_, _| rng.gen_range(-1.2..1.2));
+            let omega = Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0));
+            let ours = quaternion_rate(&q, &omega);
+            let written = quaternion_rate_written_out(&q, &omega);
+            assert_eq!(
+                ours.map(f64::to_bits),
+                written.map(f64::to_bits),
+                "{q:?} {omega:?}"
+            );
+        }
+    }
 }

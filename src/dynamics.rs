@@ -22,7 +22,7 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{hydrostatic_acceleration, Folded, Regressor};
+use regressor::{hydrostatic_acceleration, Folded, Pairs, Regressor};
 
 mod regressor;
 
@@ -308,7 +308,8 @@ impl Plant {
         let h = if hs == Hydrostatics::deep(p) {
             self.regressor.deep_hydrostatic_acceleration(down)
         } else {
-            hydrostatic_acceleration(&self.mass_inverse, &hs, down)
+            let h = hydrostatic_acceleration(&self.mass_inverse, &hs, down);
+            self.regressor.in_layout(&h)
         };
         self.acceleration_core(nu_r, &act, &h)
     }
@@ -356,12 +357,7 @@ impl Plant {
     /// The accelerations for the commands' share `act` and the hydrostatic accelerations `h`
     /// (M^-1 tau_hs): the force sums of [`Plant::acceleration_reference`] in regressor form.
     #[inline(always)]
-    fn acceleration_core(
-        &self,
-        nu_r: &Vector6<f64>,
-        act: &Actuators,
-        h: &[f64; 6],
-    ) -> Vector6<f64> {
+    fn acceleration_core(&self, nu_r: &Vector6<f64>, act: &Actuators, h: &Pairs) -> Vector6<f64> {
         self.acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
     }
 
@@ -372,7 +368,7 @@ impl Plant {
         nu_r: &Vector6<f64>,
         act: &Actuators,
         folded: &Folded,
-        h: &[f64; 6],
+        h: &Pairs,
     ) -> Vector6<f64> {
         // A fixed propeller is in `folded`; one that depends on the surge speed is not. Two
         // copies of the product: with one, the branch inside it cost the paper's plant ~30
@@ -859,7 +855,7 @@ mod tests {
             // The commands held as over a step: folded once, the motion's features per call.
             let folded = regressor.fold(&act);
             let prop = act.fixed_prop.is_none().then_some((x_prop, k_prop));
-            let ours = regressor.apply(&folded, &nu, act.fin_wet, prop, &h);
+            let ours = regressor.apply(&folded, &nu, act.fin_wet, prop, &regressor.in_layout(&h));
             let scale = columns
                 .iter()
                 .zip(&regressor::monomials(&nu, &act, x_prop, k_prop))

@@ -36,10 +36,23 @@ const UU_DR: usize = 22;
 const UU_DROLL: usize = 23;
 const TORQUE: usize = 25;
 
-/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water. Near
-/// the surface, where buoyancy and its centre vary, M^-1 tau_hs is formed per call instead
-/// ([`hydrostatic_acceleration`]: one 6x6 product, not three).
-type HydrostaticColumns = [[f64; 6]; 3];
+/// Six accelerations in the product's layout ([`Regressor::in_layout`]) as three SSE2 pairs.
+pub(super) type Pairs = [f64x2; 3];
+
+/// The six entries of `a` as three pairs.
+#[inline(always)]
+fn pairs_of(a: &[f64; 6]) -> Pairs {
+    [
+        f64x2::new([a[0], a[1]]),
+        f64x2::new([a[2], a[3]]),
+        f64x2::new([a[4], a[5]]),
+    ]
+}
+
+/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water, in
+/// the product's layout. Near the surface, where buoyancy and its centre vary, M^-1 tau_hs is
+/// formed per call instead ([`hydrostatic_acceleration`]: one 6x6 product, not three).
+type HydrostaticColumns = [Pairs; 3];
 
 /// A = M^-1 C, one column (6 accelerations) per feature.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +63,9 @@ pub(super) struct Regressor {
     commands: CommandColumns,
     /// The hydrostatic columns of the fully submerged hull.
     deep_hydrostatics: HydrostaticColumns,
+    /// Where acceleration i (u', v', w', p', q', r') sits in the product: (u', w'), (v', p'),
+    /// (q', r') for a decoupled plant, in order otherwise.
+    layout: [usize; 6],
     /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
     /// longitudinal feature drives a lateral acceleration or the other way round.
     couples: Option<Couples>,
@@ -72,8 +88,8 @@ struct CommandColumns {
 /// whose forces depend on the motion), both in the product's layout.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Folded {
-    uu: [f64; 6],
-    start: [f64; 6],
+    uu: Pairs,
+    start: Pairs,
 }
 
 /// The number of free features (the first of [`features`]) that drive only u', w', q' when
@@ -268,8 +284,10 @@ impl Regressor {
             [0, 1, 2, 3, 4, 5]
         };
         let column = |k: usize| layout.map(|i| a[k][i]);
+        let hydrostatics = times_inverse(m_inv, &hydrostatic_coefficients(deep));
         Regressor {
             couples,
+            layout,
             motion: Columns(motion),
             commands: CommandColumns {
                 uu: column(UU),
@@ -279,14 +297,21 @@ impl Regressor {
                 thrust: column(THRUST),
                 torque: column(TORQUE),
             },
-            deep_hydrostatics: times_inverse(m_inv, &hydrostatic_coefficients(deep)),
+            deep_hydrostatics: hydrostatics.map(|col| pairs_of(&layout.map(|i| col[i]))),
         }
+    }
+
+    /// The accelerations `a` (u', v', w', p', q', r') in the product's layout.
+    #[inline(always)]
+    pub(super) fn in_layout(&self, a: &[f64; 6]) -> Pairs {
+        pairs_of(&self.layout.map(|i| a[i]))
     }
 
     /// M^-1 tau_hs of the fully submerged hull for the down axis `down` (body axes).
     #[inline(always)]
-    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> [f64; 6] {
-        combine(&self.deep_hydrostatics, down)
+    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> Pairs {
+        let [c0, c1, c2] = &self.deep_hydrostatics;
+        std::array::from_fn(|k| c0[k] * down[0] + c1[k] * down[1] + c2[k] * down[2])
     }
 
     /// Whether the product takes the decoupled path.
@@ -323,7 +348,10 @@ impl Regressor {
                 }
                 None => [0.0; 6],
             };
-            return Folded { uu, start };
+            return Folded {
+                uu: pairs_of(&uu),
+                start: pairs_of(&start),
+            };
         }
         let mut uu = c.uu;
         add_scaled(&mut uu, &c.uu_ds, ds);
@@ -337,7 +365,10 @@ impl Regressor {
             }
             None => [0.0; 6],
         };
-        Folded { uu, start }
+        Folded {
+            uu: pairs_of(&uu),
+            start: pairs_of(&start),
+        }
     }
 
     /// nu_r' = A phi + h for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
@@ -351,20 +382,30 @@ impl Regressor {
         nu_r: &Vector6<f64>,
         fin_wet: f64,
         prop: Option<(f64, f64)>,
-        h: &[f64; 6],
+        h: &Pairs,
     ) -> Vector6<f64> {
         let uu = nu_r[0] * nu_r[0].abs();
         // The commands' share first, in the product's layout: it does not wait for the state.
-        let mut a = folded.start;
-        add_scaled(&mut a, &folded.uu, uu);
+        let mut a: Pairs = std::array::from_fn(|k| folded.start[k] + folded.uu[k] * uu);
         if let Some((x_prop, k_prop)) = prop {
-            add_scaled(&mut a, &self.commands.thrust, x_prop);
-            add_scaled(&mut a, &self.commands.torque, k_prop);
+            let (thrust, torque) = (
+                pairs_of(&self.commands.thrust),
+                pairs_of(&self.commands.torque),
+            );
+            for k in 0..3 {
+                a[k] += thrust[k] * x_prop;
+                a[k] += torque[k] * k_prop;
+            }
         }
         if let Some(couples) = &self.couples {
             return apply_decoupled(couples, a, nu_r, fin_wet, h);
         }
         let phi = features(nu_r, fin_wet);
+        let unpair = |p: &Pairs| {
+            let [a0, a1, a2] = p.map(f64x2::to_array);
+            [a0[0], a0[1], a1[0], a1[1], a2[0], a2[1]]
+        };
+        let (mut a, h) = (unpair(&a), unpair(h));
         // Three independent partial sums: one chain of 22 dependent additions would set the
         // latency of every RK4 stage.
         let m = &self.motion.0;
@@ -386,10 +427,10 @@ impl Regressor {
 #[inline(always)]
 fn apply_decoupled(
     couples: &Couples,
-    a: [f64; 6],
+    a: Pairs,
     nu_r: &Vector6<f64>,
     fin_wet: f64,
-    h: &[f64; 6],
+    h: &Pairs,
 ) -> Vector6<f64> {
     let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
     let pair = |x: f64, y: f64| f64x2::new([x, y]);
@@ -405,7 +446,7 @@ fn apply_decoupled(
         pair(p, q) * r,
         pair(p, u * fin_wet) * p,
     ];
-    let (mut uw, mut vp, mut qr) = (pair(a[0], a[1]), pair(a[2], a[3]), pair(a[4], a[5]));
+    let [mut uw, mut vp, mut qr] = a;
     for (col, &f) in couples.0.iter().zip(&paired) {
         let [fl, ft] = f.to_array();
         uw += col[0] * fl;
@@ -416,15 +457,8 @@ fn apply_decoupled(
         uw += col[0] * fl;
         qr += col[2] * fl;
     }
-    let (uw, vp, qr) = (uw.to_array(), vp.to_array(), qr.to_array());
-    Vector6::new(
-        uw[0] + h[0],
-        vp[0] + h[1],
-        uw[1] + h[2],
-        vp[1] + h[3],
-        qr[0] + h[4],
-        qr[1] + h[5],
-    )
+    let [uw, vp, qr] = [uw + h[0], vp + h[1], qr + h[2]].map(f64x2::to_array);
+    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
 }
 
 #[inline(always)]

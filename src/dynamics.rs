@@ -22,7 +22,7 @@ use crate::kinematics::{
     euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{hydrostatic_acceleration, Folded, Pairs, Regressor};
+use regressor::{hydrostatic_acceleration, pairs_of, Folded, Pairs, Regressor};
 
 mod regressor;
 
@@ -309,7 +309,7 @@ impl Plant {
             self.regressor.deep_hydrostatic_acceleration(down)
         } else {
             let h = hydrostatic_acceleration(&self.mass_inverse, &hs, down);
-            self.regressor.in_layout(&h)
+            pairs_of(&h)
         };
         self.acceleration_core(nu_r, &act, &h)
     }
@@ -855,7 +855,7 @@ mod tests {
             // The commands held as over a step: folded once, the motion's features per call.
             let folded = regressor.fold(&act);
             let prop = act.fixed_prop.is_none().then_some((x_prop, k_prop));
-            let ours = regressor.apply(&folded, &nu, act.fin_wet, prop, &regressor.in_layout(&h));
+            let ours = regressor.apply(&folded, &nu, act.fin_wet, prop, &pairs_of(&h));
             let scale = columns
                 .iter()
                 .zip(&regressor::monomials(&nu, &act, x_prop, k_prop))

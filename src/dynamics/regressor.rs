@@ -36,12 +36,12 @@ const UU_DR: usize = 22;
 const UU_DROLL: usize = 23;
 const TORQUE: usize = 25;
 
-/// Six accelerations in the product's layout ([`Regressor::in_layout`]) as three SSE2 pairs.
+/// Six accelerations (u', v'), (w', p'), (q', r') as three SSE2 pairs.
 pub(super) type Pairs = [f64x2; 3];
 
 /// The six entries of `a` as three pairs.
 #[inline(always)]
-fn pairs_of(a: &[f64; 6]) -> Pairs {
+pub(super) fn pairs_of(a: &[f64; 6]) -> Pairs {
     [
         f64x2::new([a[0], a[1]]),
         f64x2::new([a[2], a[3]]),
@@ -49,8 +49,8 @@ fn pairs_of(a: &[f64; 6]) -> Pairs {
     ]
 }
 
-/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water, in
-/// the product's layout. Near the surface, where buoyancy and its centre vary, M^-1 tau_hs is
+/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water, as
+/// pairs. Near the surface, where buoyancy and its centre vary, M^-1 tau_hs is
 /// formed per call instead ([`hydrostatic_acceleration`]: one 6x6 product, not three).
 type HydrostaticColumns = [Pairs; 3];
 
@@ -59,13 +59,10 @@ type HydrostaticColumns = [Pairs; 3];
 pub(super) struct Regressor {
     /// The columns of [`features`].
     motion: Columns,
-    /// The columns the commands fold into, in the product's layout ([`Regressor::layout`]).
+    /// The columns the commands fold into.
     commands: CommandColumns,
     /// The hydrostatic columns of the fully submerged hull.
     deep_hydrostatics: HydrostaticColumns,
-    /// Where acceleration i (u', v', w', p', q', r') sits in the product: (u', w'), (v', p'),
-    /// (q', r') for a decoupled plant, in order otherwise.
-    layout: [usize; 6],
     /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
     /// longitudinal feature drives a lateral acceleration or the other way round.
     couples: Option<Couples>,
@@ -85,7 +82,7 @@ struct CommandColumns {
 /// The commands' share of the product, fixed over a step: the column of u|u| with the fin
 /// deflections folded in (A_uu + delta_s A_uuds + delta_r A_uudr + delta_roll A_uudroll) and
 /// the fixed propeller's constant acceleration (X_prop A_X + K_prop A_K; 0 for a propeller
-/// whose forces depend on the motion), both in the product's layout.
+/// whose forces depend on the motion).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Folded {
     uu: Pairs,
@@ -98,16 +95,12 @@ pub(super) struct Folded {
 const LONGITUDINAL: usize = 11;
 const LATERAL: usize = FREE_FEATURES - LONGITUDINAL;
 
-/// The order of the accelerations in a decoupled plant's product: (u', w'), (v', p'),
-/// (q', r') pairs, so that a longitudinal and a lateral feature fill three SSE2 pairs.
-const DECOUPLED_LAYOUT: [usize; 6] = [0, 2, 1, 3, 4, 5];
-
-/// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
-/// l and one lateral feature t per entry, as SSE2 pairs: [A_ul, A_wl], [A_vt, A_pt],
-/// [A_ql, A_rt] (the last two entries without a lateral partner have t's halves 0). The
-/// product then takes 3 pairs per two features instead of per feature, skipping the exact
-/// zeros; a product with an exact 0 adds +-0, so the sums are the dense product's but for
-/// the order of addition.
+/// The non-zero entries of the motion columns of a decoupled plant, one longitudinal feature
+/// l and one lateral feature t per entry, as SSE2 pairs: [A_ul, A_vt], [A_wl, A_pt],
+/// [A_ql, A_rt] (the last two entries without a lateral partner have t's entries 0). Times
+/// the feature pair [l, t] they add to (u', v'), (w', p'), (q', r') with no shuffle: 3 pairs
+/// per two features instead of 6 per feature, skipping the exact zeros; a product with an
+/// exact 0 adds +-0, so the sums are the dense product's but for the order of addition.
 #[derive(Debug, Clone, PartialEq)]
 struct Couples([[f64x2; 3]; LONGITUDINAL]);
 
@@ -126,8 +119,8 @@ impl Couples {
             let l = &longitudinal[c];
             let t = lateral.get(c).copied().unwrap_or([0.0; 6]);
             [
-                f64x2::new([l[0], l[2]]),
-                f64x2::new([t[1], t[3]]),
+                f64x2::new([l[0], t[1]]),
+                f64x2::new([l[2], t[3]]),
                 f64x2::new([l[4], t[5]]),
             ]
         })))
@@ -278,16 +271,10 @@ impl Regressor {
                 .iter()
                 .all(|&k| drives_only(k, [0, 2, 4]));
         let couples = Couples::of(&motion).filter(|_| commands_decoupled);
-        let layout = if couples.is_some() {
-            DECOUPLED_LAYOUT
-        } else {
-            [0, 1, 2, 3, 4, 5]
-        };
-        let column = |k: usize| layout.map(|i| a[k][i]);
+        let column = |k: usize| a[k];
         let hydrostatics = times_inverse(m_inv, &hydrostatic_coefficients(deep));
         Regressor {
             couples,
-            layout,
             motion: Columns(motion),
             commands: CommandColumns {
                 uu: column(UU),
@@ -297,14 +284,8 @@ impl Regressor {
                 thrust: column(THRUST),
                 torque: column(TORQUE),
             },
-            deep_hydrostatics: hydrostatics.map(|col| pairs_of(&layout.map(|i| col[i]))),
+            deep_hydrostatics: hydrostatics.map(|col| pairs_of(&col)),
         }
-    }
-
-    /// The accelerations `a` (u', v', w', p', q', r') in the product's layout.
-    #[inline(always)]
-    pub(super) fn in_layout(&self, a: &[f64; 6]) -> Pairs {
-        pairs_of(&self.layout.map(|i| a[i]))
     }
 
     /// M^-1 tau_hs of the fully submerged hull for the down axis `down` (body axes).
@@ -328,15 +309,14 @@ impl Regressor {
         let c = &self.commands;
         let (ds, dr, droll) = (act.delta_s, act.delta_r, act.delta_roll);
         if self.couples.is_some() {
-            // Layout (u', w', v', p', q', r'): u|u|, u|u| delta_s and the thrust drive the
-            // longitudinal entries 0, 1, 4, the others the lateral 2, 3, 5; the zeros left out
-            // would add +-0.
+            // u|u|, u|u| delta_s and the thrust drive u', w', q' (entries 0, 2, 4), the others
+            // v', p', r' (1, 3, 5); the zeros left out would add +-0.
             let lon = |a: &[f64; 6], i: usize| c.uu[i] + ds * a[i];
             let lat = |a: &[f64; 6], i: usize| dr * a[i] + droll * c.uu_droll[i];
             let uu = [
                 lon(&c.uu_ds, 0),
-                lon(&c.uu_ds, 1),
-                lat(&c.uu_dr, 2),
+                lat(&c.uu_dr, 1),
+                lon(&c.uu_ds, 2),
                 lat(&c.uu_dr, 3),
                 lon(&c.uu_ds, 4),
                 lat(&c.uu_dr, 5),
@@ -344,7 +324,7 @@ impl Regressor {
             let start = match act.fixed_prop {
                 Some((x, k)) => {
                     let (t, q) = (&c.thrust, &c.torque);
-                    [x * t[0], x * t[1], k * q[2], k * q[3], x * t[4], k * q[5]]
+                    [x * t[0], k * q[1], x * t[2], k * q[3], x * t[4], k * q[5]]
                 }
                 None => [0.0; 6],
             };
@@ -385,7 +365,7 @@ impl Regressor {
         h: &Pairs,
     ) -> Vector6<f64> {
         let uu = nu_r[0] * nu_r[0].abs();
-        // The commands' share first, in the product's layout: it does not wait for the state.
+        // The commands' share first: it does not wait for the state.
         let mut a: Pairs = std::array::from_fn(|k| folded.start[k] + folded.uu[k] * uu);
         if let Some((x_prop, k_prop)) = prop {
             let (thrust, torque) = (
@@ -420,14 +400,14 @@ impl Regressor {
     }
 }
 
-/// [`Regressor::apply`] for a decoupled plant: `a` the commands' share in the layout (u', w',
-/// v', p', q', r'), then the features as pairs (longitudinal c, lateral c), each adding to
-/// the pairs (u', w'), (v', p') and (q', r'); the hydrostatic terms `h` last, as they wait
-/// for the rotation. The pairs' products are [`features`]' bit for bit.
+/// [`Regressor::apply`] for a decoupled plant: `a` the commands' share, then the features
+/// as pairs (longitudinal c, lateral c), each adding to the pairs (u', v'), (w', p') and
+/// (q', r') with no shuffle; the hydrostatic terms `h` last, as they wait for the rotation.
+/// The pairs' products are [`features`]' bit for bit.
 #[inline(always)]
 fn apply_decoupled(
     couples: &Couples,
-    a: Pairs,
+    mut acc: Pairs,
     nu_r: &Vector6<f64>,
     fin_wet: f64,
     h: &Pairs,
@@ -446,19 +426,19 @@ fn apply_decoupled(
         pair(p, q) * r,
         pair(p, u * fin_wet) * p,
     ];
-    let [mut uw, mut vp, mut qr] = a;
     for (col, &f) in couples.0.iter().zip(&paired) {
-        let [fl, ft] = f.to_array();
-        uw += col[0] * fl;
-        vp += col[1] * ft;
-        qr += col[2] * f;
+        for (s, c) in acc.iter_mut().zip(col) {
+            *s += *c * f;
+        }
     }
+    // The longitudinal features without a lateral partner: the columns' lateral entries are 0.
     for (col, fl) in couples.0[LATERAL..].iter().zip([q * q, r * r]) {
-        uw += col[0] * fl;
-        qr += col[2] * fl;
+        for (s, c) in acc.iter_mut().zip(col) {
+            *s += *c * fl;
+        }
     }
-    let [uw, vp, qr] = [uw + h[0], vp + h[1], qr + h[2]].map(f64x2::to_array);
-    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
+    let [uv, wp, qr] = [acc[0] + h[0], acc[1] + h[1], acc[2] + h[2]].map(f64x2::to_array);
+    Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
 }
 
 #[inline(always)]

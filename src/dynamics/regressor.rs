@@ -8,22 +8,59 @@
 //! [`super`] compare the two on random states.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
+use wide::f64x2;
 
 use super::{Actuators, Hydrostatics};
 use crate::params::VehicleParams;
 
-/// Number of features whose coefficients depend on the parameters only.
+/// Number of rows of the coefficient table: the monomials whose coefficients depend on the
+/// parameters only.
 pub(super) const MOTION_FEATURES: usize = 26;
 
-/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water. Near
-/// the surface, where buoyancy and its centre vary, M^-1 tau_hs is formed per call instead
-/// ([`hydrostatic_acceleration`]: one 6x6 product, not three).
-type HydrostaticColumns = [[f64; 6]; 3];
+/// Number of features of [`features`]: the monomials of the motion alone (the rows of the
+/// table but u|u|, the three u|u| fin products and the propeller's thrust and torque, which
+/// the held commands fold into per-step columns, [`Regressor::fold`]).
+pub(super) const FREE_FEATURES: usize = 20;
 
-/// A = M^-1 C for the motion and command features, one column (6 accelerations) per feature.
+/// The rows of the coefficient table that [`features`] multiply, in its order: 11
+/// longitudinal, then 9 lateral ones, the lateral feature c beside the longitudinal feature c
+/// so that the two come as one pair ([`apply_decoupled`]).
+const FREE_ROWS: [usize; FREE_FEATURES] = [
+    1, 2, 4, 3, 7, 5, 6, 8, 9, 10, 11, 14, 15, 17, 18, 19, 16, 20, 21, 24,
+];
+/// The rows of u|u|, u|u| delta_s, the thrust, u|u| delta_r, u|u| delta_roll, the torque.
+const UU: usize = 0;
+const UU_DS: usize = 12;
+const THRUST: usize = 13;
+const UU_DR: usize = 22;
+const UU_DROLL: usize = 23;
+const TORQUE: usize = 25;
+
+/// Six accelerations (u', v'), (w', p'), (q', r') as three SSE2 pairs.
+pub(super) type Pairs = [f64x2; 3];
+
+/// The six entries of `a` as three pairs.
+#[inline(always)]
+pub(super) fn pairs_of(a: &[f64; 6]) -> Pairs {
+    [
+        f64x2::new([a[0], a[1]]),
+        f64x2::new([a[2], a[3]]),
+        f64x2::new([a[4], a[5]]),
+    ]
+}
+
+/// The hydrostatic columns M^-1 C_hs for the three components of `down` in deep water, as
+/// pairs. Near the surface, where buoyancy and its centre vary, M^-1 tau_hs is
+/// formed per call instead ([`hydrostatic_acceleration`]: one 6x6 product, not three).
+type HydrostaticColumns = [Pairs; 3];
+
+/// A = M^-1 C, one column (6 accelerations) per feature.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Regressor {
+    /// The columns of [`features`].
     motion: Columns,
+    /// The columns the commands fold into.
+    commands: CommandColumns,
     /// The hydrostatic columns of the fully submerged hull.
     deep_hydrostatics: HydrostaticColumns,
     /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
@@ -31,23 +68,44 @@ pub(super) struct Regressor {
     couples: Option<Couples>,
 }
 
-/// The number of motion features (the first of [`features`]) that drive only u', w', q' when
+/// The columns of the command monomials: u|u| and its fin products, thrust and torque.
+#[derive(Debug, Clone, PartialEq)]
+struct CommandColumns {
+    uu: [f64; 6],
+    uu_ds: [f64; 6],
+    uu_dr: [f64; 6],
+    uu_droll: [f64; 6],
+    thrust: [f64; 6],
+    torque: [f64; 6],
+}
+
+/// The commands' share of the product, fixed over a step: the column of u|u| with the fin
+/// deflections folded in (A_uu + delta_s A_uuds + delta_r A_uudr + delta_roll A_uudroll) and
+/// the fixed propeller's constant acceleration (X_prop A_X + K_prop A_K; 0 for a propeller
+/// whose forces depend on the motion).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Folded {
+    uu: Pairs,
+    start: Pairs,
+}
+
+/// The number of free features (the first of [`features`]) that drive only u', w', q' when
 /// the plant is decoupled (y_g = y_b = 0, the paper's vehicle: M^-1 and C keep surge, heave
 /// and pitch apart from sway, roll and yaw); the others drive only v', p', r'.
-const LONGITUDINAL: usize = 14;
-const LATERAL: usize = MOTION_FEATURES - LONGITUDINAL;
+const LONGITUDINAL: usize = 11;
+const LATERAL: usize = FREE_FEATURES - LONGITUDINAL;
 
-/// The non-zero halves of the motion columns of a decoupled plant, one longitudinal feature
-/// l and one lateral feature t per entry: [A_ul, A_wl, A_vt, A_pt, A_ql, A_rt] (the last two
-/// entries without a lateral partner have t's half 0). The product then takes 3 SSE2 pairs
-/// per two features instead of per feature, skipping the exact zeros; a product with an
+/// The non-zero entries of the motion columns of a decoupled plant, one longitudinal feature
+/// l and one lateral feature t per entry, as SSE2 pairs: [A_ul, A_vt], [A_wl, A_pt],
+/// [A_ql, A_rt] (the last two entries without a lateral partner have t's entries 0). Times
+/// the feature pair [l, t] they add to (u', v'), (w', p'), (q', r') with no shuffle: 3 pairs
+/// per two features instead of 6 per feature, skipping the exact zeros; a product with an
 /// exact 0 adds +-0, so the sums are the dense product's but for the order of addition.
 #[derive(Debug, Clone, PartialEq)]
-#[repr(C, align(16))]
-struct Couples([[f64; 6]; LONGITUDINAL]);
+struct Couples([[f64x2; 3]; LONGITUDINAL]);
 
 impl Couples {
-    fn of(a: &[[f64; 6]; MOTION_FEATURES]) -> Option<Couples> {
+    fn of(a: &[[f64; 6]; FREE_FEATURES]) -> Option<Couples> {
         let only = |columns: &[[f64; 6]], zero_rows: [usize; 3]| {
             columns
                 .iter()
@@ -60,7 +118,11 @@ impl Couples {
         Some(Couples(std::array::from_fn(|c| {
             let l = &longitudinal[c];
             let t = lateral.get(c).copied().unwrap_or([0.0; 6]);
-            [l[0], l[2], t[1], t[3], l[4], t[5]]
+            [
+                f64x2::new([l[0], t[1]]),
+                f64x2::new([l[2], t[3]]),
+                f64x2::new([l[4], t[5]]),
+            ]
         })))
     }
 }
@@ -68,7 +130,7 @@ impl Couples {
 /// The columns of A, 16-byte aligned so that SSE2 multiplies take them from memory in pairs.
 #[derive(Debug, Clone, PartialEq)]
 #[repr(C, align(16))]
-struct Columns([[f64; 6]; MOTION_FEATURES]);
+struct Columns([[f64; 6]; FREE_FEATURES]);
 
 /// C: one row per feature of phi (in the order of [`features`]), the coefficient of that
 /// feature in each of the generalised forces X, Y, Z (N) and moments K, M, N (N m).
@@ -161,7 +223,10 @@ fn hydrostatic_coefficients(hs: &Hydrostatics) -> [[f64; 6]; 3] {
     ]
 }
 
-fn times_inverse<const K: usize>(m_inv: &Matrix6<f64>, c: &[[f64; 6]; K]) -> [[f64; 6]; K] {
+pub(super) fn times_inverse<const K: usize>(
+    m_inv: &Matrix6<f64>,
+    c: &[[f64; 6]; K],
+) -> [[f64; 6]; K] {
     c.map(|row| (m_inv * Vector6::from(row)).into())
 }
 
@@ -195,18 +260,39 @@ impl Regressor {
         m_inv: &Matrix6<f64>,
         deep: &Hydrostatics,
     ) -> Self {
-        let motion = times_inverse(m_inv, table);
+        let a = times_inverse(m_inv, table);
+        let motion = FREE_ROWS.map(|k| a[k]);
+        let drives_only =
+            |k: usize, zero_rows: [usize; 3]| zero_rows.iter().all(|&i| a[k][i] == 0.0);
+        let commands_decoupled = [UU, UU_DS, THRUST]
+            .iter()
+            .all(|&k| drives_only(k, [1, 3, 5]))
+            && [UU_DR, UU_DROLL, TORQUE]
+                .iter()
+                .all(|&k| drives_only(k, [0, 2, 4]));
+        let couples = Couples::of(&motion).filter(|_| commands_decoupled);
+        let column = |k: usize| a[k];
+        let hydrostatics = times_inverse(m_inv, &hydrostatic_coefficients(deep));
         Regressor {
-            couples: Couples::of(&motion),
+            couples,
             motion: Columns(motion),
-            deep_hydrostatics: times_inverse(m_inv, &hydrostatic_coefficients(deep)),
+            commands: CommandColumns {
+                uu: column(UU),
+                uu_ds: column(UU_DS),
+                uu_dr: column(UU_DR),
+                uu_droll: column(UU_DROLL),
+                thrust: column(THRUST),
+                torque: column(TORQUE),
+            },
+            deep_hydrostatics: hydrostatics.map(|col| pairs_of(&col)),
         }
     }
 
     /// M^-1 tau_hs of the fully submerged hull for the down axis `down` (body axes).
     #[inline(always)]
-    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> [f64; 6] {
-        combine(&self.deep_hydrostatics, down)
+    pub(super) fn deep_hydrostatic_acceleration(&self, down: &Vector3<f64>) -> Pairs {
+        let [c0, c1, c2] = &self.deep_hydrostatics;
+        std::array::from_fn(|k| c0[k] * down[0] + c1[k] * down[1] + c2[k] * down[2])
     }
 
     /// Whether the product takes the decoupled path.
@@ -215,56 +301,144 @@ impl Regressor {
         self.couples.is_some()
     }
 
-    /// The motion columns of A, for the tests.
-    #[cfg(test)]
-    pub(super) fn columns(&self) -> &[[f64; 6]; MOTION_FEATURES] {
-        &self.motion.0
+    /// The commands' share `act` folded into the columns of u|u| and a constant, once per
+    /// step: a handful of column scalings (for a decoupled plant only the halves that are not
+    /// exactly 0).
+    #[inline(always)]
+    pub(super) fn fold(&self, act: &Actuators) -> Folded {
+        let c = &self.commands;
+        let (ds, dr, droll) = (act.delta_s, act.delta_r, act.delta_roll);
+        if self.couples.is_some() {
+            // u|u|, u|u| delta_s and the thrust drive u', w', q' (entries 0, 2, 4), the others
+            // v', p', r' (1, 3, 5); the zeros left out would add +-0.
+            let lon = |a: &[f64; 6], i: usize| c.uu[i] + ds * a[i];
+            let lat = |a: &[f64; 6], i: usize| dr * a[i] + droll * c.uu_droll[i];
+            let uu = [
+                lon(&c.uu_ds, 0),
+                lat(&c.uu_dr, 1),
+                lon(&c.uu_ds, 2),
+                lat(&c.uu_dr, 3),
+                lon(&c.uu_ds, 4),
+                lat(&c.uu_dr, 5),
+            ];
+            let start = match act.fixed_prop {
+                Some((x, k)) => {
+                    let (t, q) = (&c.thrust, &c.torque);
+                    [x * t[0], k * q[1], x * t[2], k * q[3], x * t[4], k * q[5]]
+                }
+                None => [0.0; 6],
+            };
+            return Folded {
+                uu: pairs_of(&uu),
+                start: pairs_of(&start),
+            };
+        }
+        let mut uu = c.uu;
+        add_scaled(&mut uu, &c.uu_ds, ds);
+        add_scaled(&mut uu, &c.uu_dr, dr);
+        add_scaled(&mut uu, &c.uu_droll, droll);
+        let start = match act.fixed_prop {
+            Some((x_prop, k_prop)) => {
+                let mut start = scaled(&c.thrust, x_prop);
+                add_scaled(&mut start, &c.torque, k_prop);
+                start
+            }
+            None => [0.0; 6],
+        };
+        Folded {
+            uu: pairs_of(&uu),
+            start: pairs_of(&start),
+        }
     }
 
-    /// nu_r' = A phi + h for the motion features `phi` and the hydrostatic accelerations `h`.
+    /// nu_r' = A phi + h for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
+    /// immersion `fin_wet` (the features of [`features`]) with the commands `folded`, the
+    /// thrust and torque `prop` (N, N m) of a propeller that depends on the motion (`None` if
+    /// [`Regressor::fold`] took it as a constant) and the hydrostatic accelerations `h`.
     #[inline(always)]
-    pub(super) fn apply(&self, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
-        if let Some(couples) = &self.couples {
-            return apply_decoupled(couples, phi, h);
+    pub(super) fn apply(
+        &self,
+        folded: &Folded,
+        nu_r: &Vector6<f64>,
+        fin_wet: f64,
+        prop: Option<(f64, f64)>,
+        h: &Pairs,
+    ) -> Vector6<f64> {
+        let uu = nu_r[0] * nu_r[0].abs();
+        // The commands' share first: it does not wait for the state.
+        let mut a: Pairs = std::array::from_fn(|k| folded.start[k] + folded.uu[k] * uu);
+        if let Some((x_prop, k_prop)) = prop {
+            let (thrust, torque) = (
+                pairs_of(&self.commands.thrust),
+                pairs_of(&self.commands.torque),
+            );
+            for k in 0..3 {
+                a[k] += thrust[k] * x_prop;
+                a[k] += torque[k] * k_prop;
+            }
         }
-        // Three independent partial sums: one chain of 27 dependent additions would set the
+        if let Some(couples) = &self.couples {
+            return apply_decoupled(couples, a, nu_r, fin_wet, h);
+        }
+        let phi = features(nu_r, fin_wet);
+        let unpair = |p: &Pairs| {
+            let [a0, a1, a2] = p.map(f64x2::to_array);
+            [a0[0], a0[1], a1[0], a1[1], a2[0], a2[1]]
+        };
+        let (mut a, h) = (unpair(&a), unpair(h));
+        // Three independent partial sums: one chain of 22 dependent additions would set the
         // latency of every RK4 stage.
         let m = &self.motion.0;
-        let mut a = *h;
         let mut b = scaled(&m[0], phi[0]);
         let mut c = scaled(&m[1], phi[1]);
-        add_scaled(&mut a, &m[2], phi[2]);
-        for k in (3..MOTION_FEATURES - 2).step_by(3) {
+        for k in (2..FREE_FEATURES).step_by(3) {
             add_scaled(&mut a, &m[k], phi[k]);
             add_scaled(&mut b, &m[k + 1], phi[k + 1]);
             add_scaled(&mut c, &m[k + 2], phi[k + 2]);
         }
-        add_scaled(&mut a, &m[MOTION_FEATURES - 2], phi[MOTION_FEATURES - 2]);
-        add_scaled(&mut b, &m[MOTION_FEATURES - 1], phi[MOTION_FEATURES - 1]);
-        Vector6::from_fn(|i, _| (a[i] + b[i]) + c[i])
+        Vector6::from_fn(|i, _| ((a[i] + b[i]) + c[i]) + h[i])
     }
 }
 
-/// [`Regressor::apply`] for a decoupled plant: accumulators for (u', w'), (v', p') and
-/// (q', r'), started with the hydrostatic terms `h`.
+/// [`Regressor::apply`] for a decoupled plant: `a` the commands' share, then the features
+/// as pairs (longitudinal c, lateral c), each adding to the pairs (u', v'), (w', p') and
+/// (q', r') with no shuffle; the hydrostatic terms `h` last, as they wait for the rotation.
+/// The pairs' products are [`features`]' bit for bit.
 #[inline(always)]
-fn apply_decoupled(couples: &Couples, phi: &[f64; MOTION_FEATURES], h: &[f64; 6]) -> Vector6<f64> {
-    let (mut uw, mut vp, mut qr) = ([h[0], h[2]], [h[1], h[3]], [h[4], h[5]]);
-    let (longitudinal, lateral) = phi.split_at(LONGITUDINAL);
-    for ((col, &fl), &ft) in couples.0.iter().zip(longitudinal).zip(lateral) {
-        uw[0] += col[0] * fl;
-        uw[1] += col[1] * fl;
-        vp[0] += col[2] * ft;
-        vp[1] += col[3] * ft;
-        qr[0] += col[4] * fl;
-        qr[1] += col[5] * ft;
+fn apply_decoupled(
+    couples: &Couples,
+    mut acc: Pairs,
+    nu_r: &Vector6<f64>,
+    fin_wet: f64,
+    h: &Pairs,
+) -> Vector6<f64> {
+    let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+    let pair = |x: f64, y: f64| f64x2::new([x, y]);
+    let (wv, qp) = (pair(w, v), pair(q, p));
+    let paired: [f64x2; LATERAL] = [
+        wv * wv.abs(),
+        qp * qp.abs(),
+        pair(q, v) * u,
+        pair(w, r) * u,
+        pair(q, p) * w,
+        pair(v, r) * pair(p, r.abs()),
+        pair(v, p) * pair(r, q),
+        pair(p, q) * r,
+        pair(p, u * fin_wet) * p,
+    ];
+    for (col, &f) in couples.0.iter().zip(&paired) {
+        for (s, c) in acc.iter_mut().zip(col) {
+            *s += *c * f;
+        }
     }
-    for (col, &fl) in couples.0[LATERAL..].iter().zip(&longitudinal[LATERAL..]) {
-        uw[0] += col[0] * fl;
-        uw[1] += col[1] * fl;
-        qr[0] += col[4] * fl;
+    // The longitudinal features without a lateral partner: the columns' lateral entries are 0.
+    for (col, fl) in couples.0[LATERAL..].iter().zip([q * q, r * r]) {
+        for (s, c) in acc.iter_mut().zip(col) {
+            *s += *c * fl;
+        }
     }
-    Vector6::new(uw[0], vp[0], uw[1], vp[1], qr[0], qr[1])
+    let [uv, wp, qr] = [acc[0] + h[0], acc[1] + h[1], acc[2] + h[2]].map(f64x2::to_array);
+    Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
 }
 
 #[inline(always)]
@@ -279,44 +453,57 @@ fn add_scaled(acc: &mut [f64; 6], col: &[f64; 6], f: f64) {
     }
 }
 
-/// phi: the motion and command monomials of the rows of [`coefficients`], for the relative
-/// velocities `nu_r` (m/s, rad/s), the commands' share `act` and the propeller's thrust and
-/// torque (N, N m).
+/// The free features for the relative velocities `nu_r` (m/s, rad/s) and the fins' mean
+/// immersion `fin_wet`: the monomials of the rows [`FREE_ROWS`] of [`coefficients`], written
+/// as [`apply_decoupled`]'s pairs compute them.
 #[inline(always)]
-pub(super) fn features(
+pub(super) fn features(nu_r: &Vector6<f64>, fin_wet: f64) -> [f64; FREE_FEATURES] {
+    let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
+    [
+        w * w.abs(),
+        q * q.abs(),
+        q * u,
+        w * u,
+        q * w,
+        v * p,
+        v * r,
+        p * r,
+        p * p,
+        q * q,
+        r * r,
+        v * v.abs(),
+        p * p.abs(),
+        v * u,
+        r * u,
+        p * w,
+        r * r.abs(),
+        p * q,
+        q * r,
+        (u * fin_wet) * p,
+    ]
+}
+
+/// All the monomials of the rows of [`coefficients`], commands included, for the relative
+/// velocities `nu_r`, the commands' share `act` and the propeller's thrust and torque (N,
+/// N m): the tests' scale of the rounding.
+#[cfg(test)]
+pub(super) fn monomials(
     nu_r: &Vector6<f64>,
     act: &Actuators,
     x_prop: f64,
     k_prop: f64,
 ) -> [f64; MOTION_FEATURES] {
-    let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
-    let uu = u * u.abs();
-    [
-        uu,
-        w * w.abs(),
-        q * q.abs(),
-        u * w,
-        u * q,
-        v * p,
-        v * r,
-        w * q,
-        p * r,
-        p * p,
-        q * q,
-        r * r,
-        uu * act.delta_s,
-        x_prop,
-        v * v.abs(),
-        p * p.abs(),
-        r * r.abs(),
-        u * v,
-        u * r,
-        w * p,
-        p * q,
-        q * r,
-        uu * act.delta_r,
-        uu * act.delta_roll,
-        u * p * act.fin_wet,
-        k_prop,
-    ]
+    let phi = features(nu_r, act.fin_wet);
+    let uu = nu_r[0] * nu_r[0].abs();
+    let mut all = [0.0; MOTION_FEATURES];
+    for (&k, &f) in FREE_ROWS.iter().zip(&phi) {
+        all[k] = f;
+    }
+    all[UU] = uu;
+    all[UU_DS] = uu * act.delta_s;
+    all[THRUST] = x_prop;
+    all[UU_DR] = uu * act.delta_r;
+    all[UU_DROLL] = uu * act.delta_roll;
+    all[TORQUE] = k_prop;
+    all
 }

@@ -19,10 +19,12 @@ use serde::{Deserialize, Serialize};
 use crate::error::ModelError;
 use crate::hull::{Hull, Immersion};
 use crate::kinematics::{
-    euler_rate_matrix, quaternion_rate, rotation_from_quaternion, rotation_zyx,
+    euler_rate_matrix, quaternion_rate_split, rotation_from_quaternion, rotation_zyx,
 };
 use crate::params::VehicleParams;
-use regressor::{hydrostatic_acceleration, pairs_of, Folded, Pairs, Regressor};
+use wide::f64x2;
+
+use regressor::{hydrostatic_acceleration, pairs_of, Folded, Pairs, Regressor, Split};
 
 mod regressor;
 
@@ -358,7 +360,11 @@ impl Plant {
     /// (M^-1 tau_hs): the force sums of [`Plant::acceleration_reference`] in regressor form.
     #[inline(always)]
     fn acceleration_core(&self, nu_r: &Vector6<f64>, act: &Actuators, h: &Pairs) -> Vector6<f64> {
-        self.acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
+        let [uv, wp, qr] = self
+            .acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
+            .sum()
+            .map(f64x2::to_array);
+        Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
     }
 
     /// [`Plant::acceleration_core`] with the commands `act` already folded into `folded`.
@@ -369,17 +375,19 @@ impl Plant {
         act: &Actuators,
         folded: &Folded,
         h: &Pairs,
-    ) -> Vector6<f64> {
+    ) -> Split {
         // A fixed propeller is in `folded`; one that depends on the surge speed is not. Two
         // copies of the product: with one, the branch inside it cost the paper's plant ~30
         // instructions per call in spills.
         match act.fixed_prop {
-            Some(_) => self.regressor.apply(folded, nu_r, act.fin_wet, None, h),
+            Some(_) => self
+                .regressor
+                .apply_split(folded, nu_r, act.fin_wet, None, h),
             None => {
                 let (x_prop, k_prop) = self.propeller(act.n_rpm, nu_r[0]);
                 let prop = (x_prop * act.prop, k_prop * act.prop);
                 self.regressor
-                    .apply(folded, nu_r, act.fin_wet, Some(prop), h)
+                    .apply_split(folded, nu_r, act.fin_wet, Some(prop), h)
             }
         }
     }
@@ -567,11 +575,37 @@ impl Plant {
         down: &Vector3<f64>,
         held: &HeldCommands,
     ) -> Vector6<f64> {
-        if depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth {
+        if self.is_deep(depth_m) {
             let h = self.regressor.deep_hydrostatic_acceleration(down);
-            return self.acceleration_folded(nu_r, &held.deep, &held.folded, &h);
+            let [uv, wp, qr] = self
+                .acceleration_folded(nu_r, &held.deep, &held.folded, &h)
+                .sum()
+                .map(f64x2::to_array);
+            return Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1]);
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
+    }
+
+    /// Whether neither the surface nor the seabed can be reached with the CB at `depth_m`
+    /// (NED z, m): the deep-water model holds whatever the attitude.
+    #[inline(always)]
+    fn is_deep(&self, depth_m: f64) -> bool {
+        depth_m > self.surface_clear_depth && depth_m < self.seabed_clear_depth
+    }
+
+    /// [`Plant::acceleration_near_boundary`] for the velocities and the depth of `state`,
+    /// read here rather than by the caller: the call needs them in memory, and the copy made
+    /// for it on the deep-water path read the state with 16-byte loads that straddle the
+    /// integrator's 16-byte stores (see [`Plant::derivative_held`]).
+    #[inline(never)]
+    fn state_near_boundary(
+        &self,
+        state: &State,
+        down: &Vector3<f64>,
+        held: &HeldCommands,
+    ) -> Vector6<f64> {
+        let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        self.acceleration_near_boundary(state[2], &nu_r, down, held)
     }
 
     /// [`Plant::acceleration_held`] where the surface or the seabed may be reached. Kept out
@@ -690,6 +724,13 @@ impl Plant {
 
     /// [`Plant::derivative_within_limits`] for commands held over a step ([`Plant::hold`]):
     /// what an integrator calls in each stage. The same numbers bit for bit.
+    ///
+    /// The result is written as the pairs (0, 1), (2, 3), ... (10, 11) and entry 12, each
+    /// with one store: the pairs the integrator's vector arithmetic reads it in. A 16-byte
+    /// load that straddles two stores cannot take its data from the store buffer and waits
+    /// for the stores to reach the cache (~12 cycles more), and the derivative's own pairs
+    /// (the quaternion rate from entry 3, the accelerations from 7) straddled five of the
+    /// integrator's seven loads, on the critical path of every stage.
     pub fn derivative_held(
         &self,
         state: &State,
@@ -706,18 +747,50 @@ impl Plant {
         held: &HeldCommands,
         current_ned: &Vector3<f64>,
     ) -> State {
+        let z = state[2];
         let quat = Vector4::new(state[3], state[4], state[5], state[6]);
         let rot = rotation_from_quaternion(&quat);
         let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
-        let pos_rate = rot * nu_r.fixed_rows::<3>(0) + current_ned;
+        let pos_rate = rot * nu_r.fixed_rows::<3>(0);
+        let pos_rate = Vector3::new(
+            pos_rate[0] + current_ned[0],
+            pos_rate[1] + current_ned[1],
+            pos_rate[2],
+        );
         let omega = nu_r.fixed_rows::<3>(3).into_owned();
-        let quat_rate = quaternion_rate(&quat, &omega);
+        let (quat_terms, quat_correction) = quaternion_rate_split(&quat, &omega);
         let down = down_in_body(&rot);
-        let acc = self.acceleration_held(state[2], &nu_r, &down, held);
+        let acc = if self.is_deep(z) {
+            let h = self.regressor.deep_hydrostatic_acceleration(&down);
+            self.acceleration_folded(&nu_r, &held.deep, &held.folded, &h)
+        } else {
+            Split::done(&self.state_near_boundary(state, &down, held))
+        };
+        // The last additions of the rates, made in the pairs the state is stored in: the
+        // rates' own pairs start at odd entries (3 and 7).
+        let ([wx, yz], [cwx, cyz]) = (quat_terms, quat_correction);
+        let (wx, yz, cwx, cyz) = (wx.to_array(), yz.to_array(), cwx.to_array(), cyz.to_array());
+        let Split {
+            terms: [uv, wp, qr],
+            h: [huv, hwp, hqr],
+        } = acc;
+        let (uv, wp, qr) = (uv.to_array(), wp.to_array(), qr.to_array());
+        let (huv, hwp, hqr) = (huv.to_array(), hwp.to_array(), hqr.to_array());
+        let pair = |a: f64, b: f64| f64x2::new([a, b]);
+        let rates = [
+            pair(pos_rate[2], wx[0]) + pair(current_ned[2], cwx[0]),
+            pair(wx[1], yz[0]) + pair(cwx[1], cyz[0]),
+            pair(yz[1], uv[0]) + pair(cyz[1], huv[0]),
+            pair(uv[1], wp[0]) + pair(huv[1], hwp[0]),
+            pair(wp[1], qr[0]) + pair(hwp[1], hqr[0]),
+        ];
         let mut d = State::zeros();
-        d.fixed_rows_mut::<3>(0).copy_from(&pos_rate);
-        d.fixed_rows_mut::<4>(3).copy_from(&quat_rate);
-        d.fixed_rows_mut::<6>(NU_START_QUAT).copy_from(&acc);
+        let out = d.as_mut_slice();
+        out[..2].copy_from_slice(&[pos_rate[0], pos_rate[1]]);
+        for (k, rate) in rates.iter().enumerate() {
+            out[2 * k + 2..2 * k + 4].copy_from_slice(&rate.to_array());
+        }
+        out[12] = qr[1] + hqr[1];
         d
     }
 
@@ -767,6 +840,7 @@ impl From<Plant> for VehicleParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kinematics::quaternion_rate;
     use crate::profile;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -934,6 +1008,49 @@ mod tests {
             let act = plant.actuators(&c, wet.fins, wet.propeller);
             let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
             assert!((immersed - reference).amax() <= 1e-9 * reference.amax().max(1.0));
+        }
+    }
+
+    /// The derivative, whose last additions are made in the pairs of its stores, is its
+    /// parts bit for bit: R nu + current, [`quaternion_rate`] and the accelerations of
+    /// [`Plant::acceleration_at_depth`], on random states of every plant, deep and awash.
+    #[test]
+    fn derivative_is_its_parts_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let surfaced = Plant::new(VehicleParams {
+            free_surface: 1.0,
+            ..VehicleParams::default()
+        })
+        .unwrap();
+        for plant in plants().iter().chain([&surfaced]) {
+            for _ in 0..500 {
+                let (nu, _, c, _) = sample(&mut rng);
+                let (within, _) = c.clamped(plant.params());
+                let quat = Vector4::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                let depth = if rng.gen_range(0.0..1.0) < 0.5 {
+                    60.0
+                } else {
+                    rng.gen_range(-0.3..0.3)
+                };
+                let current = Vector3::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                let mut state = State::zeros();
+                state[2] = depth;
+                state.fixed_rows_mut::<4>(3).copy_from(&quat);
+                state.fixed_rows_mut::<6>(NU_START_QUAT).copy_from(&nu);
+                let d = plant.derivative_held(&state, &plant.hold(&within), &current);
+                let rot = rotation_from_quaternion(&quat);
+                let pos_rate = rot * nu.fixed_rows::<3>(0) + current;
+                let omega = nu.fixed_rows::<3>(3).into_owned();
+                let acc = plant.acceleration_at_depth(depth, &nu, &down_in_body(&rot), &within);
+                let parts: Vec<u64> = pos_rate
+                    .iter()
+                    .chain(quaternion_rate(&quat, &omega).iter())
+                    .chain(acc.iter())
+                    .map(|v| v.to_bits())
+                    .collect();
+                let ours: Vec<u64> = d.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(ours, parts, "{state:?}");
+            }
         }
     }
 }

@@ -110,6 +110,17 @@ pub const QUATERNION_NORM_GAIN: f64 = 1.0;
 /// is theirs bit for bit (the tests compare) in 14 pair operations instead of 32 scalar ones.
 #[inline]
 pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
+    let (terms, correction) = quaternion_rate_split(q, omega);
+    let [dw, dx] = (terms[0] + correction[0]).to_array();
+    let [dy, dz] = (terms[1] + correction[1]).to_array();
+    Vector4::new(dw, dx, dy, dz)
+}
+
+/// [`quaternion_rate`] short of its last addition: the rotation's terms and the norm
+/// correction as the pairs (w', x'), (y', z'), whose lane-wise sums are the rate. A caller
+/// that stores the rate in other pairs adds them in those.
+#[inline(always)]
+pub fn quaternion_rate_split(q: &Vector4<f64>, omega: &Vector3<f64>) -> ([f64x2; 2], [f64x2; 2]) {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
     let (p, qr, r) = (0.5 * omega[0], 0.5 * omega[1], 0.5 * omega[2]);
     let pair = |a: f64, b: f64| f64x2::new([a, b]);
@@ -118,9 +129,7 @@ pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
     let wx = pair(x, w) * pair(-p, p) + pair(y, y) * pair(-qr, r) + pair(z, z) * pair(-r, -qr);
     // y' = w q + z p - x r, z' = w r + x q - y p.
     let yz = pair(w, w) * pair(qr, r) + pair(z, x) * pair(p, qr) + pair(x, y) * pair(-r, -p);
-    let [dw, dx] = (wx + pair(w, x) * correction).to_array();
-    let [dy, dz] = (yz + pair(y, z) * correction).to_array();
-    Vector4::new(dw, dx, dy, dz)
+    ([wx, yz], [pair(w, x) * correction, pair(y, z) * correction])
 }
 
 #[cfg(test)]

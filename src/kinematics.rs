@@ -122,8 +122,11 @@ pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
 #[inline(always)]
 pub fn quaternion_rate_split(q: &Vector4<f64>, omega: &Vector3<f64>) -> ([f64x2; 2], [f64x2; 2]) {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let (p, qr, r) = (0.5 * omega[0], 0.5 * omega[1], 0.5 * omega[2]);
     let pair = |a: f64, b: f64| f64x2::new([a, b]);
+    // p, q halved as a pair: read as the pair (10, 11) of a state, where an integrator's
+    // stores put them (see `Plant::derivative_held`); q, r as a pair straddled two stores.
+    let [p, qr] = (pair(omega[0], omega[1]) * 0.5).to_array();
+    let r = 0.5 * omega[2];
     let correction = QUATERNION_NORM_GAIN * (1.0 - q.norm_squared());
     // w' = -x p - y q - z r, x' = w p + y r - z q (halved rates), then + k (1 - |q|^2) q.
     let wx = pair(x, w) * pair(-p, p) + pair(y, y) * pair(-qr, r) + pair(z, z) * pair(-r, -qr);

@@ -24,7 +24,7 @@ use crate::kinematics::{
 use crate::params::VehicleParams;
 use wide::f64x2;
 
-use regressor::{hydrostatic_acceleration, pairs_of, Folded, Pairs, Regressor, Split};
+use regressor::{hydrostatic_acceleration, pairs_of, Folded, Pairs, Regressor};
 
 mod regressor;
 
@@ -360,11 +360,7 @@ impl Plant {
     /// (M^-1 tau_hs): the force sums of [`Plant::acceleration_reference`] in regressor form.
     #[inline(always)]
     fn acceleration_core(&self, nu_r: &Vector6<f64>, act: &Actuators, h: &Pairs) -> Vector6<f64> {
-        let [uv, wp, qr] = self
-            .acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
-            .sum()
-            .map(f64x2::to_array);
-        Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
+        self.acceleration_folded(nu_r, act, &self.regressor.fold(act), h)
     }
 
     /// [`Plant::acceleration_core`] with the commands `act` already folded into `folded`.
@@ -375,19 +371,17 @@ impl Plant {
         act: &Actuators,
         folded: &Folded,
         h: &Pairs,
-    ) -> Split {
+    ) -> Vector6<f64> {
         // A fixed propeller is in `folded`; one that depends on the surge speed is not. Two
         // copies of the product: with one, the branch inside it cost the paper's plant ~30
         // instructions per call in spills.
         match act.fixed_prop {
-            Some(_) => self
-                .regressor
-                .apply_split(folded, nu_r, act.fin_wet, None, h),
+            Some(_) => self.regressor.apply(folded, nu_r, act.fin_wet, None, h),
             None => {
                 let (x_prop, k_prop) = self.propeller(act.n_rpm, nu_r[0]);
                 let prop = (x_prop * act.prop, k_prop * act.prop);
                 self.regressor
-                    .apply_split(folded, nu_r, act.fin_wet, Some(prop), h)
+                    .apply(folded, nu_r, act.fin_wet, Some(prop), h)
             }
         }
     }
@@ -577,11 +571,7 @@ impl Plant {
     ) -> Vector6<f64> {
         if self.is_deep(depth_m) {
             let h = self.regressor.deep_hydrostatic_acceleration(down);
-            let [uv, wp, qr] = self
-                .acceleration_folded(nu_r, &held.deep, &held.folded, &h)
-                .sum()
-                .map(f64x2::to_array);
-            return Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1]);
+            return self.acceleration_folded(nu_r, &held.deep, &held.folded, &h);
         }
         self.acceleration_near_boundary(depth_m, nu_r, down, held)
     }
@@ -752,11 +742,6 @@ impl Plant {
         let rot = rotation_from_quaternion(&quat);
         let nu_r = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
         let pos_rate = rot * nu_r.fixed_rows::<3>(0);
-        let pos_rate = Vector3::new(
-            pos_rate[0] + current_ned[0],
-            pos_rate[1] + current_ned[1],
-            pos_rate[2],
-        );
         let omega = nu_r.fixed_rows::<3>(3).into_owned();
         let (quat_terms, quat_correction) = quaternion_rate_split(&quat, &omega);
         let down = down_in_body(&rot);
@@ -764,33 +749,30 @@ impl Plant {
             let h = self.regressor.deep_hydrostatic_acceleration(&down);
             self.acceleration_folded(&nu_r, &held.deep, &held.folded, &h)
         } else {
-            Split::done(&self.state_near_boundary(state, &down, held))
+            self.state_near_boundary(state, &down, held)
         };
-        // The last additions of the rates, made in the pairs the state is stored in: the
-        // rates' own pairs start at odd entries (3 and 7).
+        // Stored as the pairs (0, 1), (2, 3), ... (10, 11) and entry 12 (see
+        // [`Plant::derivative_held`]). The rates' own pairs start at odd entries (3 and 7):
+        // the last additions of the position and quaternion rates are made in the stored
+        // pairs, and entry 7 with a -0.0 beside the quaternion rate's last (x + -0.0 is x),
+        // so that these pairs are sums, not lanes the compiler stores one by one.
         let ([wx, yz], [cwx, cyz]) = (quat_terms, quat_correction);
         let (wx, yz, cwx, cyz) = (wx.to_array(), yz.to_array(), cwx.to_array(), cyz.to_array());
-        let Split {
-            terms: [uv, wp, qr],
-            h: [huv, hwp, hqr],
-        } = acc;
-        let (uv, wp, qr) = (uv.to_array(), wp.to_array(), qr.to_array());
-        let (huv, hwp, hqr) = (huv.to_array(), hwp.to_array(), hqr.to_array());
         let pair = |a: f64, b: f64| f64x2::new([a, b]);
         let rates = [
+            pair(pos_rate[0], pos_rate[1]) + pair(current_ned[0], current_ned[1]),
             pair(pos_rate[2], wx[0]) + pair(current_ned[2], cwx[0]),
             pair(wx[1], yz[0]) + pair(cwx[1], cyz[0]),
-            pair(yz[1], uv[0]) + pair(cyz[1], huv[0]),
-            pair(uv[1], wp[0]) + pair(huv[1], hwp[0]),
-            pair(wp[1], qr[0]) + pair(hwp[1], hqr[0]),
+            pair(yz[1], acc[0]) + pair(cyz[1], -0.0),
+            pair(acc[1], acc[2]),
+            pair(acc[3], acc[4]),
         ];
         let mut d = State::zeros();
         let out = d.as_mut_slice();
-        out[..2].copy_from_slice(&[pos_rate[0], pos_rate[1]]);
         for (k, rate) in rates.iter().enumerate() {
-            out[2 * k + 2..2 * k + 4].copy_from_slice(&rate.to_array());
+            out[2 * k..2 * k + 2].copy_from_slice(&rate.to_array());
         }
-        out[12] = qr[1] + hqr[1];
+        out[12] = acc[5];
         d
     }
 

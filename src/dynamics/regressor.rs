@@ -355,7 +355,7 @@ impl Regressor {
     /// immersion `fin_wet` (the features of [`features`]) with the commands `folded`, the
     /// thrust and torque `prop` (N, N m) of a propeller that depends on the motion (`None` if
     /// [`Regressor::fold`] took it as a constant) and the hydrostatic accelerations `h`.
-    #[cfg(test)]
+    #[inline(always)]
     pub(super) fn apply(
         &self,
         folded: &Folded,
@@ -364,24 +364,6 @@ impl Regressor {
         prop: Option<(f64, f64)>,
         h: &Pairs,
     ) -> Vector6<f64> {
-        let [uv, wp, qr] = self
-            .apply_split(folded, nu_r, fin_wet, prop, h)
-            .sum()
-            .map(f64x2::to_array);
-        Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
-    }
-
-    /// [`Regressor::apply`] short of its last addition: the caller adds the two terms in the
-    /// pairs its output is stored in ([`Split`]).
-    #[inline(always)]
-    pub(super) fn apply_split(
-        &self,
-        folded: &Folded,
-        nu_r: &Vector6<f64>,
-        fin_wet: f64,
-        prop: Option<(f64, f64)>,
-        h: &Pairs,
-    ) -> Split {
         let uu = nu_r[0] * nu_r[0].abs();
         // The commands' share first: it does not wait for the state.
         let mut a: Pairs = std::array::from_fn(|k| folded.start[k] + folded.uu[k] * uu);
@@ -414,38 +396,7 @@ impl Regressor {
             add_scaled(&mut b, &m[k + 1], phi[k + 1]);
             add_scaled(&mut c, &m[k + 2], phi[k + 2]);
         }
-        let sum: [f64; 6] = std::array::from_fn(|i| (a[i] + b[i]) + c[i]);
-        Split {
-            terms: pairs_of(&sum),
-            h: pairs_of(&h),
-        }
-    }
-}
-
-/// Six accelerations (u', v', w', p', q', r') as the lane-wise sums `terms + h` of two sets
-/// of pairs, the last addition left to the caller: the derivative adds them in the pairs of
-/// the state's layout (entries 7..13 at odd offsets), so that its stores are as wide as the
-/// integrator's loads ([`super::even_pairs`]). Each entry's sum is the same either way.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Split {
-    pub(super) terms: Pairs,
-    pub(super) h: Pairs,
-}
-
-impl Split {
-    /// A finished sum: the terms `acc`, nothing left to add (-0.0 + x is x for every x).
-    #[inline(always)]
-    pub(super) fn done(acc: &Vector6<f64>) -> Split {
-        Split {
-            terms: pairs_of(&[acc[0], acc[1], acc[2], acc[3], acc[4], acc[5]]),
-            h: [f64x2::splat(-0.0); 3],
-        }
-    }
-
-    /// The accelerations (u', v'), (w', p'), (q', r').
-    #[inline(always)]
-    pub(super) fn sum(&self) -> Pairs {
-        std::array::from_fn(|k| self.terms[k] + self.h[k])
+        Vector6::from_fn(|i, _| ((a[i] + b[i]) + c[i]) + h[i])
     }
 }
 
@@ -460,7 +411,7 @@ fn apply_decoupled(
     nu_r: &Vector6<f64>,
     fin_wet: f64,
     h: &Pairs,
-) -> Split {
+) -> Vector6<f64> {
     let (u, v, w, p, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]);
     let pair = |x: f64, y: f64| f64x2::new([x, y]);
     let (wv, qp) = (pair(w, v), pair(q, p));
@@ -486,7 +437,8 @@ fn apply_decoupled(
             *s += *c * fl;
         }
     }
-    Split { terms: acc, h: *h }
+    let [uv, wp, qr] = [acc[0] + h[0], acc[1] + h[1], acc[2] + h[2]].map(f64x2::to_array);
+    Vector6::new(uv[0], uv[1], wp[0], wp[1], qr[0], qr[1])
 }
 
 #[inline(always)]

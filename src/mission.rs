@@ -16,8 +16,8 @@ use crate::float::float_equilibrium;
 use crate::guidance::TrackReference;
 use crate::guidance::{Lawnmower, Path, PathFollower};
 use crate::params::VehicleParams;
-use crate::sim::Outputs;
 use crate::sim::{Checkpoint, Simulator, StepConfig};
+use crate::sim::{Measurement, Outputs};
 use crate::trim::trim;
 
 /// A mission scenario.
@@ -238,7 +238,7 @@ impl GuidedAutopilot {
     }
 
     /// The next phase of a launch-to-recovery mission, from the measurements.
-    fn next_phase(&self, y: &Outputs) -> Phase {
+    fn next_phase(&self, y: &Measurement) -> Phase {
         let z = y.position[2];
         match self.phase {
             Phase::Launch if y.speed >= LAUNCH_SPEED_FRACTION * self.speed => Phase::Survey,
@@ -248,7 +248,7 @@ impl GuidedAutopilot {
         }
     }
 
-    /// Guidance then autopilot on the measurements `y`, roll reference `phi_ref` (rad), for
+    /// Guidance then autopilot on the outputs `y`, roll reference `phi_ref` (rad), for
     /// sample time `dt` (s).
     pub fn command(
         &mut self,
@@ -256,10 +256,19 @@ impl GuidedAutopilot {
         phi_ref: f64,
         dt: f64,
     ) -> Result<ControlSample, ModelError> {
+        self.command_measured(&y.into(), phi_ref, dt)
+    }
+
+    /// [`GuidedAutopilot::command`] on the [`Measurement`] `y`.
+    pub fn command_measured(
+        &mut self,
+        y: &Measurement,
+        phi_ref: f64,
+        dt: f64,
+    ) -> Result<ControlSample, ModelError> {
         let pos = Vector2::new(y.position[0], y.position[1]);
-        // Ground velocity in NED for the course rate: R * nu (outputs give it in body axes).
-        let rot = crate::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
-        let v_ned = rot * y.velocity_ground;
+        // Ground velocity in NED for the course rate.
+        let v_ned = y.ground_velocity_ned;
         let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
         if self.profile == Profile::LaunchToRecovery {
             self.phase = self.next_phase(y);
@@ -298,7 +307,7 @@ impl GuidedAutopilot {
                 self.ap.step_with_propeller(y, &refs, dt, Some(0.0))?
             }
             Phase::Recovered => Controls::default(),
-            _ => self.ap.step(y, &refs, dt)?,
+            _ => self.ap.step_with_propeller(y, &refs, dt, None)?,
         };
         Ok(ControlSample {
             track,
@@ -333,9 +342,9 @@ impl ClosedLoop {
 
     /// Takes the control sample at the present instant: measures, commands, and sets the
     /// plant's input for the next period (the plant is advanced by [`ClosedLoop::advance`]).
-    pub fn sample(&mut self) -> Result<(Outputs, ControlSample), ModelError> {
-        let y = self.sim.outputs();
-        let s = self.guided.command(&y, 0.0, self.dt)?;
+    pub fn sample(&mut self) -> Result<(Measurement, ControlSample), ModelError> {
+        let y = self.sim.measurement();
+        let s = self.guided.command_measured(&y, 0.0, self.dt)?;
         let applied = match self.coupling {
             Coupling::Direct => s.commands,
             Coupling::Delayed => {

@@ -546,6 +546,12 @@ impl Simulator {
         })
     }
 
+    /// What the autopilot and guidance read of [`Simulator::outputs`] ([`Measurement`]),
+    /// without the flow angles and speeds they do not read (an atan2, an asin, two hypot).
+    pub fn measurement(&self) -> Measurement {
+        Measurement::of(self.attitude(), &self.state)
+    }
+
     /// The Euler angles and the velocity over ground of [`Simulator::outputs`], alone.
     pub fn attitude(&self) -> &Attitude {
         self.outputs_memo
@@ -639,6 +645,51 @@ impl Attitude {
         Attitude {
             euler: Vector3::new(phi, theta, psi),
             velocity_ground: v_r + rot.transpose() * current_ned,
+        }
+    }
+}
+
+/// The outputs a controller reads at a control instant: those of [`Outputs`] (the same
+/// values) and the velocity over ground in NED.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Position north, east, down, m.
+    pub position: Vector3<f64>,
+    /// Roll, pitch, yaw, rad.
+    pub euler: Vector3<f64>,
+    /// Velocity through water in body axes, m/s, and body rates, rad/s.
+    pub nu_r: Vector6<f64>,
+    /// Speed through water, m/s.
+    pub speed: f64,
+    /// Velocity over ground in NED, m/s (R(euler) times the body-axes velocity over ground).
+    pub ground_velocity_ned: Vector3<f64>,
+}
+
+impl Measurement {
+    fn of(attitude: &Attitude, state: &State) -> Measurement {
+        let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        let e = &attitude.euler;
+        Measurement {
+            position: Vector3::new(state[0], state[1], state[2]),
+            euler: attitude.euler,
+            speed: norm3(&nu_r.fixed_rows::<3>(0).into_owned()),
+            nu_r,
+            ground_velocity_ned: crate::kinematics::rotation_zyx(e[0], e[1], e[2])
+                * attitude.velocity_ground,
+        }
+    }
+}
+
+impl From<&Outputs> for Measurement {
+    fn from(y: &Outputs) -> Measurement {
+        let e = &y.euler;
+        Measurement {
+            position: y.position,
+            euler: y.euler,
+            nu_r: y.nu_r,
+            speed: y.speed,
+            ground_velocity_ned: crate::kinematics::rotation_zyx(e[0], e[1], e[2])
+                * y.velocity_ground,
         }
     }
 }

@@ -9,7 +9,14 @@ use serde::{Deserialize, Serialize};
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_pi(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    let r = (a + PI).rem_euclid(TAU) - PI;
+    let shifted = a + PI;
+    // An angle already within a turn of -pi (every call of a control step): rem_euclid would
+    // return `shifted` itself, through a software fmod of ~50 instructions.
+    let r = if (0.0..TAU).contains(&shifted) {
+        shifted - PI
+    } else {
+        shifted.rem_euclid(TAU) - PI
+    };
     if r <= -PI {
         r + TAU
     } else {
@@ -260,6 +267,49 @@ mod tests {
             assert!(
                 ((a - w) / std::f64::consts::TAU).fract().abs() < 1e-9
                     || ((a - w) / std::f64::consts::TAU).fract().abs() > 1.0 - 1e-9
+            );
+        }
+    }
+
+    /// The short cut for angles within a turn of -pi gives what the general formula gives,
+    /// bit for bit, at and around the ends of its range and across several turns.
+    #[test]
+    fn wrap_short_cut_is_the_general_formula() {
+        use std::f64::consts::{PI, TAU};
+        let general = |a: f64| {
+            let r = (a + PI).rem_euclid(TAU) - PI;
+            if r <= -PI {
+                r + TAU
+            } else {
+                r
+            }
+        };
+        let mut angles = vec![
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            3.0 * PI,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for edge in [-PI, PI, 3.0 * PI, -3.0 * PI] {
+            let mut up = edge;
+            let mut down = edge;
+            for _ in 0..8 {
+                up = f64::from_bits(up.to_bits() + 1);
+                down = f64::from_bits(down.to_bits() - 1);
+                angles.extend([up, down]);
+            }
+        }
+        angles.extend((-4000..4000).map(|k| f64::from(k) * 0.00317));
+        for a in angles {
+            let (w, g) = (wrap_pi(a), general(a));
+            assert!(
+                w.to_bits() == g.to_bits() || (w.is_nan() && g.is_nan()),
+                "{a}: {w} vs {g}"
             );
         }
     }

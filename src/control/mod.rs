@@ -42,7 +42,7 @@ use crate::error::ModelError;
 use crate::guidance::{los_heading, HeadingLaw, TrackReference};
 use crate::linearize::linearize;
 use crate::shared::Shared;
-use crate::sim::Outputs;
+use crate::sim::{Measurement, Outputs};
 use crate::trim::trim;
 use blocks::{sat_phi, wrap_pi, LowPass, Pd};
 
@@ -331,6 +331,29 @@ pub struct Autopilot {
     n_offset: f64,
     /// Commands before the fin clamp of the last step (diagnostics).
     pub unclamped: [f64; 4],
+    /// sin(theta_ref_limit / 2) for the depth reference's rate limit, kept while the limit
+    /// stays (a libm sin of ~70 instructions every control step otherwise).
+    #[serde(skip)]
+    half_limit_sin: SinMemo,
+}
+
+/// sin(x) of the last x asked for; a cache, not part of the autopilot's value.
+#[derive(Debug, Clone, Copy, Default)]
+struct SinMemo(Option<(f64, f64)>);
+
+impl SinMemo {
+    fn sin(&mut self, x: f64) -> f64 {
+        match self.0 {
+            Some((at, sin)) if at.to_bits() == x.to_bits() => sin,
+            _ => self.0.insert((x, x.sin())).1,
+        }
+    }
+}
+
+impl PartialEq for SinMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Speed: trim feed-forward n_trim(u_ref), recomputed only when u_ref changes, plus PD.
@@ -437,6 +460,7 @@ impl Autopilot {
             n_given: false,
             n_offset: 0.0,
             unclamped: [0.0; 4],
+            half_limit_sin: SinMemo::default(),
         })
     }
 
@@ -449,7 +473,7 @@ impl Autopilot {
     /// the hydrostatic pitch moment at the measured depth and roll and the pitch reference:
     /// the design model's moment at rest there minus its deep-water moment, over the planes'
     /// moment M_uuds u|u| per plane (u|u| no less than 0.25 m^2/s^2, as the roll feed-forward).
-    fn surface_stern_feed_forward(&self, y: &Outputs, u: f64) -> f64 {
+    fn surface_stern_feed_forward(&self, y: &Measurement, u: f64) -> f64 {
         let design = &self.speed.design;
         let rot = crate::kinematics::rotation_zyx(y.euler[0], self.theta_ref, 0.0);
         let down = crate::dynamics::down_in_body(&rot);
@@ -581,15 +605,15 @@ impl Autopilot {
 
     /// One control period: measurements from `y`, references `r`, period `dt` (s).
     pub fn step(&mut self, y: &Outputs, r: &References, dt: f64) -> Result<Controls, ModelError> {
-        self.step_with_propeller(y, r, dt, None)
+        self.step_with_propeller(&y.into(), r, dt, None)
     }
 
-    /// [`Autopilot::step`] with the propeller speed `n_rpm` given instead of the speed loop's
-    /// (a stopped propeller for an ascent on buoyancy): the roll feed-forward then cancels the
-    /// torque of that speed.
+    /// [`Autopilot::step`] on the [`Measurement`] `y`, with the propeller speed `n_rpm` given
+    /// instead of the speed loop's (a stopped propeller for an ascent on buoyancy; None: the
+    /// loop's): the roll feed-forward then cancels the torque of that speed.
     pub fn step_with_propeller(
         &mut self,
-        y: &Outputs,
+        y: &Measurement,
         r: &References,
         dt: f64,
         n_rpm: Option<f64>,
@@ -641,7 +665,7 @@ impl Autopilot {
         let z_prev = self.z_filter.value();
         let mut zf = self.z_filter.step(r.z, dt);
         if let Some(z0) = z_prev {
-            let max_rate = 0.7 * self.u_design * (g.theta_ref_limit / 2.0).sin();
+            let max_rate = 0.7 * self.u_design * self.half_limit_sin.sin(g.theta_ref_limit / 2.0);
             zf = z0 + (zf - z0).clamp(-max_rate * dt, max_rate * dt);
             self.z_filter.reset(zf);
         }

@@ -453,6 +453,74 @@ pub struct PathFollower {
     active: usize,
     complete: bool,
     last: Projection,
+    /// The frame of the straight leg last projected onto, worked out once per leg.
+    #[serde(skip)]
+    leg: LegMemo,
+}
+
+/// A straight leg's fixed terms, computed as [`Segment::project`] and
+/// [`PathFollower::update`] compute them: a control step then costs two dot products per
+/// projection instead of a norm, an atan2 and a sin-cos (~250 instructions).
+#[derive(Debug, Clone, Copy)]
+struct LegFrame {
+    /// Index of the leg in the path.
+    index: usize,
+    start: Vector2<f64>,
+    /// Unit direction and starboard normal.
+    tangent: Vector2<f64>,
+    normal: Vector2<f64>,
+    /// m
+    length: f64,
+    /// rad, and the unit vector (cos, sin) of it (not `tangent` to the last bit).
+    course: f64,
+    course_direction: Vector2<f64>,
+}
+
+impl LegFrame {
+    fn of(index: usize, start: [f64; 2], end: [f64; 2]) -> LegFrame {
+        let a = v2(start);
+        let d = v2(end) - a;
+        let t = d / d.norm();
+        let course = t[1].atan2(t[0]);
+        LegFrame {
+            index,
+            start: a,
+            tangent: t,
+            normal: Vector2::new(-t[1], t[0]),
+            length: d.norm(),
+            course,
+            course_direction: Vector2::new(course.cos(), course.sin()),
+        }
+    }
+
+    /// [`Segment::project`] of the leg.
+    fn project(&self, p: Vector2<f64>) -> Projection {
+        let r = p - self.start;
+        Projection {
+            along: r.dot(&self.tangent),
+            cross_track: r.dot(&self.normal),
+            course: self.course,
+            curvature: 0.0,
+        }
+    }
+}
+
+/// A cache, not part of the follower's value: followers compare and serialise the same
+/// whether or not one of them has met its leg yet.
+#[derive(Debug, Clone, Copy, Default)]
+struct LegMemo(Option<LegFrame>);
+
+impl PartialEq for LegMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// A segment's projection, length and course direction (cos, sin) as the follower uses them.
+struct Seen {
+    proj: Projection,
+    length: f64,
+    course_direction: Vector2<f64>,
 }
 
 impl PathFollower {
@@ -467,6 +535,32 @@ impl PathFollower {
                 course: 0.0,
                 curvature: 0.0,
             },
+            leg: LegMemo::default(),
+        }
+    }
+
+    /// Projects `position` onto segment `k`: a straight leg through its memo.
+    fn see(&mut self, k: usize, position: Vector2<f64>) -> Seen {
+        match self.path.segments[k] {
+            Segment::Line { start, end } => {
+                let frame = match self.leg.0 {
+                    Some(f) if f.index == k => f,
+                    _ => *self.leg.0.insert(LegFrame::of(k, start, end)),
+                };
+                Seen {
+                    proj: frame.project(position),
+                    length: frame.length,
+                    course_direction: frame.course_direction,
+                }
+            }
+            ref arc => {
+                let proj = arc.project(position);
+                Seen {
+                    proj,
+                    length: arc.length(),
+                    course_direction: Vector2::new(proj.course.cos(), proj.course.sin()),
+                }
+            }
         }
     }
 
@@ -490,21 +584,25 @@ impl PathFollower {
     /// Updates with the horizontal position (m) and ground velocity (NED, m/s); advances the
     /// active segment while the along-path position is past its end.
     pub fn update(&mut self, position: Vector2<f64>, velocity: Vector2<f64>) -> TrackReference {
-        let segs = self.path.segments();
-        let mut proj = segs[self.active].project(position);
-        while proj.along >= segs[self.active].length() {
-            if self.active + 1 < segs.len() {
+        let mut seen = self.see(self.active, position);
+        while seen.proj.along >= seen.length {
+            if self.active + 1 < self.path.segments.len() {
                 self.active += 1;
-                proj = segs[self.active].project(position);
+                seen = self.see(self.active, position);
             } else {
                 self.complete = true;
                 break;
             }
         }
+        let Seen {
+            proj,
+            length,
+            course_direction: t,
+        } = seen;
         self.last = proj;
+        let segs = self.path.segments();
         // Course rate: curvature times the speed of the nearest point, which for an arc is the
         // tangential ground speed scaled by R / distance.
-        let t = Vector2::new(proj.course.cos(), proj.course.sin());
         let along_speed = velocity.dot(&t);
         let scale = if proj.curvature != 0.0 {
             let r = 1.0 / proj.curvature.abs();
@@ -517,14 +615,12 @@ impl PathFollower {
         // The course rate through a join is blended (COURSE_RATE_BLEND_S); away from the joins
         // the mean is the segment's own curvature.
         let blend = along_speed.abs() * COURSE_RATE_BLEND_S;
-        let seg = &segs[self.active];
-        let curvature = if blend > 0.0
-            && (proj.along < blend / 2.0 || proj.along > seg.length() - blend / 2.0)
-        {
-            mean_curvature(segs, self.active, proj.along, blend)
-        } else {
-            proj.curvature
-        };
+        let curvature =
+            if blend > 0.0 && (proj.along < blend / 2.0 || proj.along > length - blend / 2.0) {
+                mean_curvature(segs, self.active, proj.along, blend)
+            } else {
+                proj.curvature
+            };
         TrackReference {
             cross_track: proj.cross_track,
             cross_track_rate: velocity.dot(&normal),

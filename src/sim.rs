@@ -561,19 +561,38 @@ impl Simulator {
 }
 
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
+/// Out of line: inlined into [`Simulator::integrate`], it cost more there than the call.
+#[inline(never)]
 pub fn check_state(state: &State) -> Result<(), ModelError> {
     // Every step passes here: the good case in one pass without a branch per component
     // (the loops below then name the component that failed, or find none). The velocities'
     // range test fails for NaN and infinity as well; position and quaternion are finite if
     // their sum is (a sum of huge finite values that overflows only takes the slow path).
-    let finite = state.fixed_rows::<NU_START_QUAT>(0).sum().is_finite();
-    let in_range = (0..3).fold(true, |ok, i| {
-        ok & (state[NU_START_QUAT + i].abs() <= MAX_SPEED_MPS)
-            & (state[NU_START_QUAT + 3 + i].abs() <= MAX_RATE_RADPS)
-    });
-    if finite && in_range {
+    // Written out over a plain array: nalgebra's generic sum and the fold cost ~60
+    // instructions a step, these ~25 (the order of the sum does not matter: it only tells
+    // whether a component is not finite, or sends a huge state to the naming loops below).
+    let s: &[f64; 13] = state.as_ref();
+    let finite = (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + s[6])).is_finite();
+    let speed_ok = (s[7].abs() <= MAX_SPEED_MPS)
+        & (s[8].abs() <= MAX_SPEED_MPS)
+        & (s[9].abs() <= MAX_SPEED_MPS);
+    let rate_ok = (s[10].abs() <= MAX_RATE_RADPS)
+        & (s[11].abs() <= MAX_RATE_RADPS)
+        & (s[12].abs() <= MAX_RATE_RADPS);
+    if finite & speed_ok & rate_ok {
         return Ok(());
     }
+    name_bad_component(state)
+}
+
+// The indices above are the state's layout: position 0..3, quaternion 3..7, nu_r 7..13.
+const _: () = assert!(NU_START_QUAT == 7);
+
+/// [`check_state`]'s error: the first component not finite or out of range (Ok if none is,
+/// for a huge finite state whose sum overflowed).
+#[cold]
+#[inline(never)]
+fn name_bad_component(state: &State) -> Result<(), ModelError> {
     for (i, v) in state.iter().enumerate() {
         if !v.is_finite() {
             return Err(ModelError::BlowUp(format!(

@@ -8,7 +8,7 @@
 
 use std::cell::OnceCell;
 
-use nalgebra::{Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
@@ -650,6 +650,9 @@ pub struct Attitude {
     pub euler: Vector3<f64>,
     /// Velocity over ground in body axes, m/s (nu = nu_r + R^T V_c, MODEL.md 1).
     pub velocity_ground: Vector3<f64>,
+    /// The rotation body -> NED R of the normalised quaternion (the Euler angles' own to
+    /// rounding).
+    pub rotation: Matrix3<f64>,
 }
 
 impl Attitude {
@@ -664,6 +667,7 @@ impl Attitude {
         Attitude {
             euler: Vector3::new(phi, theta, psi),
             velocity_ground: v_r + rot.transpose() * current_ned,
+            rotation: rot,
         }
     }
 }
@@ -680,21 +684,21 @@ pub struct Measurement {
     pub nu_r: Vector6<f64>,
     /// Speed through water, m/s.
     pub speed: f64,
-    /// Velocity over ground in NED, m/s (R(euler) times the body-axes velocity over ground).
+    /// Velocity over ground in NED, m/s: R times the body-axes velocity over ground, R the
+    /// simulator's rotation ([`Attitude::rotation`]; from [`Outputs`], R(euler)).
     pub ground_velocity_ned: Vector3<f64>,
 }
 
 impl Measurement {
     fn of(attitude: &Attitude, state: &State) -> Measurement {
         let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
-        let e = &attitude.euler;
         Measurement {
             position: Vector3::new(state[0], state[1], state[2]),
             euler: attitude.euler,
             speed: norm3(&nu_r.fixed_rows::<3>(0).into_owned()),
             nu_r,
-            ground_velocity_ned: crate::kinematics::rotation_zyx(e[0], e[1], e[2])
-                * attitude.velocity_ground,
+            // The rotation the angles came from, not R(euler) again (three sin-cos).
+            ground_velocity_ned: attitude.rotation * attitude.velocity_ground,
         }
     }
 }

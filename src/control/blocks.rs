@@ -10,10 +10,15 @@ use serde::{Deserialize, Serialize};
 pub fn wrap_pi(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let shifted = a + PI;
-    // An angle already within a turn of -pi (every call of a control step): rem_euclid would
-    // return `shifted` itself, through a software fmod of ~50 instructions.
+    // Within a turn either side of -pi (every call of a control step: a difference of two
+    // wrapped angles), rem_euclid's software fmod (~70 instructions) is exact and returns
+    // `shifted`, `shifted + TAU` or `shifted - TAU` (Sterbenz: exact), computed here directly.
     let r = if (0.0..TAU).contains(&shifted) {
         shifted - PI
+    } else if shifted < 0.0 && shifted > -TAU {
+        (shifted + TAU) - PI
+    } else if (TAU..2.0 * TAU).contains(&shifted) {
+        (shifted - TAU) - PI
     } else {
         shifted.rem_euclid(TAU) - PI
     };
@@ -295,7 +300,7 @@ mod tests {
             f64::INFINITY,
             f64::NAN,
         ];
-        for edge in [-PI, PI, 3.0 * PI, -3.0 * PI] {
+        for edge in [-PI, PI, 3.0 * PI, -3.0 * PI, 5.0 * PI, -5.0 * PI] {
             let mut up = edge;
             let mut down = edge;
             for _ in 0..8 {
@@ -304,7 +309,10 @@ mod tests {
                 angles.extend([up, down]);
             }
         }
-        angles.extend((-4000..4000).map(|k| f64::from(k) * 0.00317));
+        for edge in [-TAU, 2.0 * TAU] {
+            angles.extend([edge - PI, 2.0 * PI - edge, -edge - PI]);
+        }
+        angles.extend((-12000..12000).map(|k| f64::from(k) * 0.00317));
         for a in angles {
             let (w, g) = (wrap_pi(a), general(a));
             assert!(

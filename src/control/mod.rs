@@ -619,7 +619,7 @@ impl Autopilot {
         n_rpm: Option<f64>,
     ) -> Result<Controls, ModelError> {
         self.tune(dt)?;
-        let g = self.gains;
+        let g = &self.gains;
         let (phi, theta, psi) = (y.euler[0], y.euler[1], y.euler[2]);
         let [p, q, rr] = [y.nu_r[3], y.nu_r[4], y.nu_r[5]];
         // Speed through water U = |v_r|, as the trim defines it (u_r = U cos alpha cos beta).
@@ -741,9 +741,11 @@ impl Autopilot {
         );
         // In a steady turn the heading lies inside the course by the side-slip v / U.
         let v_ff = self.v_per_r * tr.course_rate;
-        self.psi_ref = wrap_pi(
-            tr.course - outer_y(st.int_y).clamp(-ilim, ilim) - (v_ff / self.u_design).atan(),
-        );
+        // On a straight leg v_ff is 0 and so is its atan (+-0 kept): libm's atan is ~45
+        // instructions even there.
+        let slip = v_ff / self.u_design;
+        let slip_angle = if slip == 0.0 { slip } else { slip.atan() };
+        self.psi_ref = wrap_pi(tr.course - outer_y(st.int_y).clamp(-ilim, ilim) - slip_angle);
         let e_psi = wrap_pi(psi - self.psi_ref);
         let v_e = y.nu_r[1] - self.v_trim - v_ff;
         let r_err = rr - tr.course_rate;

@@ -3,7 +3,7 @@
 //! 0.05 s = 20 Hz, five RK4 steps per control step, commands held in between; 0.01 s gives the
 //! same RMSE to 4 digits and costs ~20 % more), with the metrics of MODEL.md 10.
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::control::surface::surfaced;
@@ -256,19 +256,21 @@ impl GuidedAutopilot {
         phi_ref: f64,
         dt: f64,
     ) -> Result<ControlSample, ModelError> {
-        self.command_measured(&y.into(), phi_ref, dt)
+        // Ground velocity in NED for the course rate: R * nu (outputs give it in body axes).
+        let rot = crate::kinematics::rotation_zyx(y.euler[0], y.euler[1], y.euler[2]);
+        self.command_measured(&y.into(), &(rot * y.velocity_ground), phi_ref, dt)
     }
 
-    /// [`GuidedAutopilot::command`] on the [`Measurement`] `y`.
+    /// [`GuidedAutopilot::command`] on the [`Measurement`] `y` and the velocity over ground
+    /// in NED `v_ned` (m/s).
     pub fn command_measured(
         &mut self,
         y: &Measurement,
+        v_ned: &Vector3<f64>,
         phi_ref: f64,
         dt: f64,
     ) -> Result<ControlSample, ModelError> {
         let pos = Vector2::new(y.position[0], y.position[1]);
-        // Ground velocity in NED for the course rate.
-        let v_ned = y.ground_velocity_ned;
         let track = self.follower.update(pos, Vector2::new(v_ned[0], v_ned[1]));
         if self.profile == Profile::LaunchToRecovery {
             self.phase = self.next_phase(y);
@@ -342,9 +344,11 @@ impl ClosedLoop {
 
     /// Takes the control sample at the present instant: measures, commands, and sets the
     /// plant's input for the next period (the plant is advanced by [`ClosedLoop::advance`]).
+    #[inline]
     pub fn sample(&mut self) -> Result<(Measurement, ControlSample), ModelError> {
         let y = self.sim.measurement();
-        let s = self.guided.command_measured(&y, 0.0, self.dt)?;
+        let v_ned = self.sim.ground_velocity_ned();
+        let s = self.guided.command_measured(&y, &v_ned, 0.0, self.dt)?;
         let applied = match self.coupling {
             Coupling::Direct => s.commands,
             Coupling::Delayed => {

@@ -552,6 +552,13 @@ impl Simulator {
         Measurement::of(self.attitude(), &self.state)
     }
 
+    /// Velocity over ground in NED, m/s: the attitude's rotation of the body-axes velocity
+    /// over ground (not R(euler) again: three sin-cos).
+    pub fn ground_velocity_ned(&self) -> Vector3<f64> {
+        let a = self.attitude();
+        a.rotation * a.velocity_ground
+    }
+
     /// The Euler angles and the velocity over ground of [`Simulator::outputs`], alone.
     pub fn attitude(&self) -> &Attitude {
         self.outputs_memo
@@ -672,8 +679,7 @@ impl Attitude {
     }
 }
 
-/// The outputs a controller reads at a control instant: those of [`Outputs`] (the same
-/// values) and the velocity over ground in NED.
+/// The outputs the autopilot reads at a control instant (the same values as [`Outputs`]').
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// Position north, east, down, m.
@@ -684,9 +690,6 @@ pub struct Measurement {
     pub nu_r: Vector6<f64>,
     /// Speed through water, m/s.
     pub speed: f64,
-    /// Velocity over ground in NED, m/s: R times the body-axes velocity over ground, R the
-    /// simulator's rotation ([`Attitude::rotation`]; from [`Outputs`], R(euler)).
-    pub ground_velocity_ned: Vector3<f64>,
 }
 
 impl Measurement {
@@ -697,22 +700,17 @@ impl Measurement {
             euler: attitude.euler,
             speed: norm3(&nu_r.fixed_rows::<3>(0).into_owned()),
             nu_r,
-            // The rotation the angles came from, not R(euler) again (three sin-cos).
-            ground_velocity_ned: attitude.rotation * attitude.velocity_ground,
         }
     }
 }
 
 impl From<&Outputs> for Measurement {
     fn from(y: &Outputs) -> Measurement {
-        let e = &y.euler;
         Measurement {
             position: y.position,
             euler: y.euler,
             nu_r: y.nu_r,
             speed: y.speed,
-            ground_velocity_ned: crate::kinematics::rotation_zyx(e[0], e[1], e[2])
-                * y.velocity_ground,
         }
     }
 }

@@ -679,7 +679,7 @@ impl Attitude {
     }
 }
 
-/// The outputs the autopilot reads at a control instant (the same values as [`Outputs`]').
+/// The outputs the autopilot reads at a control instant (the same values as [`Outputs`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// Position north, east, down, m.

@@ -568,7 +568,7 @@ impl Simulator {
 }
 
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
-/// Out of line: inlined into [`Simulator::integrate`], it cost more there than the call.
+/// Out of line: inlined into the simulator's step, it cost more there than the call.
 #[inline(never)]
 pub fn check_state(state: &State) -> Result<(), ModelError> {
     // Every step passes here: the good case in one pass without a branch per component

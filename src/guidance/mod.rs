@@ -792,6 +792,32 @@ mod tests {
         assert!(close(los_heading(0.0, 0.0, 10.0), 0.0, 0.0));
     }
 
+    /// The frame a follower keeps per straight leg changes nothing: along a pass over the
+    /// lawnmower (off the path, across every join and past the end) it gives, bit for bit,
+    /// the projection of `Segment::project` and what a follower rebuilt from its serialised
+    /// state (no frame kept) gives.
+    #[test]
+    fn a_kept_leg_frame_is_the_segments_projection() {
+        let path = Lawnmower::default().path().unwrap();
+        let mut kept = PathFollower::new(path.clone());
+        let v = Vector2::new(1.5, -0.7);
+        let mut k = 0;
+        let mut s = 0.0;
+        while s < path.length() + 30.0 {
+            let offset = Vector2::new(0.3 * (0.01 * s).sin(), -0.8 * (0.013 * s).cos());
+            let p = point_along(&path, s) + offset;
+            let json = serde_json::to_string(&kept).unwrap();
+            let mut rebuilt: PathFollower = serde_json::from_str(&json).unwrap();
+            let a = kept.update(p, v);
+            assert_eq!(a, rebuilt.update(p, v), "at s = {s} m");
+            let active = &path.segments()[kept.active_segment()];
+            assert_eq!(*kept.last_projection(), active.project(p), "at s = {s} m");
+            k += 1;
+            s = 0.37 * f64::from(k);
+        }
+        assert!(kept.is_complete());
+    }
+
     fn point_along(path: &Path, mut s: f64) -> Vector2<f64> {
         for seg in path.segments() {
             if s <= seg.length() {

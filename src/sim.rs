@@ -8,7 +8,7 @@
 
 use std::cell::OnceCell;
 
-use nalgebra::{Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::current::OceanCurrent;
@@ -546,6 +546,19 @@ impl Simulator {
         })
     }
 
+    /// What the autopilot and guidance read of [`Simulator::outputs`] ([`Measurement`]),
+    /// without the flow angles and speeds they do not read (an atan2, an asin, two hypot).
+    pub fn measurement(&self) -> Measurement {
+        Measurement::of(self.attitude(), &self.state)
+    }
+
+    /// Velocity over ground in NED, m/s: the attitude's rotation of the body-axes velocity
+    /// over ground (not R(euler) again: three sin-cos).
+    pub fn ground_velocity_ned(&self) -> Vector3<f64> {
+        let a = self.attitude();
+        a.rotation * a.velocity_ground
+    }
+
     /// The Euler angles and the velocity over ground of [`Simulator::outputs`], alone.
     pub fn attitude(&self) -> &Attitude {
         self.outputs_memo
@@ -555,19 +568,38 @@ impl Simulator {
 }
 
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
+/// Out of line: inlined into the simulator's step, it cost more there than the call.
+#[inline(never)]
 pub fn check_state(state: &State) -> Result<(), ModelError> {
     // Every step passes here: the good case in one pass without a branch per component
     // (the loops below then name the component that failed, or find none). The velocities'
     // range test fails for NaN and infinity as well; position and quaternion are finite if
     // their sum is (a sum of huge finite values that overflows only takes the slow path).
-    let finite = state.fixed_rows::<NU_START_QUAT>(0).sum().is_finite();
-    let in_range = (0..3).fold(true, |ok, i| {
-        ok & (state[NU_START_QUAT + i].abs() <= MAX_SPEED_MPS)
-            & (state[NU_START_QUAT + 3 + i].abs() <= MAX_RATE_RADPS)
-    });
-    if finite && in_range {
+    // Written out over a plain array: nalgebra's generic sum and the fold cost ~60
+    // instructions a step, these ~25 (the order of the sum does not matter: it only tells
+    // whether a component is not finite, or sends a huge state to the naming loops below).
+    let s: &[f64; 13] = state.as_ref();
+    let finite = (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + s[6])).is_finite();
+    let speed_ok = (s[7].abs() <= MAX_SPEED_MPS)
+        & (s[8].abs() <= MAX_SPEED_MPS)
+        & (s[9].abs() <= MAX_SPEED_MPS);
+    let rate_ok = (s[10].abs() <= MAX_RATE_RADPS)
+        & (s[11].abs() <= MAX_RATE_RADPS)
+        & (s[12].abs() <= MAX_RATE_RADPS);
+    if finite & speed_ok & rate_ok {
         return Ok(());
     }
+    name_bad_component(state)
+}
+
+// The indices above are the state's layout: position 0..3, quaternion 3..7, nu_r 7..13.
+const _: () = assert!(NU_START_QUAT == 7);
+
+/// [`check_state`]'s error: the first component not finite or out of range (Ok if none is,
+/// for a huge finite state whose sum overflowed).
+#[cold]
+#[inline(never)]
+fn name_bad_component(state: &State) -> Result<(), ModelError> {
     for (i, v) in state.iter().enumerate() {
         if !v.is_finite() {
             return Err(ModelError::BlowUp(format!(
@@ -625,6 +657,9 @@ pub struct Attitude {
     pub euler: Vector3<f64>,
     /// Velocity over ground in body axes, m/s (nu = nu_r + R^T V_c, MODEL.md 1).
     pub velocity_ground: Vector3<f64>,
+    /// The rotation body -> NED R of the normalised quaternion (the Euler angles' own to
+    /// rounding).
+    pub rotation: Matrix3<f64>,
 }
 
 impl Attitude {
@@ -639,6 +674,43 @@ impl Attitude {
         Attitude {
             euler: Vector3::new(phi, theta, psi),
             velocity_ground: v_r + rot.transpose() * current_ned,
+            rotation: rot,
+        }
+    }
+}
+
+/// The outputs the autopilot reads at a control instant (the same values as [`Outputs`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Position north, east, down, m.
+    pub position: Vector3<f64>,
+    /// Roll, pitch, yaw, rad.
+    pub euler: Vector3<f64>,
+    /// Velocity through water in body axes, m/s, and body rates, rad/s.
+    pub nu_r: Vector6<f64>,
+    /// Speed through water, m/s.
+    pub speed: f64,
+}
+
+impl Measurement {
+    fn of(attitude: &Attitude, state: &State) -> Measurement {
+        let nu_r: Vector6<f64> = state.fixed_rows::<6>(NU_START_QUAT).into_owned();
+        Measurement {
+            position: Vector3::new(state[0], state[1], state[2]),
+            euler: attitude.euler,
+            speed: norm3(&nu_r.fixed_rows::<3>(0).into_owned()),
+            nu_r,
+        }
+    }
+}
+
+impl From<&Outputs> for Measurement {
+    fn from(y: &Outputs) -> Measurement {
+        Measurement {
+            position: y.position,
+            euler: y.euler,
+            nu_r: y.nu_r,
+            speed: y.speed,
         }
     }
 }

@@ -432,23 +432,20 @@ impl Simulator {
 
     /// Advances by `dt` seconds (>= 0). On an error the state stays at the last good step.
     pub fn advance(&mut self, dt: f64) -> Result<(), ModelError> {
-        if !(dt.is_finite() && dt >= 0.0) {
+        // Finite and >= 0 as two comparisons (NaN fails both): `is_finite` compiles to a
+        // dozen integer instructions on the bits.
+        if !(0.0..=f64::MAX).contains(&dt) {
             return Err(ModelError::input(
                 "dt",
                 format!("must be finite and >= 0 s, got {dt}"),
             ));
         }
-        let steps = dt / self.config.h;
-        if steps > MAX_GRID_STEPS_PER_ADVANCE {
-            return Err(ModelError::input(
-                "dt",
-                format!(
-                    "{dt} s is {steps:.3e} internal steps of h = {} s, more than \
-                     {MAX_GRID_STEPS_PER_ADVANCE:e} per call (a longer call would hang the caller): \
-                     use shorter intervals or a larger h",
-                    self.config.h
-                ),
-            ));
+        // Divided only near the limit, not in every step for a check that almost never fails
+        // (a divide's latency, where a product is one cycle). Below half the limit times h,
+        // dt / h rounds to less than the limit, so the answer is the division's every time
+        // (h is finite and >= 1 us, validated).
+        if dt > 0.5 * MAX_GRID_STEPS_PER_ADVANCE * self.config.h {
+            too_many_steps(dt, self.config.h)?;
         }
         self.changed();
         let h = self.config.h;
@@ -565,6 +562,25 @@ impl Simulator {
             .attitude
             .get_or_init(|| Attitude::of(&self.state, &self.current_ned()))
     }
+}
+
+/// [`Simulator::advance`]'s refusal of an interval of more than
+/// [`MAX_GRID_STEPS_PER_ADVANCE`] internal steps of `h` s.
+#[cold]
+#[inline(never)]
+fn too_many_steps(dt: f64, h: f64) -> Result<(), ModelError> {
+    let steps = dt / h;
+    if steps > MAX_GRID_STEPS_PER_ADVANCE {
+        return Err(ModelError::input(
+            "dt",
+            format!(
+                "{dt} s is {steps:.3e} internal steps of h = {h} s, more than \
+                 {MAX_GRID_STEPS_PER_ADVANCE:e} per call (a longer call would hang the caller): \
+                 use shorter intervals or a larger h"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Rejects states that are not finite or beyond any physical meaning, naming the state.
@@ -764,6 +780,19 @@ mod tests {
 
     fn at_rest() -> State {
         InitialCondition::default().to_state()
+    }
+
+    #[test]
+    fn the_step_count_is_divided_out_only_where_it_can_pass_the_limit() {
+        for h in [1e-6, 1e-3, 0.01, 0.3, 1.0, 7.0, 1e6] {
+            // The largest interval advance lets through without dividing is within the limit
+            // by the division too: skipping it lets through nothing the division refuses.
+            let skipped = 0.5 * MAX_GRID_STEPS_PER_ADVANCE * h;
+            assert!(skipped / h <= MAX_GRID_STEPS_PER_ADVANCE, "h = {h}");
+            assert!(too_many_steps(0.75 * MAX_GRID_STEPS_PER_ADVANCE * h, h).is_ok());
+            let err = too_many_steps(2.0 * MAX_GRID_STEPS_PER_ADVANCE * h, h).unwrap_err();
+            assert!(err.to_string().contains("2.000e7 internal steps"), "{err}");
+        }
     }
 
     #[test]

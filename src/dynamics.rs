@@ -63,14 +63,7 @@ pub struct ClampReport {
 impl Controls {
     /// The commands limited to |delta| <= fin_limit and |n| <= rpm_limit (MODEL.md 6).
     pub fn clamped(&self, p: &VehicleParams) -> (Controls, ClampReport) {
-        let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
-        let c = Controls {
-            n_rpm: self.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
-            delta_s1: fin(self.delta_s1),
-            delta_s2: fin(self.delta_s2),
-            delta_r1: fin(self.delta_r1),
-            delta_r2: fin(self.delta_r2),
-        };
+        let c = self.within_limits(p);
         let report = ClampReport {
             rpm: c.n_rpm != self.n_rpm,
             fins: c.delta_s1 != self.delta_s1
@@ -79,6 +72,20 @@ impl Controls {
                 || c.delta_r2 != self.delta_r2,
         };
         (c, report)
+    }
+
+    /// [`Controls::clamped`] without the report: what a lone [`Plant::derivative`] needs,
+    /// inlined there, so that it neither builds a report it drops nor goes through memory.
+    #[inline(always)]
+    fn within_limits(&self, p: &VehicleParams) -> Controls {
+        let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
+        Controls {
+            n_rpm: self.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
+            delta_s1: fin(self.delta_s1),
+            delta_s2: fin(self.delta_s2),
+            delta_r1: fin(self.delta_r1),
+            delta_r2: fin(self.delta_r2),
+        }
     }
 
     /// The commands as a vector [n_rpm, ds1, ds2, dr1, dr2] (linearisation's input order).
@@ -695,8 +702,11 @@ impl Plant {
         controls: &Controls,
         current_ned: &Vector3<f64>,
     ) -> State {
-        let (within, _) = controls.clamped(&self.params);
-        self.derivative_within_limits(state, &within, current_ned)
+        // Clamp, hold and core in one body: through `clamped` and
+        // `derivative_within_limits` the call paid two calls, the report and the commands'
+        // copies on the stack.
+        let within = controls.within_limits(&self.params);
+        self.derivative_core(state, &self.hold(&within), current_ned)
     }
 
     /// [`Plant::derivative`] for commands already inside the limits: an integrator clamps

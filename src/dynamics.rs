@@ -1005,7 +1005,8 @@ mod tests {
 
     /// The derivative, whose last additions are made in the pairs of its stores, is its
     /// parts bit for bit: R nu + current, [`quaternion_rate`] and the accelerations of
-    /// [`Plant::acceleration_at_depth`], on random states of every plant, deep and awash.
+    /// [`Plant::acceleration_at_depth`], on random states of every plant, deep and awash;
+    /// [`Plant::derivative`] of the unclamped commands too.
     #[test]
     fn derivative_is_its_parts_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(29);
@@ -1042,6 +1043,14 @@ mod tests {
                     .collect();
                 let ours: Vec<u64> = d.iter().map(|v| v.to_bits()).collect();
                 assert_eq!(ours, parts, "{state:?}");
+                // The lone derivative (its own clamp, inlined with hold and core) is the held
+                // one of the clamped commands: the samples reach past the fin and rpm limits.
+                let lone: Vec<u64> = plant
+                    .derivative(&state, &c, &current)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                assert_eq!(lone, parts, "{state:?} {c:?}");
             }
         }
     }

@@ -66,6 +66,36 @@ pub(super) struct Regressor {
     /// The motion columns paired for a decoupled plant (see [`Couples`]); `None` if any
     /// longitudinal feature drives a lateral acceleration or the other way round.
     couples: Option<Couples>,
+    /// The command columns paired for a decoupled plant (`Some` with `couples`).
+    command_couples: Option<CommandCouples>,
+}
+
+/// The non-zero halves of the command columns of a decoupled plant as the pairs of
+/// [`Folded`], entries (0, 1), (2, 3), (4, 5): the longitudinal entry i from u|u|, u|u|
+/// delta_s, the thrust, the lateral entry i + 1 from u|u| delta_r, u|u| delta_roll, the
+/// torque. Paired once per plant, the fold is a few pair products instead of gathering
+/// halves from six columns in every hold.
+#[derive(Debug, Clone, PartialEq)]
+struct CommandCouples {
+    /// [A_uuds_i, A_uudr_i+1], times [delta_s, delta_r].
+    ds_dr: Pairs,
+    /// [A_uu_i, A_uudroll_i+1], times [1, delta_roll] (x * 1.0 is exact).
+    uu_droll: Pairs,
+    /// [A_X_i, A_K_i+1], times the fixed propeller's [X_prop, K_prop].
+    thrust_torque: Pairs,
+}
+
+impl CommandCouples {
+    fn of(c: &CommandColumns) -> CommandCouples {
+        let pairs = |l: &[f64; 6], t: &[f64; 6]| {
+            std::array::from_fn(|k| f64x2::new([l[2 * k], t[2 * k + 1]]))
+        };
+        CommandCouples {
+            ds_dr: pairs(&c.uu_ds, &c.uu_dr),
+            uu_droll: pairs(&c.uu, &c.uu_droll),
+            thrust_torque: pairs(&c.thrust, &c.torque),
+        }
+    }
 }
 
 /// The columns of the command monomials: u|u| and its fin products, thrust and torque.
@@ -273,17 +303,19 @@ impl Regressor {
         let couples = Couples::of(&motion).filter(|_| commands_decoupled);
         let column = |k: usize| a[k];
         let hydrostatics = times_inverse(m_inv, &hydrostatic_coefficients(deep));
+        let commands = CommandColumns {
+            uu: column(UU),
+            uu_ds: column(UU_DS),
+            uu_dr: column(UU_DR),
+            uu_droll: column(UU_DROLL),
+            thrust: column(THRUST),
+            torque: column(TORQUE),
+        };
         Regressor {
+            command_couples: couples.as_ref().map(|_| CommandCouples::of(&commands)),
             couples,
             motion: Columns(motion),
-            commands: CommandColumns {
-                uu: column(UU),
-                uu_ds: column(UU_DS),
-                uu_dr: column(UU_DR),
-                uu_droll: column(UU_DROLL),
-                thrust: column(THRUST),
-                torque: column(TORQUE),
-            },
+            commands,
             deep_hydrostatics: hydrostatics.map(|col| pairs_of(&col)),
         }
     }
@@ -308,30 +340,21 @@ impl Regressor {
     pub(super) fn fold(&self, act: &Actuators) -> Folded {
         let c = &self.commands;
         let (ds, dr, droll) = (act.delta_s, act.delta_r, act.delta_roll);
-        if self.couples.is_some() {
+        if let Some(cc) = &self.command_couples {
             // u|u|, u|u| delta_s and the thrust drive u', w', q' (entries 0, 2, 4), the others
-            // v', p', r' (1, 3, 5); the zeros left out would add +-0.
-            let lon = |a: &[f64; 6], i: usize| c.uu[i] + ds * a[i];
-            let lat = |a: &[f64; 6], i: usize| dr * a[i] + droll * c.uu_droll[i];
-            let uu = [
-                lon(&c.uu_ds, 0),
-                lat(&c.uu_dr, 1),
-                lon(&c.uu_ds, 2),
-                lat(&c.uu_dr, 3),
-                lon(&c.uu_ds, 4),
-                lat(&c.uu_dr, 5),
-            ];
+            // v', p', r' (1, 3, 5); the zeros left out would add +-0. Entry i is
+            // A_uu + delta_s A_uuds, entry i + 1 delta_r A_uudr + delta_roll A_uudroll: each
+            // one product and one sum, as the unpaired fold.
+            let (ds_dr, one_droll) = (f64x2::new([ds, dr]), f64x2::new([1.0, droll]));
+            let uu = std::array::from_fn(|k| cc.uu_droll[k] * one_droll + cc.ds_dr[k] * ds_dr);
             let start = match act.fixed_prop {
                 Some((x, k)) => {
-                    let (t, q) = (&c.thrust, &c.torque);
-                    [x * t[0], k * q[1], x * t[2], k * q[3], x * t[4], k * q[5]]
+                    let xk = f64x2::new([x, k]);
+                    cc.thrust_torque.map(|col| col * xk)
                 }
-                None => [0.0; 6],
+                None => [f64x2::ZERO; 3],
             };
-            return Folded {
-                uu: pairs_of(&uu),
-                start: pairs_of(&start),
-            };
+            return Folded { uu, start };
         }
         let mut uu = c.uu;
         add_scaled(&mut uu, &c.uu_ds, ds);
@@ -506,4 +529,55 @@ pub(super) fn monomials(
     all[UU_DROLL] = uu * act.delta_roll;
     all[TORQUE] = k_prop;
     all
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::dynamics::Plant;
+
+    /// The paired fold of a decoupled plant is the entry-by-entry fold, bit for bit: entry i
+    /// (0, 2, 4) A_uu + delta_s A_uuds, entry i + 1 delta_r A_uudr + delta_roll A_uudroll, the
+    /// start X_prop A_X (i) and K_prop A_K (i + 1), on random commands.
+    #[test]
+    fn paired_fold_is_the_entry_by_entry_fold_bit_for_bit() {
+        let plant = Plant::new(VehicleParams::default()).unwrap();
+        let reg = &plant.regressor;
+        assert!(
+            reg.command_couples.is_some(),
+            "the default plant is decoupled"
+        );
+        let c = &reg.commands;
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        for k in 0..1000 {
+            let mut f = || rng.gen_range(-1.0..1.0);
+            let act = Actuators {
+                n_rpm: 0.0,
+                prop: 1.0,
+                fixed_prop: (k % 2 == 0).then(|| (100.0 * f(), f())),
+                delta_s: f(),
+                delta_r: f(),
+                delta_roll: f(),
+                fin_wet: 1.0,
+            };
+            let (ds, dr, droll) = (act.delta_s, act.delta_r, act.delta_roll);
+            let mut uu = [0.0; 6];
+            let mut start = [0.0; 6];
+            for i in (0..6).step_by(2) {
+                uu[i] = c.uu[i] + ds * c.uu_ds[i];
+                uu[i + 1] = dr * c.uu_dr[i + 1] + droll * c.uu_droll[i + 1];
+                if let Some((x, q)) = act.fixed_prop {
+                    start[i] = x * c.thrust[i];
+                    start[i + 1] = q * c.torque[i + 1];
+                }
+            }
+            let bits = |p: &Pairs| p.map(|x| x.to_array().map(f64::to_bits));
+            let folded = reg.fold(&act);
+            assert_eq!(bits(&folded.uu), bits(&pairs_of(&uu)), "{act:?}");
+            assert_eq!(bits(&folded.start), bits(&pairs_of(&start)), "{act:?}");
+        }
+    }
 }

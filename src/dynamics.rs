@@ -78,9 +78,19 @@ impl Controls {
     /// inlined there, so that it neither builds a report it drops nor goes through memory.
     #[inline(always)]
     fn within_limits(&self, p: &VehicleParams) -> Controls {
-        let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
+        // `f64::clamp`'s steps without its check that -limit <= limit (the parameters'
+        // validation makes both limits positive): the same value for every x, NaN included.
+        let clamp = |x: f64, limit: f64| {
+            let x = if x < -limit { -limit } else { x };
+            if x > limit {
+                limit
+            } else {
+                x
+            }
+        };
+        let fin = |d: f64| clamp(d, p.fin_limit);
         Controls {
-            n_rpm: self.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
+            n_rpm: clamp(self.n_rpm, p.rpm_limit),
             delta_s1: fin(self.delta_s1),
             delta_s2: fin(self.delta_s2),
             delta_r1: fin(self.delta_r1),
@@ -1000,6 +1010,47 @@ mod tests {
             let act = plant.actuators(&c, wet.fins, wet.propeller);
             let reference = plant.acceleration_reference(&nu, &down, &act, &hs);
             assert!((immersed - reference).amax() <= 1e-9 * reference.amax().max(1.0));
+        }
+    }
+
+    /// The clamp is `f64::clamp` of each command to its limits, bit for bit, and reports what
+    /// it changed: random commands inside and outside the limits, and NaN, +-inf, -0.0.
+    #[test]
+    fn clamp_is_f64_clamp_bit_for_bit() {
+        let p = VehicleParams::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(37);
+        let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0];
+        for k in 0..2000 {
+            let mut x = |scale: f64| match k % 7 {
+                0 => special[rng.gen_range(0..special.len())],
+                _ => rng.gen_range(-scale..scale),
+            };
+            let c = Controls {
+                n_rpm: x(3000.0),
+                delta_s1: x(0.5),
+                delta_s2: x(0.5),
+                delta_r1: x(0.5),
+                delta_r2: x(0.5),
+            };
+            let (within, report) = c.clamped(&p);
+            let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
+            let expected = [
+                c.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
+                fin(c.delta_s1),
+                fin(c.delta_s2),
+                fin(c.delta_r1),
+                fin(c.delta_r2),
+            ];
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(within.to_vector().as_slice()),
+                bits(&expected),
+                "{c:?}"
+            );
+            let moved = |a: f64, b: f64| a != b;
+            assert_eq!(report.rpm, moved(c.n_rpm, expected[0]), "{c:?}");
+            let fins = (1..5).any(|i| moved(c.to_vector()[i], expected[i]));
+            assert_eq!(report.fins, fins, "{c:?}");
         }
     }
 

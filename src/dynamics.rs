@@ -63,14 +63,7 @@ pub struct ClampReport {
 impl Controls {
     /// The commands limited to |delta| <= fin_limit and |n| <= rpm_limit (MODEL.md 6).
     pub fn clamped(&self, p: &VehicleParams) -> (Controls, ClampReport) {
-        let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
-        let c = Controls {
-            n_rpm: self.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
-            delta_s1: fin(self.delta_s1),
-            delta_s2: fin(self.delta_s2),
-            delta_r1: fin(self.delta_r1),
-            delta_r2: fin(self.delta_r2),
-        };
+        let c = self.within_limits(p);
         let report = ClampReport {
             rpm: c.n_rpm != self.n_rpm,
             fins: c.delta_s1 != self.delta_s1
@@ -79,6 +72,30 @@ impl Controls {
                 || c.delta_r2 != self.delta_r2,
         };
         (c, report)
+    }
+
+    /// [`Controls::clamped`] without the report: what a lone [`Plant::derivative`] needs,
+    /// inlined there, so that it neither builds a report it drops nor goes through memory.
+    #[inline(always)]
+    fn within_limits(&self, p: &VehicleParams) -> Controls {
+        // `f64::clamp`'s steps without its check that -limit <= limit (the parameters'
+        // validation makes both limits positive): the same value for every x, NaN included.
+        let clamp = |x: f64, limit: f64| {
+            let x = if x < -limit { -limit } else { x };
+            if x > limit {
+                limit
+            } else {
+                x
+            }
+        };
+        let fin = |d: f64| clamp(d, p.fin_limit);
+        Controls {
+            n_rpm: clamp(self.n_rpm, p.rpm_limit),
+            delta_s1: fin(self.delta_s1),
+            delta_s2: fin(self.delta_s2),
+            delta_r1: fin(self.delta_r1),
+            delta_r2: fin(self.delta_r2),
+        }
     }
 
     /// The commands as a vector [n_rpm, ds1, ds2, dr1, dr2] (linearisation's input order).
@@ -695,8 +712,11 @@ impl Plant {
         controls: &Controls,
         current_ned: &Vector3<f64>,
     ) -> State {
-        let (within, _) = controls.clamped(&self.params);
-        self.derivative_within_limits(state, &within, current_ned)
+        // Clamp, hold and core in one body: through `clamped` and
+        // `derivative_within_limits` the call paid two calls, the report and the commands'
+        // copies on the stack.
+        let within = controls.within_limits(&self.params);
+        self.derivative_core(state, &self.hold(&within), current_ned)
     }
 
     /// [`Plant::derivative`] for commands already inside the limits: an integrator clamps
@@ -993,9 +1013,51 @@ mod tests {
         }
     }
 
+    /// The clamp is `f64::clamp` of each command to its limits, bit for bit, and reports what
+    /// it changed: random commands inside and outside the limits, and NaN, +-inf, -0.0.
+    #[test]
+    fn clamp_is_f64_clamp_bit_for_bit() {
+        let p = VehicleParams::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(37);
+        let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0];
+        for k in 0..2000 {
+            let mut x = |scale: f64| match k % 7 {
+                0 => special[rng.gen_range(0..special.len())],
+                _ => rng.gen_range(-scale..scale),
+            };
+            let c = Controls {
+                n_rpm: x(3000.0),
+                delta_s1: x(0.5),
+                delta_s2: x(0.5),
+                delta_r1: x(0.5),
+                delta_r2: x(0.5),
+            };
+            let (within, report) = c.clamped(&p);
+            let fin = |d: f64| d.clamp(-p.fin_limit, p.fin_limit);
+            let expected = [
+                c.n_rpm.clamp(-p.rpm_limit, p.rpm_limit),
+                fin(c.delta_s1),
+                fin(c.delta_s2),
+                fin(c.delta_r1),
+                fin(c.delta_r2),
+            ];
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(within.to_vector().as_slice()),
+                bits(&expected),
+                "{c:?}"
+            );
+            let moved = |a: f64, b: f64| a != b;
+            assert_eq!(report.rpm, moved(c.n_rpm, expected[0]), "{c:?}");
+            let fins = (1..5).any(|i| moved(c.to_vector()[i], expected[i]));
+            assert_eq!(report.fins, fins, "{c:?}");
+        }
+    }
+
     /// The derivative, whose last additions are made in the pairs of its stores, is its
     /// parts bit for bit: R nu + current, [`quaternion_rate`] and the accelerations of
-    /// [`Plant::acceleration_at_depth`], on random states of every plant, deep and awash.
+    /// [`Plant::acceleration_at_depth`], on random states of every plant, deep and awash;
+    /// [`Plant::derivative`] of the unclamped commands too.
     #[test]
     fn derivative_is_its_parts_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(29);
@@ -1032,6 +1094,14 @@ mod tests {
                     .collect();
                 let ours: Vec<u64> = d.iter().map(|v| v.to_bits()).collect();
                 assert_eq!(ours, parts, "{state:?}");
+                // The lone derivative (its own clamp, inlined with hold and core) is the held
+                // one of the clamped commands: the samples reach past the fin and rpm limits.
+                let lone: Vec<u64> = plant
+                    .derivative(&state, &c, &current)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                assert_eq!(lone, parts, "{state:?} {c:?}");
             }
         }
     }
